@@ -1,0 +1,11 @@
+//! Image-method ray tracing: faces, occlusion, the beam-pruned image tree,
+//! paths and the per-base-station tracer.
+
+pub mod face;
+pub mod image_tree;
+pub mod occlusion;
+pub mod path;
+pub mod tracer;
+
+pub use path::Path;
+pub use tracer::{Polarization, TraceConfig, Tracer};
