@@ -259,7 +259,8 @@ def main():
     # the Brewster angle, where |r_TM| -> 0); vec_rel: |g - g_exact| over the
     # free-space amplitude lambda/(4 pi L) of the same path.
     err = dict(delay_m=0.0, ang_deg=0.0, mag_rel=0.0, phase_rad=0.0,
-               vec_rel=0.0, delay_m_los=0.0, phase_rad_los=0.0)
+               vec_rel=0.0, delay_m_los=0.0, phase_rad_los=0.0,
+               delay_m_ground=0.0)
     worst_mag = None
     # Paths with a segment shorter than SHORT_M (a reflection a few mm from
     # a wall/ground corner) are ill-conditioned for Sionna: it re-derives
@@ -321,6 +322,11 @@ def main():
                 err["ang_deg"] = max(err["ang_deg"], abs(p[a] - ex[a]))
             if key == ("R", ["ground"]):
                 ground_check.append((pts, g, ex))
+                image = np.array(tx, float)
+                image[2] = 2 * sc["ground"]["z"] - image[2]
+                err["delay_m_ground"] = max(
+                    err["delay_m_ground"],
+                    abs(p["delay_s"] * C0 - np.linalg.norm(image - rx)))
         for j in unused:
             q = pos["paths"][j]
             extra.append((ip, q["interactions"], q.get("objects"),

@@ -31,16 +31,19 @@ Dr.Jit finds /usr/lib/x86_64-linux-gnu/libLLVM.so.19.1 on its own; if it does
 not, export DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM-19.so (this
 script sets that variable itself when it is unset and the file exists).
 
-Run (from the repository root; ~4 min on 2 cores for the committed fixture)
+Run (from the repository root; ~1 min on 2 cores for the committed fixture)
 ---------------------------------------------------------------------------
     python3 tools/sionna/make_fixture.py --bs 1 --random 300 --seed 7 \
+        --samples 1000000 \
         --out crates/aoba-channel/tests/fixtures/sionna_o1_bs1.json
+    python3 tools/sionna/check_fixture.py     # independent float64 check
 
     python3 tools/sionna/make_fixture.py --positions pts.csv --out my.json
     python3 tools/sionna/make_fixture.py --random 20 --time   # timing only
 
-Conventions of the output (checked against LoS in ``check_los``)
---------------------------------------------------------------
+Conventions of the output (checked on LoS in ``check_los``; every path
+is checked by ``check_fixture.py``)
+----------------------------------------------------------------------
 * ``delay_s``: Sionna's ``paths.tau`` (total path length / c).
 * ``gain_re/gain_im``: the complex path coefficient at the carrier,
   ``gain = a * exp(-j 2 pi f tau)`` where ``a`` is Sionna's ``paths.a``.
@@ -70,9 +73,19 @@ d = 1 m: at 28 GHz concrete's attenuation makes |e^{-j2q}| ~ 1e-46 (it
 underflows to 0 in float32), so R equals the half-space Fresnel coefficient r
 exactly. Refraction is switched off, so no ray goes through a wall.
 
-Notes: Sionna RT computes in float32 (mitsuba variant
-``llvm_ad_mono_polarized``): delays carry ~1e-7 relative error and phases
-(~10^4 cycles at 100 m) a few 1e-4 cycles.
+Precision: Sionna RT computes in float32 (mitsuba variant
+``llvm_ad_mono_polarized``). To keep float32 coordinates small, everything
+handed to Sionna is shifted by ``--origin`` (default: the BS x, y, rounded to
+1/64 m, and ground z); this shift is 4x more precise than scene coordinates
+(~400 m). Against an exact float64 image method (check_fixture.py) the
+committed fixture has delays within 3e-5 m / c, angles within 5e-4 deg,
+gain phases within 6e-3 rad (LoS, limited by float32 tau) and 2e-2 rad
+(depth 3), |gain| within 1e-5 (LoS) and 1e-2 (reflections), except paths
+with a segment of a few cm (a reflection a few mm from a wall-ground
+corner), whose |gain| is off by up to 7%: Sionna re-derives segment
+directions from vertices that its ray-offset epsilon displaces by ~0.3 mm.
+Sionna's PathSolver is not bit-deterministic: reruns give the same paths with
+float32-level differences.
 """
 
 from __future__ import annotations
@@ -506,21 +519,25 @@ def time_per_position(tracer, positions, args):
     import drjit as dr
 
     def run(chunk):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         p = tracer.solve(chunk)
         dr.eval(p.a, p.tau, p.theta_t, p.phi_t, p.theta_r, p.phi_r)
         np.array(p.a[0])
-        return time.perf_counter() - t0
+        return time.perf_counter() - t0, time.process_time() - c0
 
     for n in sorted({1, min(args.batch, len(positions))}):
         chunk = positions[:n]
         run(chunk)                                    # warm-up / JIT
-        ts = [run(chunk) for _ in range(args.time_runs)]
-        med = statistics.median(ts)
+        runs = [run(chunk) for _ in range(args.time_runs)]
+        med = statistics.median(t for t, _ in runs)
+        cpu = statistics.median(c for _, c in runs)
         print(f"samples_per_src={args.samples} max_depth={args.max_depth} "
-              f"receivers/call={n}: median {med:.3f} s/call "
-              f"= {med / n * 1e3:.1f} ms/position "
-              f"(runs: {', '.join(f'{t:.3f}' for t in ts)})")
+              f"receivers/call={n}: median wall {med:.3f} s/call "
+              f"= {med / n * 1e3:.1f} ms/position, median CPU "
+              f"{cpu / n * 1e3:.1f} ms/position "
+              f"(wall runs: {', '.join(f'{t:.3f}' for t, _ in runs)}; "
+              f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} "
+              f"CPUs)")
 
 
 if __name__ == "__main__":

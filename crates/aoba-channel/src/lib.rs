@@ -29,7 +29,9 @@ pub mod error;
 pub mod geometry;
 pub mod material;
 pub mod pilots;
+pub mod positions;
 pub mod raytrace;
+pub mod report;
 pub mod scene;
 
 pub use array::Ula;

@@ -1,1 +1,45 @@
-fn main() {}
+//! `aoba`: the command line of the aoba toolkit. Thin: it parses arguments
+//! and hands each subcommand to its module under `cmd/`.
+
+mod cmd;
+mod common;
+mod scene_plot;
+
+use clap::{Parser, Subcommand};
+
+/// Low-overhead beam alignment for mobile mmWave users with continuous-time beam prediction.
+#[derive(Parser)]
+#[command(name = "aoba", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Trace paths from a base station to given positions (JSON or CSV on stdout).
+    Trace(cmd::trace::TraceArgs),
+    /// Summarise a scene and draw its top view (PNG and SVG).
+    Scene(cmd::scene::SceneArgs),
+    /// Benchmarks that print figures (positions per second, ...).
+    Bench(cmd::bench::BenchArgs),
+}
+
+fn main() {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Trace(a) => cmd::trace::run(a),
+        Command::Scene(a) => cmd::scene::run(a),
+        Command::Bench(a) => cmd::bench::run(a),
+    };
+    if let Err(e) = result {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}

@@ -1,0 +1,104 @@
+//! `aoba bench`: benchmarks that print figures. `aoba bench trace` measures
+//! ray-tracing throughput (positions per second) on a scene.
+
+use crate::common::load_scene;
+use anyhow::{bail, Result};
+use aoba_channel::{TraceConfig, Tracer, Vec3};
+use clap::{Args, Subcommand};
+use rand::{Rng, SeedableRng};
+use rayon::prelude::*;
+use std::time::Instant;
+
+/// Arguments of `aoba bench`.
+#[derive(Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    what: BenchWhat,
+}
+
+#[derive(Subcommand)]
+enum BenchWhat {
+    /// Positions per second of the ray tracer.
+    Trace {
+        /// Built-in scenario name or scene TOML file.
+        #[arg(long, default_value = "o1")]
+        scenario: String,
+        /// Base station id.
+        #[arg(long, default_value_t = 1)]
+        bs: u32,
+        /// Reflection order.
+        #[arg(long, default_value_t = 3)]
+        max_order: usize,
+        /// Number of random positions (rows 100..900 of the user grid).
+        #[arg(long, default_value_t = 20000)]
+        positions: usize,
+        /// Repetitions of the timed pass (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        repeats: usize,
+        /// Seed of the positions.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+}
+
+/// Run `aoba bench`.
+pub fn run(a: BenchArgs) -> Result<()> {
+    match a.what {
+        BenchWhat::Trace {
+            scenario,
+            bs,
+            max_order,
+            positions,
+            repeats,
+            seed,
+        } => bench_trace(&scenario, bs, max_order, positions, repeats.max(1), seed),
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn bench_trace(scenario: &str, bs: u32, max_order: usize, n: usize, repeats: usize, seed: u64) -> Result<()> {
+    let scene = load_scene(scenario)?;
+    let Some(ug) = scene.user_grid.clone() else {
+        bail!("scene `{}` has no user grid to draw positions from", scene.name);
+    };
+    let (xr, yr) = ug.region(100.min(ug.rows), 900.min(ug.rows));
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let pts: Vec<Vec3> = (0..n)
+        .map(|_| Vec3::new(rng.random_range(xr[0]..=xr[1]), rng.random_range(yr[0]..=yr[1]), ug.height))
+        .collect();
+    let cfg = TraceConfig {
+        max_order,
+        ..TraceConfig::default()
+    };
+    let t = Instant::now();
+    let tracer = Tracer::new(scene.clone(), bs, cfg)?;
+    let build = t.elapsed().as_secs_f64();
+    // First pass fills the per-cell candidate cache.
+    let t = Instant::now();
+    let paths: usize = pts.par_iter().map(|&p| tracer.trace_all(p).len()).sum();
+    let cold = t.elapsed().as_secs_f64();
+    let mut single = Vec::new();
+    let mut multi = Vec::new();
+    for _ in 0..repeats {
+        let t = Instant::now();
+        let s: usize = pts.iter().map(|&p| tracer.trace_all(p).len()).sum();
+        single.push(t.elapsed().as_secs_f64());
+        std::hint::black_box(s);
+        let t = Instant::now();
+        let s: usize = pts.par_iter().map(|&p| tracer.trace_all(p).len()).sum();
+        multi.push(t.elapsed().as_secs_f64());
+        std::hint::black_box(s);
+    }
+    let (s, m) = (median(single), median(multi));
+    println!("aoba bench trace: scene {} BS{bs}, order {max_order}, {n} positions (seed {seed})", scene.name);
+    println!("  image tree: {} face sequences, built in {:.1} ms", tracer.tree_size(), build * 1e3);
+    println!("  mean paths per position (all, untruncated): {:.2}", paths as f64 / n as f64);
+    println!("  first pass (fills the cell cache), {} threads: {:.1} us/position", rayon::current_num_threads(), cold / n as f64 * 1e6);
+    println!("  warm, 1 thread:   {:>10.0} positions/s  ({:.2} us/position)  median of {repeats}", n as f64 / s, s / n as f64 * 1e6);
+    println!("  warm, {} threads: {:>10.0} positions/s  ({:.2} us/position)  median of {repeats}", rayon::current_num_threads(), n as f64 / m, m / n as f64 * 1e6);
+    Ok(())
+}

@@ -1,0 +1,173 @@
+//! Top-view picture of a scene: buildings shaded by height, base stations,
+//! the user grid, and optionally traced paths to one position and example
+//! trajectories. Written as PNG and SVG.
+
+use anyhow::{anyhow, Result};
+use aoba_channel::{Path as RayPath, Scene};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use crate::common::{commit, temp_sibling};
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+/// Register the embedded DejaVu Sans font (no system fonts needed).
+pub fn ensure_font() {
+    FONT.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
+    });
+}
+
+/// What to draw on top of the scene.
+#[derive(Default)]
+pub struct Overlay<'a> {
+    /// Highlight the base station with this id.
+    pub highlight_bs: Option<u32>,
+    /// Paths to draw (projected onto the ground).
+    pub paths: &'a [RayPath],
+    /// Trajectories (xy polylines).
+    pub trajectories: &'a [Vec<(f64, f64)>],
+    /// Rows of the user grid to mark as the active region.
+    pub active_rows: Option<(u32, u32)>,
+}
+
+fn height_color(h: f64, hmax: f64) -> RGBColor {
+    // Light grey (low) to dark slate (high).
+    let t = (h / hmax.max(1.0)).clamp(0.0, 1.0);
+    let lo = (215.0, 220.0, 228.0);
+    let hi = (45.0, 60.0, 90.0);
+    let mix = |a: f64, b: f64| (a + (b - a) * t) as u8;
+    RGBColor(mix(lo.0, hi.0), mix(lo.1, hi.1), mix(lo.2, hi.2))
+}
+
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene, ov: &Overlay) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    root.fill(&WHITE).map_err(e)?;
+    let (main, legend) = root.split_horizontally(root.dim_in_pixel().0 - 120);
+    let g = &scene.ground;
+    let mut chart = ChartBuilder::on(&main)
+        .caption(format!("scene `{}` (top view)", scene.name), ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
+        .build_cartesian_2d(g.x[0]..g.x[1], g.y[0]..g.y[1])
+        .map_err(e)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(e)?;
+    let hmax = scene.buildings.iter().map(|b| b.height).fold(0.0, f64::max);
+    for b in &scene.buildings {
+        let c = height_color(b.height, hmax);
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(b.x[0], b.y[0]), (b.x[1], b.y[1])], c.filled())))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(b.x[0], b.y[0]), (b.x[1], b.y[1])], BLACK.stroke_width(1))))
+            .map_err(e)?;
+    }
+    if let Some(ug) = &scene.user_grid {
+        let (xr, yr) = ug.region(1, ug.rows);
+        chart
+            .draw_series(std::iter::once(Rectangle::new([(xr[0], yr[0]), (xr[1], yr[1])], BLUE.mix(0.10).filled())))
+            .map_err(e)?
+            .label(format!("user grid {}", ug.name))
+            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], BLUE.mix(0.3).filled()));
+        if let Some((r0, r1)) = ov.active_rows {
+            let (xr, yr) = ug.region(r0, r1);
+            chart
+                .draw_series(std::iter::once(Rectangle::new([(xr[0], yr[0]), (xr[1], yr[1])], BLUE.stroke_width(2))))
+                .map_err(e)?
+                .label(format!("rows {r0}..{r1}"))
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], BLUE.stroke_width(2)));
+        }
+    }
+    for t in ov.trajectories {
+        chart
+            .draw_series(std::iter::once(PathElement::new(t.clone(), GREEN.stroke_width(2))))
+            .map_err(e)?;
+    }
+    for p in ov.paths {
+        let color = match p.order {
+            0 => RED,
+            1 => MAGENTA,
+            2 => CYAN,
+            _ => YELLOW,
+        };
+        let pts: Vec<(f64, f64)> = p.vertices.iter().map(|v| (v.x, v.y)).collect();
+        chart
+            .draw_series(std::iter::once(PathElement::new(pts, color.stroke_width(1))))
+            .map_err(e)?;
+    }
+    for bs in &scene.base_stations {
+        let hl = ov.highlight_bs == Some(bs.id);
+        let (x, y) = (bs.position[0], bs.position[1]);
+        let c = if hl { RED } else { RGBColor(200, 80, 0) };
+        chart
+            .draw_series(std::iter::once(TriangleMarker::new((x, y), if hl { 8 } else { 5 }, c.filled())))
+            .map_err(e)?;
+        chart
+            .draw_series(std::iter::once(Text::new(format!("BS{}", bs.id), (x + 3.0, y + 3.0), ("sans-serif", 11))))
+            .map_err(e)?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(e)?;
+    // Height colour bar.
+    let (_, lh) = legend.dim_in_pixel();
+    let top = 60i32;
+    let bottom = lh as i32 - 60;
+    legend
+        .draw(&Text::new("height (m)", (10, top - 25), ("sans-serif", 14)))
+        .map_err(e)?;
+    let steps = 50;
+    for i in 0..steps {
+        let t0 = i as f64 / steps as f64;
+        let y0 = bottom - ((bottom - top) as f64 * t0) as i32;
+        let y1 = bottom - ((bottom - top) as f64 * (t0 + 1.0 / steps as f64)) as i32;
+        legend
+            .draw(&Rectangle::new([(20, y1), (45, y0)], height_color(t0 * hmax, hmax).filled()))
+            .map_err(e)?;
+    }
+    for k in 0..=4 {
+        let h = hmax * k as f64 / 4.0;
+        let y = bottom - ((bottom - top) as f64 * k as f64 / 4.0) as i32;
+        legend
+            .draw(&Text::new(format!("{h:.0}"), (52, y - 6), ("sans-serif", 12)))
+            .map_err(e)?;
+    }
+    root.present().map_err(e)?;
+    Ok(())
+}
+
+/// Pixel size of the picture for a scene (keeps metres square).
+pub fn picture_size(scene: &Scene, width: u32) -> (u32, u32) {
+    let g = &scene.ground;
+    let aspect = (g.y[1] - g.y[0]) / (g.x[1] - g.x[0]);
+    let plot_w = width.saturating_sub(120 + 80) as f64;
+    (width, (plot_w * aspect) as u32 + 100)
+}
+
+/// Draw the scene to `png` and `svg`.
+pub fn render(scene: &Scene, ov: &Overlay, png: &Path, svg: &Path, width: u32) -> Result<()> {
+    ensure_font();
+    let size = picture_size(scene, width);
+    let (png_tmp, svg_tmp) = (temp_sibling(png), temp_sibling(svg));
+    draw(BitMapBackend::new(&png_tmp, size).into_drawing_area(), scene, ov)?;
+    draw(SVGBackend::new(&svg_tmp, size).into_drawing_area(), scene, ov)?;
+    commit(&png_tmp, png)?;
+    commit(&svg_tmp, svg)?;
+    Ok(())
+}
