@@ -60,6 +60,16 @@ is checked by ``check_fixture.py``)
   direction in which the path leaves the BS (Sionna ``theta_t``/``phi_t``);
   AoA is the direction from the receiver towards where the path arrives from
   (Sionna ``theta_r``/``phi_r``). Azimuths are wrapped to (-180, 180].
+* Polarisation (V-pol iso antennas: the field leaves along theta_hat(AoD)
+  and is received by projecting on theta_hat(AoA)); at a reflection with
+  incident direction k, reflected k', normal n, Sionna applies
+      s = k x n / |k x n|,  p = s x k,  p' = s x k',
+      E' = r_TE (E.s) s + r_TM (E.p) p',
+      r_TE = (cos t - sqrt(eta - sin^2 t)) / (cos t + sqrt(eta - sin^2 t)),
+      r_TM = (eta cos t - sqrt(eta - sin^2 t)) / (eta cos t + sqrt(...)),
+      eta = eps_r - j sigma / (omega eps0), t = angle from the normal,
+  so r_TM -> -1 at grazing and r_TM = -r_TE at normal incidence. A single
+  ground bounce thus has gain = r_TM lambda/(4 pi d_image) e^{-j k d_image}.
 * ``interactions``: "LoS", or one "R" per specular reflection.
 * ``objects``: names (TOML building names, or "ground") of the reflecting
   objects, in order from the BS to the receiver.
@@ -76,8 +86,8 @@ exactly. Refraction is switched off, so no ray goes through a wall.
 Precision: Sionna RT computes in float32 (mitsuba variant
 ``llvm_ad_mono_polarized``). To keep float32 coordinates small, everything
 handed to Sionna is shifted by ``--origin`` (default: the BS x, y, rounded to
-1/64 m, and ground z); this shift is 4x more precise than scene coordinates
-(~400 m). Against an exact float64 image method (check_fixture.py) the
+1/64 m, and ground z), which makes reflected-path phases ~4x more precise
+than tracing in raw scene coordinates (~400 m). Against an exact float64 image method (check_fixture.py) the
 committed fixture has delays within 3e-5 m / c, angles within 5e-4 deg,
 gain phases within 6e-3 rad (LoS, limited by float32 tau) and 2e-2 rad
 (depth 3), |gain| within 1e-5 (LoS) and 1e-2 (reflections), except paths
@@ -484,7 +494,12 @@ def main():
         f"max |gain| rel. error {worst_mag:.1e}, max phase error "
         f"{worst_phase:.1e} rad). Angles: DeepMIMO convention (az from "
         f"+x CCW, zenith from +z); AoA points from the receiver towards the "
-        f"arriving path. objects: reflecting objects BS->UE. Sionna ran in "
+        f"arriving path. Reflection (V-pol: field theta_hat(AoD) out, "
+        f"projected on theta_hat(AoA)): E' = r_TE (E.s) s + r_TM (E.p) p', "
+        f"s = k x n/|k x n|, p = s x k, p' = s x k', r_TM = (eta cos t - "
+        f"sqrt(eta - sin^2 t))/(eta cos t + sqrt(..)), r_TE = (cos t - sqrt(..))"
+        f"/(cos t + sqrt(..)); a single ground bounce is r_TM times free "
+        f"space. objects: reflecting objects BS->UE. Sionna ran in "
         f"coordinates shifted by -origin {origin} (float32 precision); all "
         f"positions here are scene coordinates. Positions: "
         + (f"--random {len(positions)} --seed {args.seed} (x U[239,275], "

@@ -10,7 +10,10 @@ pub fn parse_position(text: &str, origin: &str) -> Result<Vec3> {
     let parts: Vec<&str> = text.split(',').map(str::trim).collect();
     let bad = |why: String| ChannelError::Format {
         path: origin.to_string(),
-        message: format!("expected `x,y,z` (three numbers), got `{}`: {why}", text.trim()),
+        message: format!(
+            "expected `x,y,z` (three numbers), got `{}`: {why}",
+            text.trim()
+        ),
     };
     if parts.len() != 3 {
         return Err(bad(format!("{} fields", parts.len())));
@@ -66,9 +69,13 @@ mod tests {
     fn parses_and_reports_line() {
         let p = parse_positions_csv("x,y,z\n# c\n1,2,3\n\n4, 5 ,6\n", "f.csv").unwrap();
         assert_eq!(p, vec![Vec3::new(1.0, 2.0, 3.0), Vec3::new(4.0, 5.0, 6.0)]);
-        let e = parse_positions_csv("1,2,3\n1,2\n", "f.csv").unwrap_err().to_string();
+        let e = parse_positions_csv("1,2,3\n1,2\n", "f.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("f.csv:2"), "{e}");
-        let e = parse_positions_csv("1,abc,3\n", "f.csv").unwrap_err().to_string();
+        let e = parse_positions_csv("1,abc,3\n", "f.csv")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("`abc` is not a number"), "{e}");
         assert!(parse_positions_csv("\n", "f.csv").is_err());
     }

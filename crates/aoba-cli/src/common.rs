@@ -21,7 +21,8 @@ pub fn parse_at(s: &str) -> Result<Vec3> {
 /// then a rename, so a reader never sees half a file.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temp_sibling(path);
-    let mut f = std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    let mut f =
+        std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
     f.write_all(bytes)
         .and_then(|_| f.sync_all())
         .with_context(|| format!("writing {}", tmp.display()))?;
@@ -31,7 +32,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 /// A temporary name next to `path` that keeps its extension (plotters picks
 /// the image format from it); creates the folder.
 pub fn temp_sibling(path: &Path) -> PathBuf {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let _ = std::fs::create_dir_all(dir);
     let stem = path.file_stem().and_then(|n| n.to_str()).unwrap_or("out");
     let ext = path.extension().and_then(|n| n.to_str()).unwrap_or("tmp");
@@ -40,5 +44,6 @@ pub fn temp_sibling(path: &Path) -> PathBuf {
 
 /// Move a finished temporary file onto its final name.
 pub fn commit(tmp: &Path, path: &Path) -> Result<()> {
-    std::fs::rename(tmp, path).with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
+    std::fs::rename(tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }

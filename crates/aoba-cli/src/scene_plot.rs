@@ -2,11 +2,11 @@
 //! the user grid, and optionally traced paths to one position and example
 //! trajectories. Written as PNG and SVG.
 
+use crate::common::{commit, temp_sibling};
 use anyhow::{anyhow, Result};
 use aoba_channel::{Path as RayPath, Scene};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use crate::common::{commit, temp_sibling};
 use std::path::Path;
 use std::sync::Once;
 
@@ -15,7 +15,11 @@ static FONT: Once = Once::new();
 /// Register the embedded DejaVu Sans font (no system fonts needed).
 pub fn ensure_font() {
     FONT.call_once(|| {
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
         let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
     });
 }
@@ -51,7 +55,10 @@ where
     let (main, legend) = root.split_horizontally(root.dim_in_pixel().0 - 120);
     let g = &scene.ground;
     let mut chart = ChartBuilder::on(&main)
-        .caption(format!("scene `{}` (top view)", scene.name), ("sans-serif", 22))
+        .caption(
+            format!("scene `{}` (top view)", scene.name),
+            ("sans-serif", 22),
+        )
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(55)
@@ -68,23 +75,35 @@ where
     for b in &scene.buildings {
         let c = height_color(b.height, hmax);
         chart
-            .draw_series(std::iter::once(Rectangle::new([(b.x[0], b.y[0]), (b.x[1], b.y[1])], c.filled())))
+            .draw_series(std::iter::once(Rectangle::new(
+                [(b.x[0], b.y[0]), (b.x[1], b.y[1])],
+                c.filled(),
+            )))
             .map_err(e)?;
         chart
-            .draw_series(std::iter::once(Rectangle::new([(b.x[0], b.y[0]), (b.x[1], b.y[1])], BLACK.stroke_width(1))))
+            .draw_series(std::iter::once(Rectangle::new(
+                [(b.x[0], b.y[0]), (b.x[1], b.y[1])],
+                BLACK.stroke_width(1),
+            )))
             .map_err(e)?;
     }
     if let Some(ug) = &scene.user_grid {
         let (xr, yr) = ug.region(1, ug.rows);
         chart
-            .draw_series(std::iter::once(Rectangle::new([(xr[0], yr[0]), (xr[1], yr[1])], BLUE.mix(0.10).filled())))
+            .draw_series(std::iter::once(Rectangle::new(
+                [(xr[0], yr[0]), (xr[1], yr[1])],
+                BLUE.mix(0.10).filled(),
+            )))
             .map_err(e)?
             .label(format!("user grid {}", ug.name))
             .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], BLUE.mix(0.3).filled()));
         if let Some((r0, r1)) = ov.active_rows {
             let (xr, yr) = ug.region(r0, r1);
             chart
-                .draw_series(std::iter::once(Rectangle::new([(xr[0], yr[0]), (xr[1], yr[1])], BLUE.stroke_width(2))))
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(xr[0], yr[0]), (xr[1], yr[1])],
+                    BLUE.stroke_width(2),
+                )))
                 .map_err(e)?
                 .label(format!("rows {r0}..{r1}"))
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], BLUE.stroke_width(2)));
@@ -92,7 +111,10 @@ where
     }
     for t in ov.trajectories {
         chart
-            .draw_series(std::iter::once(PathElement::new(t.clone(), GREEN.stroke_width(2))))
+            .draw_series(std::iter::once(PathElement::new(
+                t.clone(),
+                GREEN.stroke_width(2),
+            )))
             .map_err(e)?;
     }
     for p in ov.paths {
@@ -104,7 +126,10 @@ where
         };
         let pts: Vec<(f64, f64)> = p.vertices.iter().map(|v| (v.x, v.y)).collect();
         chart
-            .draw_series(std::iter::once(PathElement::new(pts, color.stroke_width(1))))
+            .draw_series(std::iter::once(PathElement::new(
+                pts,
+                color.stroke_width(1),
+            )))
             .map_err(e)?;
     }
     for bs in &scene.base_stations {
@@ -112,10 +137,18 @@ where
         let (x, y) = (bs.position[0], bs.position[1]);
         let c = if hl { RED } else { RGBColor(200, 80, 0) };
         chart
-            .draw_series(std::iter::once(TriangleMarker::new((x, y), if hl { 8 } else { 5 }, c.filled())))
+            .draw_series(std::iter::once(TriangleMarker::new(
+                (x, y),
+                if hl { 8 } else { 5 },
+                c.filled(),
+            )))
             .map_err(e)?;
         chart
-            .draw_series(std::iter::once(Text::new(format!("BS{}", bs.id), (x + 3.0, y + 3.0), ("sans-serif", 11))))
+            .draw_series(std::iter::once(Text::new(
+                format!("BS{}", bs.id),
+                (x + 3.0, y + 3.0),
+                ("sans-serif", 11),
+            )))
             .map_err(e)?;
     }
     chart
@@ -138,14 +171,21 @@ where
         let y0 = bottom - ((bottom - top) as f64 * t0) as i32;
         let y1 = bottom - ((bottom - top) as f64 * (t0 + 1.0 / steps as f64)) as i32;
         legend
-            .draw(&Rectangle::new([(20, y1), (45, y0)], height_color(t0 * hmax, hmax).filled()))
+            .draw(&Rectangle::new(
+                [(20, y1), (45, y0)],
+                height_color(t0 * hmax, hmax).filled(),
+            ))
             .map_err(e)?;
     }
     for k in 0..=4 {
         let h = hmax * k as f64 / 4.0;
         let y = bottom - ((bottom - top) as f64 * k as f64 / 4.0) as i32;
         legend
-            .draw(&Text::new(format!("{h:.0}"), (52, y - 6), ("sans-serif", 12)))
+            .draw(&Text::new(
+                format!("{h:.0}"),
+                (52, y - 6),
+                ("sans-serif", 12),
+            ))
             .map_err(e)?;
     }
     root.present().map_err(e)?;
@@ -165,8 +205,16 @@ pub fn render(scene: &Scene, ov: &Overlay, png: &Path, svg: &Path, width: u32) -
     ensure_font();
     let size = picture_size(scene, width);
     let (png_tmp, svg_tmp) = (temp_sibling(png), temp_sibling(svg));
-    draw(BitMapBackend::new(&png_tmp, size).into_drawing_area(), scene, ov)?;
-    draw(SVGBackend::new(&svg_tmp, size).into_drawing_area(), scene, ov)?;
+    draw(
+        BitMapBackend::new(&png_tmp, size).into_drawing_area(),
+        scene,
+        ov,
+    )?;
+    draw(
+        SVGBackend::new(&svg_tmp, size).into_drawing_area(),
+        scene,
+        ov,
+    )?;
     commit(&png_tmp, png)?;
     commit(&svg_tmp, svg)?;
     Ok(())

@@ -14,7 +14,10 @@ fn expect_error(args: &[&str], needle: &str) {
     let out = aoba(args);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "args {args:?}: stderr {err}");
-    assert!(err.contains(needle), "args {args:?}: expected `{needle}` in: {err}");
+    assert!(
+        err.contains(needle),
+        "args {args:?}: expected `{needle}` in: {err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -28,7 +31,10 @@ fn temp(name: &str, text: &str) -> std::path::PathBuf {
 
 #[test]
 fn unreadable_positions_file() {
-    expect_error(&["trace", "--positions", "/nonexistent/pos.csv"], "/nonexistent/pos.csv");
+    expect_error(
+        &["trace", "--positions", "/nonexistent/pos.csv"],
+        "/nonexistent/pos.csv",
+    );
 }
 
 #[test]
@@ -45,18 +51,27 @@ fn position_inside_a_building() {
 
 #[test]
 fn unknown_base_station() {
-    expect_error(&["trace", "--bs", "42", "--at", "250,400,2"], "unknown base station 42");
+    expect_error(
+        &["trace", "--bs", "42", "--at", "250,400,2"],
+        "unknown base station 42",
+    );
 }
 
 #[test]
 fn unknown_scenario_and_invalid_scene_file() {
-    expect_error(&["trace", "--scenario", "o2", "--at", "250,400,2"], "unknown scenario `o2`");
+    expect_error(
+        &["trace", "--scenario", "o2", "--at", "250,400,2"],
+        "unknown scenario `o2`",
+    );
     let p = temp(
         "scene.toml",
         "name = \"x\"\n[ground]\nx = [0.0, 10.0]\ny = [0.0, 10.0]\n[[buildings]]\nname = \"A\"\nx = [1.0, 2.0]\ny = [1.0, 2.0]\nheight = 0.0\n",
     );
     let s = p.to_str().unwrap();
-    expect_error(&["trace", "--scenario", s, "--at", "5,5,2"], "buildings[0] (A).height");
+    expect_error(
+        &["trace", "--scenario", s, "--at", "5,5,2"],
+        "buildings[0] (A).height",
+    );
     let p = temp("broken.toml", "name = \"x\"\n[ground\n");
     let s = p.to_str().unwrap();
     expect_error(&["scene", "--scenario", s], "broken.toml");
@@ -64,8 +79,20 @@ fn unknown_scenario_and_invalid_scene_file() {
 
 #[test]
 fn trace_json_has_the_documented_fields() {
-    let out = aoba(&["trace", "--at", "250,420,2", "--at", "260,330,2", "--codebook", "paper"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = aoba(&[
+        "trace",
+        "--at",
+        "250,420,2",
+        "--at",
+        "260,330,2",
+        "--codebook",
+        "paper",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let pos = v["positions"].as_array().unwrap();
     assert_eq!(pos.len(), 2);
@@ -75,7 +102,17 @@ fn trace_json_has_the_documented_fields() {
         let best = p["best_beam"].as_u64().unwrap() as usize;
         assert!((gains[best].as_f64().unwrap() - 1.0).abs() < 1e-12);
         let first = &p["paths"][0];
-        for k in ["interactions", "delay_s", "aod_az_deg", "aod_zen_deg", "aoa_az_deg", "aoa_zen_deg", "gain_re", "gain_im", "power_db"] {
+        for k in [
+            "interactions",
+            "delay_s",
+            "aod_az_deg",
+            "aod_zen_deg",
+            "aoa_az_deg",
+            "aoa_zen_deg",
+            "gain_re",
+            "gain_im",
+            "power_db",
+        ] {
             assert!(!first[k].is_null(), "missing {k}");
         }
     }

@@ -60,15 +60,31 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn bench_trace(scenario: &str, bs: u32, max_order: usize, n: usize, repeats: usize, seed: u64) -> Result<()> {
+fn bench_trace(
+    scenario: &str,
+    bs: u32,
+    max_order: usize,
+    n: usize,
+    repeats: usize,
+    seed: u64,
+) -> Result<()> {
     let scene = load_scene(scenario)?;
     let Some(ug) = scene.user_grid.clone() else {
-        bail!("scene `{}` has no user grid to draw positions from", scene.name);
+        bail!(
+            "scene `{}` has no user grid to draw positions from",
+            scene.name
+        );
     };
     let (xr, yr) = ug.region(100.min(ug.rows), 900.min(ug.rows));
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let pts: Vec<Vec3> = (0..n)
-        .map(|_| Vec3::new(rng.random_range(xr[0]..=xr[1]), rng.random_range(yr[0]..=yr[1]), ug.height))
+        .map(|_| {
+            Vec3::new(
+                rng.random_range(xr[0]..=xr[1]),
+                rng.random_range(yr[0]..=yr[1]),
+                ug.height,
+            )
+        })
         .collect();
     let cfg = TraceConfig {
         max_order,
@@ -94,11 +110,34 @@ fn bench_trace(scenario: &str, bs: u32, max_order: usize, n: usize, repeats: usi
         std::hint::black_box(s);
     }
     let (s, m) = (median(single), median(multi));
-    println!("aoba bench trace: scene {} BS{bs}, order {max_order}, {n} positions (seed {seed})", scene.name);
-    println!("  image tree: {} face sequences, built in {:.1} ms", tracer.tree_size(), build * 1e3);
-    println!("  mean paths per position (all, untruncated): {:.2}", paths as f64 / n as f64);
-    println!("  first pass (fills the cell cache), {} threads: {:.1} us/position", rayon::current_num_threads(), cold / n as f64 * 1e6);
-    println!("  warm, 1 thread:   {:>10.0} positions/s  ({:.2} us/position)  median of {repeats}", n as f64 / s, s / n as f64 * 1e6);
-    println!("  warm, {} threads: {:>10.0} positions/s  ({:.2} us/position)  median of {repeats}", rayon::current_num_threads(), n as f64 / m, m / n as f64 * 1e6);
+    println!(
+        "aoba bench trace: scene {} BS{bs}, order {max_order}, {n} positions (seed {seed})",
+        scene.name
+    );
+    println!(
+        "  image tree: {} face sequences, built in {:.1} ms",
+        tracer.tree_size(),
+        build * 1e3
+    );
+    println!(
+        "  mean paths per position (all, untruncated): {:.2}",
+        paths as f64 / n as f64
+    );
+    println!(
+        "  first pass (fills the cell cache), {} threads: {:.1} us/position",
+        rayon::current_num_threads(),
+        cold / n as f64 * 1e6
+    );
+    println!(
+        "  warm, 1 thread:   {:>10.0} positions/s  ({:.2} us/position)  median of {repeats}",
+        n as f64 / s,
+        s / n as f64 * 1e6
+    );
+    println!(
+        "  warm, {} threads: {:>10.0} positions/s  ({:.2} us/position)  median of {repeats}",
+        rayon::current_num_threads(),
+        n as f64 / m,
+        m / n as f64 * 1e6
+    );
     Ok(())
 }

@@ -56,7 +56,10 @@ pub fn run(a: SceneArgs) -> Result<()> {
         }
         None => Vec::new(),
     };
-    let prefix = a.out.clone().unwrap_or_else(|| PathBuf::from(format!("scene-{}", scene.name)));
+    let prefix = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("scene-{}", scene.name)));
     let png = prefix.with_extension("png");
     let svg = prefix.with_extension("svg");
     let ov = Overlay {
@@ -76,8 +79,13 @@ pub fn run(a: SceneArgs) -> Result<()> {
     let (hmin, hmax) = scene
         .buildings
         .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), b| (lo.min(b.height), hi.max(b.height)));
-    println!("  buildings: {} (height {hmin:.0}..{hmax:.0} m)", scene.buildings.len());
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), b| {
+            (lo.min(b.height), hi.max(b.height))
+        });
+    println!(
+        "  buildings: {} (height {hmin:.0}..{hmax:.0} m)",
+        scene.buildings.len()
+    );
     for bs in &scene.base_stations {
         let p = bs.position;
         println!("  BS{:<3} ({:.1}, {:.1}, {:.1})", bs.id, p[0], p[1], p[2]);
@@ -95,7 +103,11 @@ pub fn run(a: SceneArgs) -> Result<()> {
             p.interactions(),
             p.delay_s * 1e9,
             p.power_db(),
-            if p.objects.is_empty() { "-".to_string() } else { p.objects.join(" > ") }
+            if p.objects.is_empty() {
+                "-".to_string()
+            } else {
+                p.objects.join(" > ")
+            }
         );
     }
     println!("wrote {} and {}", png.display(), svg.display());

@@ -114,9 +114,19 @@ pub fn run(a: TraceArgs) -> Result<()> {
                 for (j, p) in r.paths.iter().enumerate() {
                     s += &format!(
                         "{i},{},{},{},{j},{},{:e},{},{},{},{},{:e},{:e},{},{}\n",
-                        r.position[0], r.position[1], r.position[2], p.interactions, p.delay_s,
-                        p.aod_az_deg, p.aod_zen_deg, p.aoa_az_deg, p.aoa_zen_deg, p.gain_re,
-                        p.gain_im, p.power_db, r.best_beam.unwrap_or(0)
+                        r.position[0],
+                        r.position[1],
+                        r.position[2],
+                        p.interactions,
+                        p.delay_s,
+                        p.aod_az_deg,
+                        p.aod_zen_deg,
+                        p.aoa_az_deg,
+                        p.aoa_zen_deg,
+                        p.gain_re,
+                        p.gain_im,
+                        p.power_db,
+                        r.best_beam.unwrap_or(0)
                     );
                 }
             }
