@@ -16,6 +16,8 @@ pub struct PathGain {
     pub aod_az_deg: f64,
     /// Departure zenith (degrees).
     pub aod_zen_deg: f64,
+    /// True for the line-of-sight path.
+    pub los: bool,
 }
 
 impl From<&Path> for PathGain {
@@ -24,6 +26,7 @@ impl From<&Path> for PathGain {
             gain: p.gain,
             aod_az_deg: p.aod_az_deg,
             aod_zen_deg: p.aod_zen_deg,
+            los: p.order == 0,
         }
     }
 }

@@ -33,6 +33,7 @@ pub mod positions;
 pub mod raytrace;
 pub mod report;
 pub mod scene;
+pub mod source;
 
 pub use array::Ula;
 pub use codebook::{Codebook, CodebookKind};
@@ -41,3 +42,4 @@ pub use geometry::Vec3;
 pub use pilots::{LinkBudget, NoiseModel};
 pub use raytrace::{Path, Polarization, TraceConfig, Tracer};
 pub use scene::Scene;
+pub use source::PathSource;

@@ -59,6 +59,7 @@ impl PathRecord {
             gain: num_complex::Complex64::new(self.gain_re, self.gain_im),
             aod_az_deg: self.aod_az_deg,
             aod_zen_deg: self.aod_zen_deg,
+            los: self.interactions == "LoS",
         }
     }
 }

@@ -1,0 +1,32 @@
+//! Where channels come from: anything that yields the paths at a position
+//! (the built-in ray tracer, an imported DeepMIMO scenario).
+
+use crate::channel::PathGain;
+use crate::error::Result;
+use crate::geometry::Vec3;
+use crate::raytrace::Tracer;
+
+/// A source of paths for a base station.
+pub trait PathSource: Send + Sync {
+    /// The paths (strongest first) at receiver position `p`.
+    fn paths_at(&self, p: Vec3) -> Result<Vec<PathGain>>;
+    /// A one-line description for logs and data-set metadata.
+    fn describe(&self) -> String;
+}
+
+impl PathSource for Tracer {
+    fn paths_at(&self, p: Vec3) -> Result<Vec<PathGain>> {
+        Ok(self.trace(p)?.iter().map(PathGain::from).collect())
+    }
+    fn describe(&self) -> String {
+        let c = self.config();
+        format!(
+            "aoba ray tracer: scene `{}`, source {:?}, order {}, {} paths, {} GHz",
+            self.scene().name,
+            self.source().to_array(),
+            c.max_order,
+            c.max_paths,
+            c.frequency_hz / 1e9
+        )
+    }
+}

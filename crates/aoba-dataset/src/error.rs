@@ -1,0 +1,56 @@
+//! Errors of the data-set crate, naming the field, value or file at fault.
+
+/// Data-set errors.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// From the channel layer (scene, tracer, positions).
+    #[error(transparent)]
+    Channel(#[from] aoba_channel::ChannelError),
+    /// An invalid setting.
+    #[error("invalid {field} = {value}: {reason}")]
+    Config {
+        /// The setting.
+        field: String,
+        /// Its value.
+        value: String,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// A file that cannot be read or written, or has the wrong content.
+    #[error("{path}: {message}")]
+    File {
+        /// The file.
+        path: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// A non-finite number where a finite one is needed.
+    #[error("non-finite value in {what} (trajectory {trajectory})")]
+    NonFinite {
+        /// Which quantity.
+        what: String,
+        /// Trajectory index.
+        trajectory: usize,
+    },
+}
+
+/// Result alias.
+pub type Result<T, E = DatasetError> = std::result::Result<T, E>;
+
+impl DatasetError {
+    /// Shorthand for a config error.
+    pub fn config(field: &str, value: impl std::fmt::Display, reason: impl Into<String>) -> Self {
+        Self::Config {
+            field: field.to_string(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+    /// Shorthand for a file error.
+    pub fn file(path: &std::path::Path, message: impl std::fmt::Display) -> Self {
+        Self::File {
+            path: path.display().to_string(),
+            message: message.to_string(),
+        }
+    }
+}

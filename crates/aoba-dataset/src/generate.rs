@@ -1,0 +1,163 @@
+//! The data-set generator: trajectory `i` of a set is a pure function of the
+//! spec, the channel source and `i` (its own random stream of the seed), so
+//! sets are deterministic, generated in parallel, and batches can be drawn
+//! on the fly without writing the set to disk.
+
+use crate::error::{DatasetError, Result};
+use crate::sample::{Dataset, TrajectorySample};
+use crate::spec::{DatasetSpec, QueryInstants};
+use aoba_channel::channel::{narrowband_channel, BeamSnapshot};
+use aoba_channel::pilots::noisy_pilots;
+use aoba_channel::scene::UserGrid;
+use aoba_channel::{Codebook, PathSource, Ula};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use std::sync::Arc;
+
+/// Generates the trajectories of one data set.
+pub struct DatasetGenerator {
+    spec: DatasetSpec,
+    source: Arc<dyn PathSource>,
+    grid: UserGrid,
+    ula: Ula,
+    codebook: Codebook,
+}
+
+/// Random stream of trajectory `i` of a set with seed `seed`.
+pub fn trajectory_rng(seed: u64, i: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(i as u64);
+    rng
+}
+
+impl DatasetGenerator {
+    /// A generator over `source` for users moving on `grid`.
+    pub fn new(spec: DatasetSpec, source: Arc<dyn PathSource>, grid: UserGrid) -> Result<Self> {
+        spec.validate()?;
+        spec.mobility.validate(&grid)?;
+        let ula = Ula {
+            elements: spec.elements,
+            spacing_wavelengths: spec.spacing_wavelengths,
+        };
+        let codebook = Codebook::dft(spec.codebook, spec.beams, spec.elements)?;
+        Ok(Self {
+            spec,
+            source,
+            grid,
+            ula,
+            codebook,
+        })
+    }
+
+    /// The spec.
+    pub fn spec(&self) -> &DatasetSpec {
+        &self.spec
+    }
+    /// The codebook used for gains and pilots.
+    pub fn codebook(&self) -> &Codebook {
+        &self.codebook
+    }
+    /// The array.
+    pub fn ula(&self) -> &Ula {
+        &self.ula
+    }
+
+    /// Trajectory `i` of the set.
+    pub fn trajectory(&self, i: usize) -> Result<TrajectorySample> {
+        let s = &self.spec;
+        let mut rng = trajectory_rng(s.seed, i);
+        let speed = s.speeds_mps[i % s.speeds_mps.len()];
+        let traj = s
+            .mobility
+            .draw(&self.grid, speed, s.duration_s(), &mut rng)?;
+        let (np, ni, nq) = (s.periods, s.instants_per_period(), s.beams);
+        let mut out = TrajectorySample {
+            index: i,
+            speed_mps: speed,
+            accel_mps2: traj.accel_mps2,
+            heading_rad: traj.heading_rad,
+            periods: np,
+            instants: ni,
+            beams: nq,
+            times_s: Vec::with_capacity(np * ni),
+            tau: Vec::with_capacity(np * ni),
+            positions: Vec::with_capacity(np * ni),
+            beam_gains: Vec::with_capacity(np * ni * nq),
+            best_beam: Vec::with_capacity(np * ni),
+            num_paths: Vec::with_capacity(np * ni),
+            los: Vec::with_capacity(np * ni),
+            pilots_re: Vec::with_capacity(np * nq),
+            pilots_im: Vec::with_capacity(np * nq),
+            noise_variance: Vec::with_capacity(np),
+        };
+        let mut taus = Vec::with_capacity(ni);
+        for p in 0..np {
+            taus.clear();
+            taus.push(0.0);
+            match &s.queries {
+                QueryInstants::Fixed { taus: t } => taus.extend_from_slice(t),
+                QueryInstants::RandomSorted { count } => {
+                    let start = taus.len();
+                    for _ in 0..*count {
+                        // Open interval (0, 1).
+                        taus.push(rng.random_range(f64::EPSILON..1.0));
+                    }
+                    taus[start..].sort_by(f64::total_cmp);
+                }
+            }
+            for (k, &tau) in taus.iter().enumerate() {
+                let t = (p as f64 + tau) * s.period_s;
+                let pos = traj.position(t);
+                let paths = self.source.paths_at(pos)?;
+                let h = narrowband_channel(&paths, &self.ula);
+                let snap = BeamSnapshot::new(&h, &self.codebook);
+                if snap.gains.iter().any(|g| !g.is_finite()) {
+                    return Err(DatasetError::NonFinite {
+                        what: format!("beam gains at t = {t} s, position {:?}", pos.to_array()),
+                        trajectory: i,
+                    });
+                }
+                out.times_s.push(t);
+                out.tau.push(tau);
+                out.positions.push(pos.to_array());
+                out.beam_gains.extend(snap.gains.iter().map(|&g| g as f32));
+                out.best_beam.push(snap.best_beam as u16);
+                out.num_paths.push(paths.len().min(255) as u8);
+                out.los.push(paths.iter().any(|p| p.los));
+                if k == 0 {
+                    let var = s.noise.variance(&snap.gains);
+                    let y = noisy_pilots(&snap.responses, var, &mut rng);
+                    out.pilots_re.extend(y.iter().map(|c| c.re as f32));
+                    out.pilots_im.extend(y.iter().map(|c| c.im as f32));
+                    out.noise_variance.push(var);
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Trajectories `range`, generated in parallel, in index order.
+    pub fn batch(&self, range: std::ops::Range<usize>) -> Result<Vec<TrajectorySample>> {
+        range.into_par_iter().map(|i| self.trajectory(i)).collect()
+    }
+
+    /// The whole set; `progress(done)` is called as trajectories finish.
+    pub fn generate(&self, progress: &(dyn Fn(usize) + Sync)) -> Result<Dataset> {
+        let n = self.spec.trajectories;
+        let chunk = 64;
+        let mut samples = Vec::with_capacity(n);
+        let mut start = 0;
+        while start < n {
+            let end = (start + chunk * rayon::current_num_threads()).min(n);
+            samples.extend(self.batch(start..end)?);
+            progress(end);
+            start = end;
+        }
+        Ok(Dataset {
+            spec: self.spec.clone(),
+            source: self.source.describe(),
+            samples,
+        })
+    }
+}

@@ -1,0 +1,23 @@
+//! # aoba-dataset
+//!
+//! Mobility and data sets: user trajectories on the street (the authors'
+//! kinematics), the train / val / test / long sets of the paper generated
+//! deterministically and in parallel from any channel source, streaming of
+//! batches, `.npz` storage that numpy reads, and a summary.
+
+#![deny(missing_docs)]
+
+pub mod error;
+pub mod generate;
+pub mod mobility;
+pub mod npz;
+pub mod sample;
+pub mod spec;
+pub mod summary;
+
+pub use error::{DatasetError, Result};
+pub use generate::DatasetGenerator;
+pub use mobility::{MobilityConfig, SpeedProfile, Trajectory};
+pub use sample::{Dataset, TrajectorySample};
+pub use spec::{DatasetKind, DatasetSpec, QueryInstants};
+pub use summary::Summary;

@@ -1,0 +1,245 @@
+//! User mobility (the authors' model, FACTS §3): a straight-line trajectory
+//! from a uniform start over user-grid rows 200..800 with a uniform heading,
+//! speed v and a constant acceleration drawn once in (0, 0.2 v); trajectories
+//! that leave rows 100..900 or the grid's width are redrawn. Constant speed
+//! and random acceleration are options; positions are exact or snapped to
+//! the grid.
+
+use crate::error::{DatasetError, Result};
+use aoba_channel::scene::UserGrid;
+use aoba_channel::Vec3;
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// How the speed evolves along a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum SpeedProfile {
+    /// The authors': constant acceleration drawn once, uniform in (0, `max_fraction` v) m/s^2.
+    UniformAcceleration {
+        /// Upper end of the acceleration as a fraction of v (0.2).
+        max_fraction: f64,
+    },
+    /// Constant speed v.
+    Constant,
+    /// Acceleration redrawn every `interval_s`, normal with `std_mps2`; speed kept >= 0.
+    RandomAcceleration {
+        /// Standard deviation of the acceleration (m/s^2).
+        std_mps2: f64,
+        /// How often it is redrawn (s).
+        interval_s: f64,
+    },
+}
+
+impl Default for SpeedProfile {
+    fn default() -> Self {
+        Self::UniformAcceleration { max_fraction: 0.2 }
+    }
+}
+
+/// Mobility settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MobilityConfig {
+    /// First and last user-grid row of the start position.
+    pub start_rows: [u32; 2],
+    /// The trajectory must stay within these rows (and all columns).
+    pub bound_rows: [u32; 2],
+    /// Speed profile.
+    pub profile: SpeedProfile,
+    /// Snap positions to the user grid (the authors did; the tracer needs not).
+    pub snap_to_grid: bool,
+    /// Give up after this many redraws.
+    pub max_attempts: u32,
+}
+
+impl Default for MobilityConfig {
+    fn default() -> Self {
+        Self {
+            start_rows: [200, 800],
+            bound_rows: [100, 900],
+            profile: SpeedProfile::default(),
+            snap_to_grid: false,
+            max_attempts: 1_000_000,
+        }
+    }
+}
+
+/// A drawn trajectory: straight line from `start` along `heading_rad`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trajectory {
+    /// Position at t = 0.
+    pub start: Vec3,
+    /// Heading (rad, from +x counter-clockwise).
+    pub heading_rad: f64,
+    /// Initial speed (m/s).
+    pub speed_mps: f64,
+    /// The constant acceleration (m/s^2; 0 for the random profile).
+    pub accel_mps2: f64,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Distance travelled at 1 ms steps, for the random-acceleration profile.
+    distance_table: Option<Vec<f64>>,
+    snap: Option<(f64, f64, f64)>,
+}
+
+/// Time step of tabulated trajectories (s).
+pub const SAMPLE_DT_S: f64 = 1e-3;
+
+impl Trajectory {
+    /// Distance travelled after `t` seconds.
+    pub fn distance(&self, t: f64) -> f64 {
+        match &self.distance_table {
+            None => self.speed_mps * t + 0.5 * self.accel_mps2 * t * t,
+            Some(tab) => {
+                let x = (t / SAMPLE_DT_S).clamp(0.0, (tab.len() - 1) as f64);
+                let i = (x.floor() as usize).min(tab.len() - 2);
+                let f = x - i as f64;
+                tab[i] * (1.0 - f) + tab[i + 1] * f
+            }
+        }
+    }
+
+    /// Exact (unsnapped) position at time `t`.
+    pub fn exact_position(&self, t: f64) -> Vec3 {
+        let d = self.distance(t);
+        self.start + Vec3::new(self.heading_rad.cos() * d, self.heading_rad.sin() * d, 0.0)
+    }
+
+    /// Position at time `t` (snapped to the grid when configured).
+    pub fn position(&self, t: f64) -> Vec3 {
+        let p = self.exact_position(t);
+        match self.snap {
+            None => p,
+            Some((x0, y0, s)) => Vec3::new(
+                x0 + ((p.x - x0) / s).round() * s,
+                y0 + ((p.y - y0) / s).round() * s,
+                p.z,
+            ),
+        }
+    }
+}
+
+impl MobilityConfig {
+    /// Check the rows against the grid and the profile's numbers.
+    pub fn validate(&self, grid: &UserGrid) -> Result<()> {
+        let rows_ok = |r: [u32; 2]| r[0] >= 1 && r[0] <= r[1] && r[1] <= grid.rows;
+        if !rows_ok(self.start_rows) || !rows_ok(self.bound_rows) {
+            return Err(DatasetError::config(
+                "mobility rows",
+                format!("start {:?}, bound {:?}", self.start_rows, self.bound_rows),
+                format!("must be 1 <= first <= last <= {}", grid.rows),
+            ));
+        }
+        if self.start_rows[0] < self.bound_rows[0] || self.start_rows[1] > self.bound_rows[1] {
+            return Err(DatasetError::config(
+                "mobility.start_rows",
+                format!("{:?}", self.start_rows),
+                "must lie inside bound_rows",
+            ));
+        }
+        match self.profile {
+            SpeedProfile::UniformAcceleration { max_fraction } if !(max_fraction >= 0.0) => Err(
+                DatasetError::config("profile.max_fraction", max_fraction, "must be >= 0"),
+            ),
+            SpeedProfile::RandomAcceleration {
+                std_mps2,
+                interval_s,
+            } if !(std_mps2 >= 0.0 && interval_s > 0.0) => Err(DatasetError::config(
+                "profile",
+                format!("std {std_mps2}, interval {interval_s}"),
+                "std must be >= 0 and interval > 0",
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    /// Draw a trajectory of `duration_s` at speed `speed_mps` on `grid`.
+    pub fn draw<R: Rng + ?Sized>(
+        &self,
+        grid: &UserGrid,
+        speed_mps: f64,
+        duration_s: f64,
+        rng: &mut R,
+    ) -> Result<Trajectory> {
+        let (xs, ys) = grid.region(self.start_rows[0], self.start_rows[1]);
+        let (xb, yb) = grid.region(self.bound_rows[0], self.bound_rows[1]);
+        let inside = |p: Vec3| p.x >= xb[0] && p.x <= xb[1] && p.y >= yb[0] && p.y <= yb[1];
+        for _ in 0..self.max_attempts {
+            let start = Vec3::new(
+                rng.random_range(xs[0]..=xs[1]),
+                rng.random_range(ys[0]..=ys[1]),
+                grid.height,
+            );
+            let heading_rad = rng.random_range(0.0..2.0 * PI);
+            let (accel, table) = match self.profile {
+                SpeedProfile::UniformAcceleration { max_fraction } => {
+                    (rng.random_range(0.0..=max_fraction * speed_mps), None)
+                }
+                SpeedProfile::Constant => (0.0, None),
+                SpeedProfile::RandomAcceleration {
+                    std_mps2,
+                    interval_s,
+                } => (
+                    0.0,
+                    Some(random_distance_table(
+                        speed_mps, std_mps2, interval_s, duration_s, rng,
+                    )),
+                ),
+            };
+            let traj = Trajectory {
+                start,
+                heading_rad,
+                speed_mps,
+                accel_mps2: accel,
+                duration_s,
+                distance_table: table,
+                snap: self.snap_to_grid.then_some((
+                    grid.first_column_x,
+                    grid.first_row_y,
+                    grid.spacing,
+                )),
+            };
+            // The path is a straight segment and the distance never
+            // decreases, so the two ends decide whether it stays inside.
+            if inside(traj.exact_position(0.0)) && inside(traj.exact_position(duration_s)) {
+                return Ok(traj);
+            }
+        }
+        Err(DatasetError::config(
+            "speed_mps",
+            speed_mps,
+            format!(
+                "no trajectory of {duration_s} s stays inside rows {:?} after {} draws",
+                self.bound_rows, self.max_attempts
+            ),
+        ))
+    }
+}
+
+fn random_distance_table<R: Rng + ?Sized>(
+    v0: f64,
+    std: f64,
+    interval: f64,
+    duration: f64,
+    rng: &mut R,
+) -> Vec<f64> {
+    let n = (duration / SAMPLE_DT_S).ceil() as usize + 1;
+    let per = ((interval / SAMPLE_DT_S).round() as usize).max(1);
+    let mut out = Vec::with_capacity(n + 1);
+    let (mut d, mut v, mut a) = (0.0, v0, 0.0);
+    out.push(0.0);
+    for i in 0..n {
+        if i % per == 0 {
+            let z: f64 = StandardNormal.sample(rng);
+            a = std * z;
+        }
+        let v_next = (v + a * SAMPLE_DT_S).max(0.0);
+        d += 0.5 * (v + v_next) * SAMPLE_DT_S;
+        v = v_next;
+        out.push(d);
+    }
+    out
+}

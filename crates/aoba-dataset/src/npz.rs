@@ -1,0 +1,233 @@
+//! Data sets as `.npz` files numpy reads (`np.load`), written atomically
+//! (temporary file + rename). Layout (N trajectories, P periods, I instants
+//! per period = pilot + queries, Q beams):
+//!
+//! | array | shape | dtype |
+//! |---|---|---|
+//! | `positions` | N, P, I, 3 | f64 (m) |
+//! | `times_s` | N, P, I | f64 |
+//! | `tau` | N, P, I | f64 (fraction of T; 0 = pilot) |
+//! | `best_beam` | N, P, I | i64 |
+//! | `beam_gains` | N, P, I, Q | f32, noise-free `\|h^T f_q\|^2` (channel units) |
+//! | `num_paths` | N, P, I | u8 |
+//! | `los` | N, P, I | bool |
+//! | `pilots_re`, `pilots_im` | N, P, Q | f32, noisy pilot of each period start |
+//! | `noise_variance` | N, P | f64 |
+//! | `speed_mps`, `accel_mps2`, `heading_rad` | N | f64 |
+//! | `spec_json` | bytes | u8, the `DatasetSpec` as JSON plus the channel source |
+
+use crate::error::{DatasetError, Result};
+use crate::sample::{Dataset, TrajectorySample};
+use crate::spec::DatasetSpec;
+use ndarray::{ArrayD, IxDyn};
+use ndarray_npy::{NpzReader, NpzWriter, ReadableElement, WritableElement};
+use std::fs::File;
+use std::path::Path;
+
+fn add<T: WritableElement>(
+    w: &mut NpzWriter<File>,
+    path: &Path,
+    name: &str,
+    shape: &[usize],
+    data: Vec<T>,
+) -> Result<()> {
+    let a = ArrayD::from_shape_vec(IxDyn(shape), data)
+        .map_err(|e| DatasetError::file(path, format!("array `{name}`: {e}")))?;
+    w.add_array(name, &a)
+        .map_err(|e| DatasetError::file(path, format!("writing `{name}`: {e}")))
+}
+
+fn gather<T: Clone>(d: &Dataset, f: impl Fn(&TrajectorySample) -> &[T]) -> Vec<T> {
+    d.samples
+        .iter()
+        .flat_map(|s| f(s).iter().cloned())
+        .collect()
+}
+
+/// Write `d` to `path` (compressed with deflate when `compress`).
+pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
+    let n = d.samples.len();
+    let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
+    let dir = path
+        .parent()
+        .filter(|x| !x.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| DatasetError::file(dir, e))?;
+    let tmp = dir.join(format!(
+        ".{}.{}.tmp",
+        path.file_name()
+            .and_then(|s| s.to_str())
+            .unwrap_or("set.npz"),
+        std::process::id()
+    ));
+    let file = File::create(&tmp).map_err(|e| DatasetError::file(&tmp, e))?;
+    let mut w = if compress {
+        NpzWriter::new_compressed(file)
+    } else {
+        NpzWriter::new(file)
+    };
+    let pos: Vec<f64> = d
+        .samples
+        .iter()
+        .flat_map(|s| s.positions.iter().flat_map(|x| x.iter().copied()))
+        .collect();
+    add(&mut w, &tmp, "positions", &[n, p, i, 3], pos)?;
+    add(
+        &mut w,
+        &tmp,
+        "times_s",
+        &[n, p, i],
+        gather(d, |s| &s.times_s),
+    )?;
+    add(&mut w, &tmp, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
+    let best: Vec<i64> = gather(d, |s| &s.best_beam)
+        .into_iter()
+        .map(i64::from)
+        .collect();
+    add(&mut w, &tmp, "best_beam", &[n, p, i], best)?;
+    add(
+        &mut w,
+        &tmp,
+        "beam_gains",
+        &[n, p, i, q],
+        gather(d, |s| &s.beam_gains),
+    )?;
+    add(
+        &mut w,
+        &tmp,
+        "num_paths",
+        &[n, p, i],
+        gather(d, |s| &s.num_paths),
+    )?;
+    add(&mut w, &tmp, "los", &[n, p, i], gather(d, |s| &s.los))?;
+    add(
+        &mut w,
+        &tmp,
+        "pilots_re",
+        &[n, p, q],
+        gather(d, |s| &s.pilots_re),
+    )?;
+    add(
+        &mut w,
+        &tmp,
+        "pilots_im",
+        &[n, p, q],
+        gather(d, |s| &s.pilots_im),
+    )?;
+    add(
+        &mut w,
+        &tmp,
+        "noise_variance",
+        &[n, p],
+        gather(d, |s| &s.noise_variance),
+    )?;
+    let per = |f: fn(&TrajectorySample) -> f64| d.samples.iter().map(f).collect::<Vec<f64>>();
+    add(&mut w, &tmp, "speed_mps", &[n], per(|s| s.speed_mps))?;
+    add(&mut w, &tmp, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
+    add(&mut w, &tmp, "heading_rad", &[n], per(|s| s.heading_rad))?;
+    let meta = serde_json::json!({ "spec": d.spec, "source": d.source, "format": 1 });
+    let bytes = serde_json::to_vec(&meta).expect("spec serialises");
+    add(&mut w, &tmp, "spec_json", &[bytes.len()], bytes)?;
+    let f = w.finish().map_err(|e| DatasetError::file(&tmp, e))?;
+    f.sync_all().map_err(|e| DatasetError::file(&tmp, e))?;
+    std::fs::rename(&tmp, path)
+        .map_err(|e| DatasetError::file(path, format!("renaming {}: {e}", tmp.display())))
+}
+
+fn read<T: ReadableElement>(
+    r: &mut NpzReader<File>,
+    path: &Path,
+    name: &str,
+    shape: &[usize],
+) -> Result<Vec<T>> {
+    let a: ArrayD<T> = r
+        .by_name(name)
+        .map_err(|e| DatasetError::file(path, format!("array `{name}`: {e}")))?;
+    if a.shape() != shape {
+        return Err(DatasetError::file(
+            path,
+            format!(
+                "array `{name}` has shape {:?}, expected {shape:?}",
+                a.shape()
+            ),
+        ));
+    }
+    Ok(a.into_iter().collect())
+}
+
+/// Read a data set written by [`write_npz`].
+pub fn read_npz(path: &Path) -> Result<Dataset> {
+    let f = File::open(path).map_err(|e| DatasetError::file(path, e))?;
+    let mut r =
+        NpzReader::new(f).map_err(|e| DatasetError::file(path, format!("not an npz file: {e}")))?;
+    let meta_bytes: ArrayD<u8> = r.by_name("spec_json").map_err(|e| {
+        DatasetError::file(
+            path,
+            format!("not an aoba data set (array `spec_json`: {e})"),
+        )
+    })?;
+    let meta: serde_json::Value = serde_json::from_slice(meta_bytes.as_slice().unwrap_or(&[]))
+        .map_err(|e| DatasetError::file(path, format!("spec_json: {e}")))?;
+    let spec: DatasetSpec = serde_json::from_value(meta["spec"].clone())
+        .map_err(|e| DatasetError::file(path, format!("spec_json.spec: {e}")))?;
+    let source = meta["source"].as_str().unwrap_or("").to_string();
+    let speed: Vec<f64> = {
+        let a: ArrayD<f64> = r
+            .by_name("speed_mps")
+            .map_err(|e| DatasetError::file(path, format!("array `speed_mps`: {e}")))?;
+        a.into_iter().collect()
+    };
+    let n = speed.len();
+    let (p, i, q) = (spec.periods, spec.instants_per_period(), spec.beams);
+    let positions: Vec<f64> = read(&mut r, path, "positions", &[n, p, i, 3])?;
+    let times: Vec<f64> = read(&mut r, path, "times_s", &[n, p, i])?;
+    let tau: Vec<f64> = read(&mut r, path, "tau", &[n, p, i])?;
+    let best: Vec<i64> = read(&mut r, path, "best_beam", &[n, p, i])?;
+    let gains: Vec<f32> = read(&mut r, path, "beam_gains", &[n, p, i, q])?;
+    let num_paths: Vec<u8> = read(&mut r, path, "num_paths", &[n, p, i])?;
+    let los: Vec<bool> = read(&mut r, path, "los", &[n, p, i])?;
+    let pre: Vec<f32> = read(&mut r, path, "pilots_re", &[n, p, q])?;
+    let pim: Vec<f32> = read(&mut r, path, "pilots_im", &[n, p, q])?;
+    let nv: Vec<f64> = read(&mut r, path, "noise_variance", &[n, p])?;
+    let accel: Vec<f64> = read(&mut r, path, "accel_mps2", &[n])?;
+    let heading: Vec<f64> = read(&mut r, path, "heading_rad", &[n])?;
+    if let Some(b) = best.iter().find(|&&b| b < 0 || b as usize >= q) {
+        return Err(DatasetError::file(
+            path,
+            format!("best_beam {b} outside 0..{q}"),
+        ));
+    }
+    let (pi, piq, pq) = (p * i, p * i * q, p * q);
+    let samples = (0..n)
+        .map(|k| TrajectorySample {
+            index: k,
+            speed_mps: speed[k],
+            accel_mps2: accel[k],
+            heading_rad: heading[k],
+            periods: p,
+            instants: i,
+            beams: q,
+            times_s: times[k * pi..(k + 1) * pi].to_vec(),
+            tau: tau[k * pi..(k + 1) * pi].to_vec(),
+            positions: positions[k * pi * 3..(k + 1) * pi * 3]
+                .chunks(3)
+                .map(|c| [c[0], c[1], c[2]])
+                .collect(),
+            beam_gains: gains[k * piq..(k + 1) * piq].to_vec(),
+            best_beam: best[k * pi..(k + 1) * pi]
+                .iter()
+                .map(|&b| b as u16)
+                .collect(),
+            num_paths: num_paths[k * pi..(k + 1) * pi].to_vec(),
+            los: los[k * pi..(k + 1) * pi].to_vec(),
+            pilots_re: pre[k * pq..(k + 1) * pq].to_vec(),
+            pilots_im: pim[k * pq..(k + 1) * pq].to_vec(),
+            noise_variance: nv[k * p..(k + 1) * p].to_vec(),
+        })
+        .collect();
+    Ok(Dataset {
+        spec,
+        source,
+        samples,
+    })
+}

@@ -1,0 +1,224 @@
+//! What a data set is: kind (train / val / test / long), number of
+//! trajectories and periods, the query instants inside each period, speeds,
+//! seed, mobility, noise and the array/codebook. Serialisable, so every set
+//! carries the settings that made it.
+
+use crate::error::{DatasetError, Result};
+use crate::mobility::MobilityConfig;
+use aoba_channel::{CodebookKind, NoiseModel};
+use serde::{Deserialize, Serialize};
+
+/// The four kinds of the paper's protocol.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DatasetKind {
+    /// 1 s trajectories, 9 query instants per period at sorted uniform random offsets.
+    Train,
+    /// Query instants tau = 0.1 .. 0.9.
+    Val,
+    /// Query instants tau = 0.01 .. 0.99.
+    Test,
+    /// 4 s trajectories (40 periods), tau = 0.01 .. 0.99.
+    Long,
+}
+
+impl std::str::FromStr for DatasetKind {
+    type Err = DatasetError;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "train" => Ok(Self::Train),
+            "val" => Ok(Self::Val),
+            "test" => Ok(Self::Test),
+            "long" => Ok(Self::Long),
+            _ => Err(DatasetError::config(
+                "kind",
+                s,
+                "expected train, val, test or long",
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for DatasetKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Train => "train",
+            Self::Val => "val",
+            Self::Test => "test",
+            Self::Long => "long",
+        })
+    }
+}
+
+/// Query instants inside a period, as fractions tau of the period.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum QueryInstants {
+    /// `count` sorted uniform random offsets in (0, 1), drawn per period.
+    RandomSorted {
+        /// Instants per period.
+        count: usize,
+    },
+    /// The same offsets in every period.
+    Fixed {
+        /// Offsets in (0, 1), increasing.
+        taus: Vec<f64>,
+    },
+}
+
+impl QueryInstants {
+    /// Offsets `step, 2 step, ..., (n) step`, e.g. `grid(99)` = 0.01 .. 0.99.
+    pub fn grid(n: usize) -> Self {
+        let step = 1.0 / (n + 1) as f64;
+        Self::Fixed {
+            taus: (1..=n).map(|k| k as f64 * step).collect(),
+        }
+    }
+    /// Number of instants per period.
+    pub fn count(&self) -> usize {
+        match self {
+            Self::RandomSorted { count } => *count,
+            Self::Fixed { taus } => taus.len(),
+        }
+    }
+}
+
+/// Full description of a data set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DatasetSpec {
+    /// Kind (sets the defaults below).
+    pub kind: DatasetKind,
+    /// Number of trajectories.
+    pub trajectories: usize,
+    /// Alignment periods per trajectory (pilots).
+    pub periods: usize,
+    /// Alignment period T (s).
+    pub period_s: f64,
+    /// Query instants per period.
+    pub queries: QueryInstants,
+    /// Speeds (m/s); trajectory `i` moves at `speeds_mps[i % len]`.
+    pub speeds_mps: Vec<f64>,
+    /// Seed of every random draw of the set.
+    pub seed: u64,
+    /// Mobility.
+    pub mobility: MobilityConfig,
+    /// Pilot noise.
+    pub noise: NoiseModel,
+    /// Codebook size Q.
+    pub beams: usize,
+    /// BS antennas M.
+    pub elements: usize,
+    /// Element spacing in wavelengths.
+    pub spacing_wavelengths: f64,
+    /// Codebook form.
+    pub codebook: CodebookKind,
+}
+
+impl DatasetSpec {
+    /// The paper's defaults for `kind` at one speed.
+    pub fn new(kind: DatasetKind, speed_mps: f64, seed: u64) -> Self {
+        let (trajectories, periods, queries) = match kind {
+            DatasetKind::Train => (10_240, 10, QueryInstants::RandomSorted { count: 9 }),
+            DatasetKind::Val => (2_560, 10, QueryInstants::grid(9)),
+            DatasetKind::Test => (2_560, 10, QueryInstants::grid(99)),
+            DatasetKind::Long => (512, 40, QueryInstants::grid(99)),
+        };
+        Self {
+            kind,
+            trajectories,
+            periods,
+            period_s: 0.1,
+            queries,
+            speeds_mps: vec![speed_mps],
+            seed,
+            mobility: MobilityConfig::default(),
+            noise: NoiseModel::default(),
+            beams: 64,
+            elements: 64,
+            spacing_wavelengths: 0.5,
+            codebook: CodebookKind::Centered,
+        }
+    }
+
+    /// Instants stored per period: the pilot plus the queries.
+    pub fn instants_per_period(&self) -> usize {
+        1 + self.queries.count()
+    }
+
+    /// Duration of a trajectory (s).
+    pub fn duration_s(&self) -> f64 {
+        self.periods as f64 * self.period_s
+    }
+
+    /// Check every field.
+    pub fn validate(&self) -> Result<()> {
+        if self.trajectories == 0 {
+            return Err(DatasetError::config(
+                "trajectories",
+                self.trajectories,
+                "must be positive",
+            ));
+        }
+        if self.periods == 0 {
+            return Err(DatasetError::config(
+                "periods",
+                self.periods,
+                "must be positive",
+            ));
+        }
+        if !(self.period_s > 0.0 && self.period_s.is_finite()) {
+            return Err(DatasetError::config(
+                "period_s",
+                self.period_s,
+                "must be positive",
+            ));
+        }
+        if self.speeds_mps.is_empty()
+            || self
+                .speeds_mps
+                .iter()
+                .any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err(DatasetError::config(
+                "speeds_mps",
+                format!("{:?}", self.speeds_mps),
+                "need one or more speeds >= 0",
+            ));
+        }
+        match &self.queries {
+            QueryInstants::RandomSorted { count } if *count == 0 => {
+                return Err(DatasetError::config(
+                    "queries.count",
+                    count,
+                    "must be positive",
+                ))
+            }
+            QueryInstants::Fixed { taus } => {
+                if taus.is_empty()
+                    || taus.iter().any(|t| !(*t > 0.0 && *t < 1.0))
+                    || taus.windows(2).any(|w| w[1] <= w[0])
+                {
+                    return Err(DatasetError::config(
+                        "queries.taus",
+                        format!("{taus:?}"),
+                        "need increasing offsets in (0, 1)",
+                    ));
+                }
+            }
+            _ => {}
+        }
+        if self.beams == 0 || self.elements == 0 {
+            return Err(DatasetError::config(
+                "beams/elements",
+                format!("{}/{}", self.beams, self.elements),
+                "must be positive",
+            ));
+        }
+        if self.beams > u16::MAX as usize {
+            return Err(DatasetError::config("beams", self.beams, "at most 65535"));
+        }
+        self.noise.validate()?;
+        Ok(())
+    }
+}
