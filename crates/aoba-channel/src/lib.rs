@@ -20,11 +20,14 @@
 //! ```
 
 #![deny(missing_docs)]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod angles;
 pub mod array;
 pub mod channel;
 pub mod codebook;
+pub mod deepmimo;
 pub mod error;
 pub mod geometry;
 pub mod material;

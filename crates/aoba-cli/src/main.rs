@@ -21,6 +21,8 @@ enum Command {
     Trace(cmd::trace::TraceArgs),
     /// Summarise a scene and draw its top view (PNG and SVG).
     Scene(cmd::scene::SceneArgs),
+    /// Generate a data set (train / val / test / long) as .npz.
+    Dataset(cmd::dataset::DatasetArgs),
     /// Benchmarks that print figures (positions per second, ...).
     Bench(cmd::bench::BenchArgs),
 }
@@ -36,6 +38,7 @@ fn main() {
     let result = match cli.command {
         Command::Trace(a) => cmd::trace::run(a),
         Command::Scene(a) => cmd::scene::run(a),
+        Command::Dataset(a) => cmd::dataset::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };
     if let Err(e) = result {

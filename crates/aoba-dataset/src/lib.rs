@@ -6,6 +6,8 @@
 //! batches, `.npz` storage that numpy reads, and a summary.
 
 #![deny(missing_docs)]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod error;
 pub mod generate;

@@ -194,17 +194,16 @@ impl DatasetSpec {
                     "must be positive",
                 ))
             }
-            QueryInstants::Fixed { taus } => {
+            QueryInstants::Fixed { taus }
                 if taus.is_empty()
                     || taus.iter().any(|t| !(*t > 0.0 && *t < 1.0))
-                    || taus.windows(2).any(|w| w[1] <= w[0])
-                {
-                    return Err(DatasetError::config(
-                        "queries.taus",
-                        format!("{taus:?}"),
-                        "need increasing offsets in (0, 1)",
-                    ));
-                }
+                    || taus.windows(2).any(|w| w[1] <= w[0]) =>
+            {
+                return Err(DatasetError::config(
+                    "queries.taus",
+                    format!("{taus:?}"),
+                    "need increasing offsets in (0, 1)",
+                ));
             }
             _ => {}
         }

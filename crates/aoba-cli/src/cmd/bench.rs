@@ -1,9 +1,11 @@
 //! `aoba bench`: benchmarks that print figures. `aoba bench trace` measures
 //! ray-tracing throughput (positions per second) on a scene.
 
+use crate::cmd::dataset::SourceArgs;
 use crate::common::load_scene;
 use anyhow::{bail, Result};
 use aoba_channel::{TraceConfig, Tracer, Vec3};
+use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
 use clap::{Args, Subcommand};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -39,6 +41,20 @@ enum BenchWhat {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Trajectories per second of data-set generation (train and test kinds).
+    Dataset {
+        #[command(flatten)]
+        source: SourceArgs,
+        /// Trajectories per timed run.
+        #[arg(long, default_value_t = 256)]
+        trajectories: usize,
+        /// Speed (m/s).
+        #[arg(long, default_value_t = 10.0)]
+        speed: f64,
+        /// Repetitions (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        repeats: usize,
+    },
 }
 
 /// Run `aoba bench`.
@@ -52,6 +68,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
             repeats,
             seed,
         } => bench_trace(&scenario, bs, max_order, positions, repeats.max(1), seed),
+        BenchWhat::Dataset {
+            source,
+            trajectories,
+            speed,
+            repeats,
+        } => bench_dataset(&source, trajectories, speed, repeats.max(1)),
     }
 }
 
@@ -139,5 +161,36 @@ fn bench_trace(
         n as f64 / m,
         m / n as f64 * 1e6
     );
+    Ok(())
+}
+
+fn bench_dataset(source: &SourceArgs, n: usize, speed: f64, repeats: usize) -> Result<()> {
+    let (src, grid) = source.build()?;
+    println!(
+        "aoba bench dataset: {n} trajectories at {speed} m/s, {} threads, {}",
+        rayon::current_num_threads(),
+        src.describe()
+    );
+    for kind in [DatasetKind::Train, DatasetKind::Test] {
+        let mut times = Vec::new();
+        for r in 0..repeats {
+            let mut spec = DatasetSpec::new(kind, speed, 1000 + r as u64);
+            spec.trajectories = n;
+            let gen = DatasetGenerator::new(spec.clone(), src.clone(), grid.clone())?;
+            let t = Instant::now();
+            std::hint::black_box(gen.generate(&|_| {})?);
+            times.push(t.elapsed().as_secs_f64());
+        }
+        let m = median(times);
+        let spec = DatasetSpec::new(kind, speed, 0);
+        println!(
+            "  {kind:<5}: {:>8.1} trajectories/s ({} periods x {} instants); the paper's {} trajectories: ~{:.0} s",
+            n as f64 / m,
+            spec.periods,
+            spec.instants_per_period(),
+            spec.trajectories,
+            spec.trajectories as f64 * m / n as f64
+        );
+    }
     Ok(())
 }

@@ -1,0 +1,188 @@
+//! `aoba dataset`: generate a train / val / test / long set with a progress
+//! bar, write it as `.npz` (atomically) and print its summary.
+
+use crate::common::load_scene;
+use anyhow::{bail, Context, Result};
+use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
+use aoba_channel::{CodebookKind, LinkBudget, NoiseModel, PathSource, TraceConfig, Tracer};
+use aoba_dataset::npz::write_npz;
+use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, SpeedProfile, Summary};
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Speed profile choice on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Profile {
+    /// Acceleration drawn once, uniform in (0, 0.2 v) (the authors').
+    Authors,
+    /// Constant speed.
+    Constant,
+    /// Acceleration redrawn every 100 ms, normal with std 0.2 v m/s^2.
+    Random,
+}
+
+/// Arguments shared by every command that builds a data-set generator.
+#[derive(Args, Clone)]
+pub struct SourceArgs {
+    /// Built-in scenario name (`o1`) or a scene TOML file (its user grid is where users move).
+    #[arg(long, default_value = "o1")]
+    pub scenario: String,
+    /// Base station id.
+    #[arg(long, default_value_t = 1)]
+    pub bs: u32,
+    /// Take channels from a DeepMIMO v4 scenario folder (nearest grid user) instead of the ray tracer.
+    #[arg(long)]
+    pub deepmimo: Option<PathBuf>,
+    /// Paths kept per position.
+    #[arg(long, default_value_t = 5)]
+    pub max_paths: usize,
+    /// Highest reflection order of the ray tracer.
+    #[arg(long, default_value_t = 3)]
+    pub max_order: usize,
+}
+
+impl SourceArgs {
+    /// Build the path source and return it with the user grid.
+    pub fn build(&self) -> Result<(Arc<dyn PathSource>, aoba_channel::scene::UserGrid)> {
+        let scene = load_scene(&self.scenario)?;
+        let grid = scene.user_grid.clone().with_context(|| {
+            format!("scene `{}` has no [user_grid] to move users on", scene.name)
+        })?;
+        let source: Arc<dyn PathSource> = match &self.deepmimo {
+            Some(dir) => Arc::new(DeepMimoScenario::open(
+                dir,
+                &DeepMimoSelection {
+                    max_paths: self.max_paths,
+                    ..DeepMimoSelection::default()
+                },
+            )?),
+            None => Arc::new(Tracer::new(
+                scene,
+                self.bs,
+                TraceConfig {
+                    max_paths: self.max_paths,
+                    max_order: self.max_order,
+                    ..TraceConfig::default()
+                },
+            )?),
+        };
+        Ok((source, grid))
+    }
+}
+
+/// Arguments of `aoba dataset`.
+#[derive(Args)]
+pub struct DatasetArgs {
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Kind of set.
+    #[arg(long, default_value = "train")]
+    kind: DatasetKind,
+    /// Speed(s) in m/s, comma separated; trajectory i uses speed i mod count.
+    #[arg(long, value_delimiter = ',', default_value = "10")]
+    speed: Vec<f64>,
+    /// Number of trajectories [default: the paper's for the kind].
+    #[arg(long)]
+    trajectories: Option<usize>,
+    /// Periods per trajectory [default: 10, or 40 for `long`].
+    #[arg(long)]
+    periods: Option<usize>,
+    /// Seed of every random draw.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Speed profile.
+    #[arg(long, value_enum, default_value = "authors")]
+    profile: Profile,
+    /// Snap positions to the 0.2 m user grid (as the authors did).
+    #[arg(long)]
+    snap: bool,
+    /// Fixed SNR on the best beam (dB) instead of the link budget.
+    #[arg(long, allow_hyphen_values = true)]
+    snr: Option<f64>,
+    /// No pilot noise.
+    #[arg(long, conflicts_with = "snr")]
+    noiseless: bool,
+    /// Transmit power (dBm) of the link budget.
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    tx_power_dbm: f64,
+    /// Codebook form.
+    #[arg(long, default_value = "centered")]
+    codebook: CodebookKind,
+    /// Output file.
+    #[arg(long)]
+    out: PathBuf,
+    /// Compress the npz (deflate).
+    #[arg(long)]
+    compress: bool,
+}
+
+/// Build the spec from the arguments.
+fn spec_of(a: &DatasetArgs) -> DatasetSpec {
+    let mut spec = DatasetSpec::new(a.kind, a.speed[0], a.seed);
+    spec.speeds_mps = a.speed.clone();
+    if let Some(n) = a.trajectories {
+        spec.trajectories = n;
+    }
+    if let Some(p) = a.periods {
+        spec.periods = p;
+    }
+    spec.mobility.snap_to_grid = a.snap;
+    spec.mobility.profile = match a.profile {
+        Profile::Authors => SpeedProfile::default(),
+        Profile::Constant => SpeedProfile::Constant,
+        Profile::Random => SpeedProfile::RandomAcceleration {
+            std_mps2: 0.2 * a.speed[0],
+            interval_s: 0.1,
+        },
+    };
+    spec.noise = match (a.snr, a.noiseless) {
+        (Some(snr_db), _) => NoiseModel::Snr { snr_db },
+        (None, true) => NoiseModel::Noiseless,
+        _ => NoiseModel::LinkBudget(LinkBudget {
+            tx_power_dbm: a.tx_power_dbm,
+            ..LinkBudget::default()
+        }),
+    };
+    spec.codebook = a.codebook;
+    spec
+}
+
+/// Run `aoba dataset`.
+pub fn run(a: DatasetArgs) -> Result<()> {
+    if a.out.extension().and_then(|e| e.to_str()) != Some("npz") {
+        bail!("--out {}: the file name must end in .npz", a.out.display());
+    }
+    let (source, grid) = a.source.build()?;
+    let spec = spec_of(&a);
+    let n = spec.trajectories;
+    let gen = DatasetGenerator::new(spec, source, grid)?;
+    let bar = ProgressBar::new(n as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{spinner} {msg} [{bar:30}] {pos}/{len} trajectories, {elapsed} elapsed, eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(format!("{} set", a.kind));
+    let t0 = std::time::Instant::now();
+    let d = gen.generate(&|done| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
+    let secs = t0.elapsed().as_secs_f64();
+    write_npz(&d, &a.out, a.compress)?;
+    println!(
+        "wrote {} ({} {} trajectories, {} periods x {} instants, {} beams) in {:.1} s ({:.0} trajectories/s)",
+        a.out.display(),
+        n,
+        a.kind,
+        d.spec.periods,
+        d.spec.instants_per_period(),
+        d.spec.beams,
+        secs,
+        n as f64 / secs
+    );
+    println!("{}", Summary::of(&d));
+    Ok(())
+}
