@@ -2,7 +2,9 @@
 
 use crate::common::{load_scene, parse_at};
 use crate::scene_plot::{render, Overlay};
-use anyhow::Result;
+use anyhow::{Context, Result};
+use aoba_dataset::MobilityConfig;
+use rand::SeedableRng;
 use aoba_channel::{TraceConfig, Tracer};
 use clap::Args;
 use std::path::PathBuf;
@@ -28,6 +30,18 @@ pub struct SceneArgs {
     /// Mark user-grid rows FIRST..LAST as the active region.
     #[arg(long, num_args = 2, value_names = ["FIRST", "LAST"], default_values_t = [100, 900])]
     rows: Vec<u32>,
+    /// Draw this many example trajectories (the authors' mobility model).
+    #[arg(long, default_value_t = 0)]
+    trajectories: usize,
+    /// Speed of the example trajectories (m/s).
+    #[arg(long, default_value_t = 20.0)]
+    speed: f64,
+    /// Duration of the example trajectories (s).
+    #[arg(long, default_value_t = 4.0)]
+    duration: f64,
+    /// Seed of the example trajectories.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
     /// Picture width in pixels.
     #[arg(long, default_value_t = 900)]
     width: u32,
@@ -56,6 +70,27 @@ pub fn run(a: SceneArgs) -> Result<()> {
         }
         None => Vec::new(),
     };
+    let mut trajectories = Vec::new();
+    if a.trajectories > 0 {
+        let grid = scene
+            .user_grid
+            .as_ref()
+            .context("--trajectories needs a scene with a [user_grid]")?;
+        let mobility = MobilityConfig::default();
+        mobility.validate(grid)?;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
+        for _ in 0..a.trajectories {
+            let t = mobility.draw(grid, a.speed, a.duration, &mut rng)?;
+            trajectories.push(
+                (0..=100)
+                    .map(|k| {
+                        let p = t.position(a.duration * k as f64 / 100.0);
+                        (p.x, p.y)
+                    })
+                    .collect(),
+            );
+        }
+    }
     let prefix = a
         .out
         .clone()
@@ -65,7 +100,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
     let ov = Overlay {
         highlight_bs: Some(a.bs),
         paths: &paths,
-        trajectories: &[],
+        trajectories: &trajectories,
         active_rows: Some((a.rows[0], a.rows[1])),
     };
     render(&scene, &ov, &png, &svg, a.width)?;
