@@ -3,10 +3,10 @@
 use crate::common::{load_scene, parse_at};
 use crate::scene_plot::{render, Overlay};
 use anyhow::{Context, Result};
-use aoba_dataset::MobilityConfig;
-use rand::SeedableRng;
 use aoba_channel::{TraceConfig, Tracer};
+use aoba_dataset::MobilityConfig;
 use clap::Args;
+use rand::SeedableRng;
 use std::path::PathBuf;
 
 /// Arguments of `aoba scene`.

@@ -1,0 +1,281 @@
+//! The online protocol: `BeamAligner` runs one trajectory period by period.
+//! Each alignment stage probes all Q beams (scan) or a candidate set of S
+//! beams (track), receives the noisy pilots, asks the predictor for the beam
+//! of every query instant of the period, and reports beams used and probed.
+//! It uses only what a base station and user know (measured pilots, the
+//! power received on the data beam); the authors' genie choices (candidate
+//! centre and direction from true labels, switching on the true gain) are a
+//! labelled ablation that needs a [`Genie`].
+
+use crate::candidates::{candidate_set, CandidateStrategy, Direction};
+use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::stage::{Environment, Genie, Mode, Stage};
+use crate::switching::{GainSource, Switcher, SwitchingRule};
+use serde::{Deserialize, Serialize};
+
+/// Where the candidate centre comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CentreRule {
+    /// The strongest measured beam of the last stage.
+    MeasuredStrongest,
+    /// The beam predicted for the last instant of the previous period.
+    LastPredicted,
+}
+
+/// Settings of the aligner.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlignerConfig {
+    /// Candidate strategy in tracking mode.
+    pub strategy: CandidateStrategy,
+    /// Candidate beams S.
+    pub tracking_beams: usize,
+    /// Mode switching rule.
+    pub switching: SwitchingRule,
+    /// Candidate centre.
+    pub centre: CentreRule,
+    /// Ablation: centre and direction from the true best beams (the authors' code).
+    pub genie_candidates: bool,
+}
+
+impl Default for AlignerConfig {
+    fn default() -> Self {
+        Self {
+            strategy: CandidateStrategy::Uneven { j0: 2 },
+            tracking_beams: 11,
+            switching: SwitchingRule::Periodic { every: 4 },
+            centre: CentreRule::MeasuredStrongest,
+            genie_candidates: false,
+        }
+    }
+}
+
+impl AlignerConfig {
+    /// True when running this configuration reads ground truth.
+    pub fn needs_genie(&self) -> bool {
+        self.genie_candidates
+            || matches!(
+                self.switching,
+                SwitchingRule::Adaptive {
+                    gain: GainSource::Genie
+                }
+            )
+    }
+}
+
+/// What happened in one period.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PeriodRecord {
+    /// Mode of its alignment stage.
+    pub mode: Mode,
+    /// Probed beams.
+    pub probed: Vec<usize>,
+    /// Query instants (fractions of T).
+    pub taus: Vec<f64>,
+    /// Beam used at each query instant.
+    pub beams: Vec<usize>,
+    /// The gain fed to the switching rule at the end of the period.
+    pub switching_gain: f64,
+}
+
+/// A whole trajectory.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRecord {
+    /// Codebook size Q.
+    pub codebook_beams: usize,
+    /// Whether ground truth was read (genie ablation or oracle).
+    pub used_genie: bool,
+    /// Periods in order.
+    pub periods: Vec<PeriodRecord>,
+}
+
+impl RunRecord {
+    /// Training overhead: beams probed over `Q x periods` (full scan every T = 1).
+    pub fn overhead(&self) -> f64 {
+        let probed: usize = self.periods.iter().map(|p| p.probed.len()).sum();
+        probed as f64 / (self.codebook_beams * self.periods.len()).max(1) as f64
+    }
+    /// Overhead without the first stage (the initial acquisition scan that
+    /// every run needs): `S / Q` for a run that only tracks.
+    pub fn overhead_after_acquisition(&self) -> f64 {
+        let probed: usize = self.periods.iter().skip(1).map(|p| p.probed.len()).sum();
+        probed as f64 / (self.codebook_beams * self.periods.len().saturating_sub(1)).max(1) as f64
+    }
+    /// Number of scan stages.
+    pub fn scans(&self) -> usize {
+        self.periods.iter().filter(|p| p.mode == Mode::Scan).count()
+    }
+}
+
+/// Errors of a run.
+#[derive(Debug, thiserror::Error)]
+pub enum AlignError {
+    /// The configuration or predictor reads ground truth but no genie was given.
+    #[error("{0} reads ground truth (a genie ablation): pass a genie to run it")]
+    GenieRequired(String),
+    /// The predictor returned the wrong number of beams or a beam outside the codebook.
+    #[error("predictor `{name}` returned {got} beams for {want} instants (or a beam >= {q})")]
+    BadPrediction {
+        /// Predictor name.
+        name: String,
+        /// Beams returned.
+        got: usize,
+        /// Instants asked.
+        want: usize,
+        /// Codebook size.
+        q: usize,
+    },
+}
+
+/// Runs trajectories through the protocol with one predictor.
+pub struct BeamAligner<'a> {
+    config: AlignerConfig,
+    predictor: &'a mut dyn BeamPredictor,
+}
+
+impl<'a> BeamAligner<'a> {
+    /// An aligner with `predictor`.
+    pub fn new(config: AlignerConfig, predictor: &'a mut dyn BeamPredictor) -> Self {
+        Self { config, predictor }
+    }
+
+    /// Run one trajectory. `genie` must be `Some` exactly when the
+    /// configuration or the predictor reads ground truth; otherwise it is
+    /// never consulted.
+    pub fn run(
+        &mut self,
+        env: &mut dyn Environment,
+        genie: Option<&dyn Genie>,
+    ) -> Result<RunRecord, AlignError> {
+        let cfg = &self.config;
+        let needs = cfg.needs_genie() || self.predictor.needs_genie();
+        if needs && genie.is_none() {
+            let who = if self.predictor.needs_genie() {
+                format!("predictor `{}`", self.predictor.name())
+            } else {
+                "this aligner configuration".to_string()
+            };
+            return Err(AlignError::GenieRequired(who));
+        }
+        let genie = if needs { genie } else { None };
+        self.predictor.reset();
+        let q = env.beams();
+        let s = cfg.tracking_beams.min(q);
+        let mut switcher = Switcher::new();
+        let mut stages: Vec<Stage> = Vec::new();
+        let mut periods = Vec::new();
+        let mut direction = Direction::Unknown;
+        let mut last_scan_power: Option<f64> = None;
+        for n in 0..env.periods() {
+            let mode = switcher.decide(&cfg.switching, n);
+            let probed: Vec<usize> = match mode {
+                Mode::Scan => (0..q).collect(),
+                Mode::Track => {
+                    let (centre, dir) = match genie.filter(|_| cfg.genie_candidates) {
+                        Some(g) => {
+                            let c = g.best_beam(n - 1, None);
+                            let prev = if n >= 2 { g.best_beam(n - 2, None) } else { c };
+                            let d = Direction::of_change(prev, c);
+                            (
+                                c,
+                                if d == Direction::Unknown {
+                                    direction
+                                } else {
+                                    d
+                                },
+                            )
+                        }
+                        None => {
+                            let last = stages.last().expect("stage 0 is a scan");
+                            let c = match cfg.centre {
+                                CentreRule::MeasuredStrongest => last.strongest_beam(),
+                                CentreRule::LastPredicted => *periods
+                                    .last()
+                                    .and_then(|p: &PeriodRecord| p.beams.last())
+                                    .unwrap_or(&last.strongest_beam()),
+                            };
+                            (c, direction)
+                        }
+                    };
+                    candidate_set(cfg.strategy, centre, dir, s, q)
+                }
+            };
+            let pilots = env.pilots(n, &probed);
+            let stage = Stage {
+                period: n,
+                mode,
+                probed,
+                pilots,
+                noise_variance: env.noise_variance(n),
+            };
+            if mode == Mode::Scan {
+                last_scan_power = Some(stage.strongest_power());
+            }
+            // Direction of motion from measured beams (and, failing that, the predictions).
+            if let Some(prev) = stages.last() {
+                let d = Direction::of_change(prev.strongest_beam(), stage.strongest_beam());
+                if d != Direction::Unknown {
+                    direction = d;
+                }
+            }
+            stages.push(stage);
+            let taus = env.query_taus(n);
+            let beams = self.predictor.predict(
+                &PredictionContext {
+                    stages: &stages,
+                    taus: &taus,
+                    beams: q,
+                },
+                genie.filter(|_| self.predictor.needs_genie()),
+            );
+            if beams.len() != taus.len() || beams.iter().any(|&b| b >= q) {
+                return Err(AlignError::BadPrediction {
+                    name: self.predictor.name(),
+                    got: beams.len(),
+                    want: taus.len(),
+                    q,
+                });
+            }
+            if let (Some(first), Some(last)) = (beams.first(), beams.last()) {
+                let d = Direction::of_change(*first, *last);
+                if d != Direction::Unknown && direction == Direction::Unknown {
+                    direction = d;
+                }
+            }
+            // Gain at the last instant, for the adaptive rule.
+            let k = taus.len().saturating_sub(1);
+            let switching_gain = match (&cfg.switching, genie) {
+                (
+                    SwitchingRule::Adaptive {
+                        gain: GainSource::Genie,
+                    },
+                    Some(g),
+                ) => g.normalized_gain(n, k, beams[k]),
+                (
+                    SwitchingRule::Adaptive {
+                        gain: GainSource::Measured,
+                    },
+                    _,
+                ) => {
+                    let p = env.data_power(n, k, beams[k]);
+                    p / last_scan_power.unwrap_or(p).max(1e-300)
+                }
+                _ => f64::NAN,
+            };
+            switcher.record(switching_gain);
+            periods.push(PeriodRecord {
+                mode,
+                probed: stages.last().expect("pushed").probed.clone(),
+                taus,
+                beams,
+                switching_gain,
+            });
+        }
+        Ok(RunRecord {
+            codebook_beams: q,
+            used_genie: genie.is_some(),
+            periods,
+        })
+    }
+}

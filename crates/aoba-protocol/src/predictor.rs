@@ -1,0 +1,31 @@
+//! The interface every beam predictor implements (ODE-LSTM, LSTM, ARIMA,
+//! EKF, hold-last-beam, oracle): from the alignment stages so far, the beam
+//! to use at each query instant of the current period.
+
+use crate::stage::{Genie, Stage};
+
+/// What a predictor gets for one period.
+pub struct PredictionContext<'a> {
+    /// All stages so far; the last one is the current period's.
+    pub stages: &'a [Stage],
+    /// Query instants of the current period (fractions of T).
+    pub taus: &'a [f64],
+    /// Codebook size Q.
+    pub beams: usize,
+}
+
+/// A beam predictor.
+pub trait BeamPredictor {
+    /// Name for tables and plots.
+    fn name(&self) -> String;
+    /// Forget everything (a new trajectory starts).
+    fn reset(&mut self) {}
+    /// True for predictors that read ground truth (the oracle); the aligner
+    /// then requires a genie and the result is labelled as such.
+    fn needs_genie(&self) -> bool {
+        false
+    }
+    /// Global beam index for each query instant of the current period.
+    /// `genie` is `Some` only when [`BeamPredictor::needs_genie`] is true.
+    fn predict(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<usize>;
+}

@@ -1,0 +1,154 @@
+//! Mode switching: when to fall back from tracking to a full scan. None,
+//! periodic (a scan every `every` periods) and adaptive (scan when the gain at
+//! the last instant of the latest period falls below the running mean G0 of
+//! that value), with the gain either measured (realisable) or the genie's.
+
+use crate::stage::Mode;
+use serde::{Deserialize, Serialize};
+
+/// Where the adaptive rule's gain comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GainSource {
+    /// Realisable: power measured on the data beam at the last instant,
+    /// divided by the strongest pilot power of the last scan.
+    Measured,
+    /// Genie (the authors' code): the true normalised gain.
+    Genie,
+}
+
+/// A switching rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum SwitchingRule {
+    /// Always track after the first scan.
+    None,
+    /// Always scan (no tracking).
+    AlwaysScan,
+    /// Scan every `every` periods (the authors: 4 = three tracking periods, then a scan).
+    Periodic {
+        /// Period of the scans, in alignment periods.
+        every: usize,
+    },
+    /// Scan when the last-instant gain drops below the running mean of it.
+    Adaptive {
+        /// Where the gain comes from.
+        gain: GainSource,
+    },
+}
+
+impl std::fmt::Display for SwitchingRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::None => write!(f, "track-only"),
+            Self::AlwaysScan => write!(f, "scan-every-T"),
+            Self::Periodic { every } => write!(f, "periodic(Ts={every}T)"),
+            Self::Adaptive {
+                gain: GainSource::Measured,
+            } => write!(f, "adaptive(measured)"),
+            Self::Adaptive {
+                gain: GainSource::Genie,
+            } => write!(f, "adaptive(genie)"),
+        }
+    }
+}
+
+/// The state a rule needs across periods.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Switcher {
+    history: Vec<f64>,
+}
+
+impl Switcher {
+    /// A fresh switcher (a trajectory starts with a scan).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Record the gain (true or estimated) at the last instant of a period.
+    pub fn record(&mut self, gain: f64) {
+        if gain.is_finite() {
+            self.history.push(gain);
+        }
+    }
+
+    /// Threshold G0: the mean of the recorded gains (`None` before any).
+    pub fn threshold(&self) -> Option<f64> {
+        (!self.history.is_empty())
+            .then(|| self.history.iter().sum::<f64>() / self.history.len() as f64)
+    }
+
+    /// Mode of stage `n` under `rule`.
+    pub fn decide(&self, rule: &SwitchingRule, n: usize) -> Mode {
+        if n == 0 {
+            return Mode::Scan;
+        }
+        match rule {
+            SwitchingRule::None => Mode::Track,
+            SwitchingRule::AlwaysScan => Mode::Scan,
+            SwitchingRule::Periodic { every } => {
+                if *every > 0 && n % every == 0 {
+                    Mode::Scan
+                } else {
+                    Mode::Track
+                }
+            }
+            SwitchingRule::Adaptive { .. } => match (self.history.last(), self.threshold()) {
+                // A relative margin keeps rounding in the mean from firing on a flat sequence.
+                (Some(&g), Some(g0)) if g < g0 * (1.0 - 1e-9) => Mode::Scan,
+                _ => Mode::Track,
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn periodic_scans_every_ts() {
+        let s = Switcher::new();
+        let rule = SwitchingRule::Periodic { every: 4 };
+        let modes: Vec<Mode> = (0..9).map(|n| s.decide(&rule, n)).collect();
+        use Mode::*;
+        assert_eq!(
+            modes,
+            vec![Scan, Track, Track, Track, Scan, Track, Track, Track, Scan]
+        );
+        assert_eq!(s.decide(&SwitchingRule::None, 5), Track);
+        assert_eq!(s.decide(&SwitchingRule::AlwaysScan, 5), Scan);
+    }
+
+    #[test]
+    fn adaptive_scans_below_the_running_mean() {
+        let rule = SwitchingRule::Adaptive {
+            gain: GainSource::Measured,
+        };
+        let mut s = Switcher::new();
+        assert_eq!(s.decide(&rule, 0), Mode::Scan);
+        // gains 0.9, 0.95 -> mean 0.925, last 0.95: track
+        s.record(0.9);
+        s.record(0.95);
+        assert_eq!(s.decide(&rule, 2), Mode::Track);
+        // 0.6 -> mean 0.8167, last 0.6 < mean: scan
+        s.record(0.6);
+        assert!((s.threshold().unwrap() - 0.816_666).abs() < 1e-5);
+        assert_eq!(s.decide(&rule, 3), Mode::Scan);
+        // back to 1.0 -> mean 0.8625, 1.0 above: track
+        s.record(1.0);
+        assert_eq!(s.decide(&rule, 4), Mode::Track);
+        // A constant sequence never triggers a scan (not strictly below).
+        let mut c = Switcher::new();
+        for _ in 0..10 {
+            c.record(0.8);
+            assert_eq!(c.decide(&rule, 5), Mode::Track);
+        }
+        // NaN is ignored.
+        c.record(f64::NAN);
+        assert!(
+            (c.threshold().unwrap() - 0.8).abs() < 1e-12,
+            "NaN is not averaged in"
+        );
+    }
+}

@@ -1,0 +1,290 @@
+//! Protocol tests on a synthetic single-path channel whose spatial frequency
+//! moves linearly: overhead accounting, the EKF, switching through the
+//! aligner, and that ground truth is only read by genie configurations.
+
+use aoba_channel::{Codebook, CodebookKind, Ula};
+use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
+use aoba_protocol::baselines::{HoldLastBeam, Oracle};
+use aoba_protocol::*;
+use num_complex::{Complex32, Complex64};
+use std::cell::Cell;
+use std::rc::Rc;
+
+/// One path with `u(t) = u0 + rate t`, 10 periods of 100 ms, 99 instants each.
+struct Truth {
+    cb: Codebook,
+    u0: f64,
+    rate: f64,
+    periods: usize,
+    /// Scale the gain at the last instant of these periods (to trigger switching).
+    fade: Vec<usize>,
+    genie_calls: Cell<usize>,
+}
+
+/// The observable side of [`Truth`].
+struct Linear {
+    t: Rc<Truth>,
+}
+
+impl std::ops::Deref for Linear {
+    type Target = Truth;
+    fn deref(&self) -> &Truth {
+        &self.t
+    }
+}
+
+impl Linear {
+    fn new(u0: f64, rate: f64) -> Self {
+        Self::with_fade(u0, rate, vec![])
+    }
+    fn with_fade(u0: f64, rate: f64, fade: Vec<usize>) -> Self {
+        Linear {
+            t: Rc::new(Truth {
+                cb: Codebook::dft(CodebookKind::Centered, 64, 64).unwrap(),
+                u0,
+                rate,
+                periods: 10,
+                fade,
+                genie_calls: Cell::new(0),
+            }),
+        }
+    }
+}
+
+impl Truth {
+    fn u(&self, n: usize, tau: f64) -> f64 {
+        self.u0 + self.rate * (n as f64 + tau) * 0.1
+    }
+    fn gains(&self, u: f64) -> Vec<f64> {
+        let h = Ula::default().steering(u.asin().to_degrees(), 90.0);
+        self.cb.gains(&h)
+    }
+    fn tau(k: usize) -> f64 {
+        (k + 1) as f64 / 100.0
+    }
+}
+
+impl Environment for Linear {
+    fn periods(&self) -> usize {
+        self.periods
+    }
+    fn beams(&self) -> usize {
+        64
+    }
+    fn query_taus(&self, _: usize) -> Vec<f64> {
+        (0..99).map(Truth::tau).collect()
+    }
+    fn pilots(&mut self, n: usize, probed: &[usize]) -> Vec<Complex32> {
+        let h = Ula::default().steering(self.u(n, 0.0).asin().to_degrees(), 90.0);
+        let g = Complex64::from_polar(1e-4, 0.3 * n as f64);
+        let r = self.cb.responses(&h);
+        probed
+            .iter()
+            .map(|&b| {
+                let v = g * r[b];
+                Complex32::new(v.re as f32, v.im as f32)
+            })
+            .collect()
+    }
+    fn noise_variance(&self, _: usize) -> f64 {
+        1e-14
+    }
+    fn data_power(&mut self, n: usize, k: usize, beam: usize) -> f64 {
+        let scale = if self.fade.contains(&n) { 0.01 } else { 1.0 };
+        1e-8 * self.gains(self.u(n, Truth::tau(k)))[beam] * scale
+    }
+}
+
+impl Genie for Truth {
+    fn best_beam(&self, n: usize, k: Option<usize>) -> usize {
+        self.genie_calls.set(self.genie_calls.get() + 1);
+        let tau = k.map_or(0.0, Truth::tau);
+        aoba_channel::codebook::best_beam(&self.gains(self.u(n, tau)))
+    }
+    fn normalized_gain(&self, n: usize, k: usize, beam: usize) -> f64 {
+        self.genie_calls.set(self.genie_calls.get() + 1);
+        let g = self.gains(self.u(n, Truth::tau(k)));
+        g[beam] / g.iter().cloned().fold(0.0, f64::max)
+    }
+    fn spectral_efficiency(&self, n: usize, k: usize, beam: usize) -> f64 {
+        (1.0 + self.gains(self.u(n, Truth::tau(k)))[beam] * 1e-8 / 1e-14).log2()
+    }
+}
+
+fn run(
+    cfg: AlignerConfig,
+    pred: &mut dyn BeamPredictor,
+    env: &mut Linear,
+    genie: bool,
+) -> Result<RunRecord, AlignError> {
+    let truth = env.t.clone();
+    let g: Option<&dyn Genie> = if genie { Some(&*truth) } else { None };
+    BeamAligner::new(cfg, pred).run(env, g)
+}
+
+#[test]
+fn overhead_accounting() {
+    let mut env = Linear::new(-0.2, 0.3);
+    let track = AlignerConfig {
+        switching: SwitchingRule::None,
+        ..AlignerConfig::default()
+    };
+    let r = run(track, &mut HoldLastBeam, &mut env, false).unwrap();
+    // First stage scans (nothing known yet), the rest track with S = 11.
+    assert_eq!(r.scans(), 1);
+    assert!((r.overhead() - (64.0 + 9.0 * 11.0) / 640.0).abs() < 1e-12);
+    assert!((r.overhead_after_acquisition() - 11.0 / 64.0).abs() < 1e-12);
+    let scan = AlignerConfig {
+        switching: SwitchingRule::AlwaysScan,
+        ..AlignerConfig::default()
+    };
+    assert_eq!(
+        run(scan, &mut HoldLastBeam, &mut env, false)
+            .unwrap()
+            .overhead(),
+        1.0
+    );
+    let periodic = AlignerConfig {
+        switching: SwitchingRule::Periodic { every: 4 },
+        ..AlignerConfig::default()
+    };
+    let r = run(periodic, &mut HoldLastBeam, &mut env, false).unwrap();
+    let modes: Vec<Mode> = r.periods.iter().map(|p| p.mode).collect();
+    assert_eq!(r.scans(), 3, "{modes:?}");
+    assert!((r.overhead() - (3.0 * 64.0 + 7.0 * 11.0) / 640.0).abs() < 1e-12);
+}
+
+#[test]
+fn ekf_tracks_a_linearly_moving_angle() {
+    let mut env = Linear::new(-0.6, 1.0); // u sweeps -0.6 .. +0.4 in 1 s: ~3 beams per period
+    let cb = Codebook::dft(CodebookKind::Centered, 64, 64).unwrap();
+    let mut ekf = EkfPredictor::new(cb, Ula::default(), EkfConfig::default());
+    let cfg = AlignerConfig {
+        switching: SwitchingRule::AlwaysScan,
+        ..AlignerConfig::default()
+    };
+    let r = BeamAligner::new(cfg.clone(), &mut ekf)
+        .run(&mut env, None)
+        .unwrap();
+    let (_, rate, _) = ekf.angle_state().unwrap();
+    assert!((rate - 1.0).abs() < 0.05, "estimated rate {rate}");
+    let mut m = Metrics::default();
+    m.add(&r, &*env.t);
+    // After two pilots the rate is known: the EKF follows the sweep.
+    let mut late = Metrics::default();
+    let tail = RunRecord {
+        periods: r.periods[3..].to_vec(),
+        ..r.clone()
+    };
+    late.add(
+        &RunRecord {
+            codebook_beams: 64,
+            used_genie: false,
+            periods: tail.periods.clone(),
+        },
+        &Shifted(&env.t, 3),
+    );
+    assert!(
+        late.accuracy() > 0.9,
+        "EKF accuracy after warm-up {}",
+        late.accuracy()
+    );
+    // Holding the last beam loses against it on a moving angle.
+    let mut hold = Metrics::default();
+    hold.add(
+        &BeamAligner::new(cfg, &mut HoldLastBeam)
+            .run(&mut env, None)
+            .unwrap(),
+        &*env.t,
+    );
+    assert!(
+        m.mean_gain() > hold.mean_gain(),
+        "ekf {} hold {}",
+        m.mean_gain(),
+        hold.mean_gain()
+    );
+}
+
+/// A genie over periods shifted by `.1`.
+struct Shifted<'a>(&'a Truth, usize);
+impl Genie for Shifted<'_> {
+    fn best_beam(&self, n: usize, k: Option<usize>) -> usize {
+        self.0.best_beam(n + self.1, k)
+    }
+    fn normalized_gain(&self, n: usize, k: usize, b: usize) -> f64 {
+        self.0.normalized_gain(n + self.1, k, b)
+    }
+    fn spectral_efficiency(&self, n: usize, k: usize, b: usize) -> f64 {
+        self.0.spectral_efficiency(n + self.1, k, b)
+    }
+}
+
+#[test]
+fn adaptive_switching_scans_after_a_fade() {
+    let mut env = Linear::with_fade(0.0, 0.05, vec![4]);
+    let cfg = AlignerConfig {
+        switching: SwitchingRule::Adaptive {
+            gain: GainSource::Measured,
+        },
+        ..AlignerConfig::default()
+    };
+    let r = run(cfg, &mut HoldLastBeam, &mut env, false).unwrap();
+    let modes: Vec<Mode> = r.periods.iter().map(|p| p.mode).collect();
+    assert_eq!(modes[0], Mode::Scan);
+    assert_eq!(
+        modes[5],
+        Mode::Scan,
+        "the fade at the end of period 4 triggers a scan: {modes:?}"
+    );
+    assert!(modes[1..5].iter().all(|&m| m == Mode::Track), "{modes:?}");
+    assert_eq!(env.genie_calls.get(), 0);
+}
+
+#[test]
+fn ground_truth_is_read_only_by_genie_configurations() {
+    let mut env = Linear::new(-0.3, 0.5);
+    // Realisable configurations never consult the genie, even when one is handed over.
+    for switching in [
+        SwitchingRule::None,
+        SwitchingRule::Periodic { every: 4 },
+        SwitchingRule::Adaptive {
+            gain: GainSource::Measured,
+        },
+    ] {
+        let cfg = AlignerConfig {
+            switching,
+            ..AlignerConfig::default()
+        };
+        let r = run(cfg, &mut HoldLastBeam, &mut env, true).unwrap();
+        assert!(!r.used_genie);
+        assert_eq!(env.genie_calls.get(), 0, "{switching}");
+    }
+    // Genie ablations refuse to run without one, and read it when given.
+    for cfg in [
+        AlignerConfig {
+            genie_candidates: true,
+            ..AlignerConfig::default()
+        },
+        AlignerConfig {
+            switching: SwitchingRule::Adaptive {
+                gain: GainSource::Genie,
+            },
+            ..AlignerConfig::default()
+        },
+    ] {
+        let e = run(cfg.clone(), &mut HoldLastBeam, &mut env, false).unwrap_err();
+        assert!(matches!(e, AlignError::GenieRequired(_)), "{e}");
+        let r = run(cfg, &mut HoldLastBeam, &mut env, true).unwrap();
+        assert!(r.used_genie && env.genie_calls.get() > 0);
+        env.genie_calls.set(0);
+    }
+    assert!(matches!(
+        run(AlignerConfig::default(), &mut Oracle, &mut env, false),
+        Err(AlignError::GenieRequired(_))
+    ));
+    let r = run(AlignerConfig::default(), &mut Oracle, &mut env, true).unwrap();
+    let mut m = Metrics::default();
+    m.add(&r, &*env.t);
+    assert_eq!(m.accuracy(), 1.0);
+    assert!((m.mean_gain() - 1.0).abs() < 1e-12);
+}
