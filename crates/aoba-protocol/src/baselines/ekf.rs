@@ -240,11 +240,11 @@ impl EkfPredictor {
         // linearise at the fresh angle estimate.
         x[0] = g_hat.re;
         x[1] = g_hat.im;
-        for i in 0..5 {
-            p[0][i] = 0.0;
-            p[1][i] = 0.0;
-            p[i][0] = 0.0;
-            p[i][1] = 0.0;
+        p[0] = [0.0; 5];
+        p[1] = [0.0; 5];
+        for row in p.iter_mut() {
+            row[0] = 0.0;
+            row[1] = 0.0;
         }
         p[0][0] = big;
         p[1][1] = big;
