@@ -8,21 +8,8 @@ use aoba_channel::{Path as RayPath, Scene};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::Once;
 
-static FONT: Once = Once::new();
-
-/// Register the embedded DejaVu Sans font (no system fonts needed).
-pub fn ensure_font() {
-    FONT.call_once(|| {
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
-    });
-}
+use aoba_experiments::plot::ensure_font;
 
 /// What to draw on top of the scene.
 #[derive(Default)]

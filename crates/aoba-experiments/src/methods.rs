@@ -1,0 +1,83 @@
+//! The methods compared: a predictor (made fresh per trajectory and thread)
+//! paired with an aligner configuration, and whether it reads ground truth.
+
+use aoba_channel::{Codebook, Ula};
+use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
+use aoba_protocol::baselines::{HoldLastBeam, Oracle};
+use aoba_protocol::{AlignerConfig, BeamPredictor, SwitchingRule};
+use std::sync::Arc;
+
+/// Makes a fresh predictor.
+pub type Factory = Arc<dyn Fn() -> Box<dyn BeamPredictor> + Send + Sync>;
+
+/// One method of a comparison.
+#[derive(Clone)]
+pub struct Method {
+    /// Name in tables and plots.
+    pub name: String,
+    /// Predictor factory.
+    pub factory: Factory,
+    /// Protocol settings.
+    pub aligner: AlignerConfig,
+}
+
+impl Method {
+    /// A method from its parts.
+    pub fn new(name: impl Into<String>, factory: Factory, aligner: AlignerConfig) -> Self {
+        Self {
+            name: name.into(),
+            factory,
+            aligner,
+        }
+    }
+    /// True when running it reads ground truth (oracle or genie ablation).
+    pub fn uses_genie(&self) -> bool {
+        self.aligner.needs_genie() || (self.factory)().needs_genie()
+    }
+}
+
+/// Always scan, hold the strongest measured beam (no prediction).
+pub fn scan_every_period() -> Method {
+    Method::new(
+        "scan every T (no prediction)",
+        Arc::new(|| Box::new(HoldLastBeam)),
+        AlignerConfig {
+            switching: SwitchingRule::AlwaysScan,
+            ..AlignerConfig::default()
+        },
+    )
+}
+
+/// Hold the last measured beam, with the given protocol.
+pub fn hold_last_beam(aligner: AlignerConfig) -> Method {
+    Method::new(
+        "hold last beam",
+        Arc::new(|| Box::new(HoldLastBeam)),
+        aligner,
+    )
+}
+
+/// The oracle.
+pub fn oracle() -> Method {
+    Method::new(
+        "oracle (genie)",
+        Arc::new(|| Box::new(Oracle)),
+        AlignerConfig {
+            switching: SwitchingRule::AlwaysScan,
+            ..AlignerConfig::default()
+        },
+    )
+}
+
+/// The EKF tracker with the given protocol.
+pub fn ekf(codebook: Codebook, ula: Ula, period_s: f64, aligner: AlignerConfig) -> Method {
+    let cfg = EkfConfig {
+        period_s,
+        ..EkfConfig::default()
+    };
+    Method::new(
+        "EKF",
+        Arc::new(move || Box::new(EkfPredictor::new(codebook.clone(), ula, cfg))),
+        aligner,
+    )
+}
