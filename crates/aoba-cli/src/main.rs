@@ -23,6 +23,8 @@ enum Command {
     Scene(cmd::scene::SceneArgs),
     /// Generate a data set (train / val / test / long) as .npz.
     Dataset(cmd::dataset::DatasetArgs),
+    /// The paper's experiments in one command: figures, tables, results.json, report.md.
+    Reproduce(cmd::reproduce::ReproduceArgs),
     /// Benchmarks that print figures (positions per second, ...).
     Bench(cmd::bench::BenchArgs),
 }
@@ -39,6 +41,7 @@ fn main() {
         Command::Trace(a) => cmd::trace::run(a),
         Command::Scene(a) => cmd::scene::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),
+        Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };
     if let Err(e) = result {

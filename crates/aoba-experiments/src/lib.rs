@@ -10,3 +10,4 @@ pub mod evaluate;
 pub mod methods;
 pub mod output;
 pub mod plot;
+pub mod reproduce;

@@ -10,8 +10,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum GainSource {
-    /// Realisable: power measured on the data beam at the last instant,
-    /// divided by the strongest pilot power of the last scan.
+    /// Realisable: power measured on the data beam at the last instant of
+    /// the period, divided by the strongest pilot power of the period's
+    /// alignment stage (how much the link faded since the pilot).
     Measured,
     /// Genie (the authors' code): the true normalised gain.
     Genie,

@@ -76,7 +76,9 @@ impl Environment for Linear {
     }
     fn pilots(&mut self, n: usize, probed: &[usize]) -> Vec<Complex32> {
         let h = Ula::default().steering(self.u(n, 0.0).asin().to_degrees(), 90.0);
-        let g = Complex64::from_polar(1e-4, 0.3 * n as f64);
+        // A fixed pilot phase when the user stands still (f32 rounding then repeats exactly).
+        let step = if self.rate == 0.0 { 0.0 } else { 0.3 };
+        let g = Complex64::from_polar(1e-4, step * n as f64);
         let r = self.cb.responses(&h);
         probed
             .iter()
@@ -221,7 +223,8 @@ impl Genie for Shifted<'_> {
 
 #[test]
 fn adaptive_switching_scans_after_a_fade() {
-    let mut env = Linear::with_fade(0.0, 0.05, vec![4]);
+    // A user standing still: the measured gain is flat until the fade.
+    let mut env = Linear::with_fade(0.1, 0.0, vec![4]);
     let cfg = AlignerConfig {
         switching: SwitchingRule::Adaptive {
             gain: GainSource::Measured,

@@ -2,5 +2,6 @@
 
 pub mod bench;
 pub mod dataset;
+pub mod reproduce;
 pub mod scene;
 pub mod trace;

@@ -1,0 +1,46 @@
+//! `aoba reproduce`: the paper's experiments in one command (quick by
+//! default, `--full` for the paper's scale), written into `--out DIR`.
+
+use crate::cmd::dataset::SourceArgs;
+use anyhow::Result;
+use aoba_experiments::reproduce::{reproduce, NoModels, ReproduceConfig, Setting};
+use clap::Args;
+use std::path::PathBuf;
+
+/// Arguments of `aoba reproduce`.
+#[derive(Args)]
+pub struct ReproduceArgs {
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Output folder (figures, CSV, results.json, report.md; cache/ for resuming).
+    #[arg(long, default_value = "aoba-out")]
+    out: PathBuf,
+    /// Reduced sizes, minutes on 2 cores (the default).
+    #[arg(long, conflicts_with = "full")]
+    quick: bool,
+    /// The paper's scale (long; resumable from OUT/cache).
+    #[arg(long)]
+    full: bool,
+    /// Base seed.
+    #[arg(long, default_value_t = 2024)]
+    seed: u64,
+}
+
+/// Run `aoba reproduce`.
+pub fn run(a: ReproduceArgs) -> Result<()> {
+    let mut cfg = if a.full { ReproduceConfig::full() } else { ReproduceConfig::quick() };
+    cfg.seed = a.seed;
+    let (source, grid) = a.source.build()?;
+    let setting = Setting {
+        description: source.describe(),
+        source,
+        grid,
+    };
+    let t0 = std::time::Instant::now();
+    let log = |s: &str| eprintln!("[{:>6.1} s] {s}", t0.elapsed().as_secs_f64());
+    log(&format!("aoba reproduce ({}) into {}", cfg.scale, a.out.display()));
+    let out = reproduce(&setting, &NoModels, &cfg, &a.out, &log)?;
+    log(&format!("done: {} results; report at {}", out.results.len(), out.report.display()));
+    println!("{}", out.report.display());
+    Ok(())
+}

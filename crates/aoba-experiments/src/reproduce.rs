@@ -1,0 +1,487 @@
+//! `reproduce`: the paper's experiments in one job. Builds the test sets
+//! (1 s and 4 s per speed), takes the learned predictors from a
+//! [`LearnedModels`] provider, runs every method on the same trajectories
+//! through the protocol, and writes figures (PNG + SVG), the numbers behind
+//! them (CSV), `results.json` and `report.md` into the output folder.
+//! Finished steps are cached in `OUT/cache` so an interrupted run resumes.
+
+use crate::evaluate::evaluate;
+use crate::methods::{self, Factory, Method};
+use crate::output::{write_atomic, write_csv};
+use crate::plot::{line_chart, Chart, Series};
+use anyhow::{Context, Result};
+use aoba_channel::{Codebook, PathSource, Ula};
+use aoba_dataset::npz::{read_npz, write_npz};
+use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
+use aoba_protocol::{AlignerConfig, CandidateStrategy, GainSource, Metrics, SwitchingRule};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Sizes and settings of a reproduce run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ReproduceConfig {
+    /// `quick` or `full`.
+    pub scale: String,
+    /// Speeds (m/s).
+    pub speeds_mps: Vec<f64>,
+    /// Test trajectories (1 s) per speed.
+    pub test_trajectories: usize,
+    /// Long trajectories (4 s) per speed.
+    pub long_trajectories: usize,
+    /// The speed of the per-instant figures (Fig. 5a, 6a).
+    pub focus_speed_mps: f64,
+    /// Base seed; every set and model derives its seed from it.
+    pub seed: u64,
+    /// Tracking beams S.
+    pub tracking_beams: usize,
+    /// Periodic switching: a scan every this many periods.
+    pub periodic_every: usize,
+}
+
+impl ReproduceConfig {
+    /// Reduced sizes that finish in minutes on 2 cores.
+    pub fn quick() -> Self {
+        Self {
+            scale: "quick".into(),
+            speeds_mps: vec![5.0, 10.0, 15.0, 20.0, 25.0, 30.0],
+            test_trajectories: 48,
+            long_trajectories: 16,
+            focus_speed_mps: 10.0,
+            seed: 2024,
+            tracking_beams: 11,
+            periodic_every: 4,
+        }
+    }
+    /// The paper's scale (2,560 test trajectories per speed).
+    pub fn full() -> Self {
+        Self {
+            scale: "full".into(),
+            test_trajectories: 2560,
+            long_trajectories: 512,
+            ..Self::quick()
+        }
+    }
+}
+
+/// Learned predictors, trained or loaded by the caller.
+pub trait LearnedModels: Sync {
+    /// ODE-LSTM on S tracking beams trained for `strategy`.
+    fn tracking(&self, strategy: CandidateStrategy) -> Option<Factory>;
+    /// ODE-LSTM on all Q beams (full scanning every period).
+    fn scanning(&self) -> Option<Factory>;
+    /// One-step LSTM baseline (full scanning).
+    fn lstm(&self) -> Option<Factory>;
+    /// ARIMA baseline.
+    fn arima(&self) -> Option<Factory>;
+    /// One line per model: what it is and how it was trained.
+    fn describe(&self) -> Vec<String>;
+}
+
+/// No learned models: only the classical baselines run.
+pub struct NoModels;
+
+impl LearnedModels for NoModels {
+    fn tracking(&self, _: CandidateStrategy) -> Option<Factory> {
+        None
+    }
+    fn scanning(&self) -> Option<Factory> {
+        None
+    }
+    fn lstm(&self) -> Option<Factory> {
+        None
+    }
+    fn arima(&self) -> Option<Factory> {
+        None
+    }
+    fn describe(&self) -> Vec<String> {
+        vec!["no learned models".into()]
+    }
+}
+
+/// One row of `results.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct ResultRow {
+    /// Experiment (`1s`, `4s`).
+    pub experiment: String,
+    /// Method name.
+    pub method: String,
+    /// Speed (m/s).
+    pub speed_mps: f64,
+    /// Mean normalised gain.
+    pub mean_gain: f64,
+    /// Top-1 accuracy.
+    pub accuracy: f64,
+    /// Training overhead (1 = full scan every T).
+    pub overhead: f64,
+    /// Spectral efficiency (bit/s/Hz).
+    pub spectral_efficiency: f64,
+    /// Reads ground truth (oracle or genie ablation).
+    pub genie: bool,
+}
+
+/// Where channels come from and who the users are.
+pub struct Setting {
+    /// Path source.
+    pub source: Arc<dyn PathSource>,
+    /// User grid.
+    pub grid: aoba_channel::scene::UserGrid,
+    /// Description for the report.
+    pub description: String,
+}
+
+fn set_seed(cfg: &ReproduceConfig, kind: DatasetKind, speed: f64) -> u64 {
+    cfg.seed * 1000 + (speed * 10.0) as u64 + if kind == DatasetKind::Long { 500 } else { 0 }
+}
+
+/// A test set: loaded from the cache or generated and cached.
+pub fn test_set(setting: &Setting, cfg: &ReproduceConfig, kind: DatasetKind, speed: f64, cache: &Path) -> Result<Dataset> {
+    let mut spec = DatasetSpec::new(kind, speed, set_seed(cfg, kind, speed));
+    spec.trajectories = if kind == DatasetKind::Long { cfg.long_trajectories } else { cfg.test_trajectories };
+    let path = cache.join(format!("{kind}_{speed}mps_{}.npz", spec.trajectories));
+    if let Ok(d) = read_npz(&path) {
+        if d.spec == spec {
+            return Ok(d);
+        }
+    }
+    let gen = DatasetGenerator::new(spec, setting.source.clone(), setting.grid.clone())?;
+    let d = gen.generate(&|_| {})?;
+    write_npz(&d, &path, false)?;
+    Ok(d)
+}
+
+struct Run<'a> {
+    cfg: &'a ReproduceConfig,
+    out: &'a Path,
+    results: Vec<ResultRow>,
+    log: &'a (dyn Fn(&str) + Sync),
+}
+
+impl Run<'_> {
+    fn eval(&mut self, exp: &str, m: &Method, set: &Dataset, speed: f64) -> Result<Metrics> {
+        let metrics = evaluate(m, set, self.cfg.seed).with_context(|| format!("{} at {speed} m/s", m.name))?;
+        (self.log)(&format!(
+            "  {exp} {speed:>4} m/s  {:<34} gain {:.3}  acc {:.3}  overhead {:.3}",
+            m.name,
+            metrics.mean_gain(),
+            metrics.accuracy(),
+            metrics.overhead()
+        ));
+        self.results.push(ResultRow {
+            experiment: exp.into(),
+            method: m.name.clone(),
+            speed_mps: speed,
+            mean_gain: metrics.mean_gain(),
+            accuracy: metrics.accuracy(),
+            overhead: metrics.overhead(),
+            spectral_efficiency: metrics.spectral_efficiency(),
+            genie: m.uses_genie(),
+        });
+        Ok(metrics)
+    }
+}
+
+fn aligner(switching: SwitchingRule, cfg: &ReproduceConfig) -> AlignerConfig {
+    AlignerConfig {
+        switching,
+        tracking_beams: cfg.tracking_beams,
+        ..AlignerConfig::default()
+    }
+}
+
+fn named(mut m: Method, name: impl Into<String>) -> Method {
+    m.name = name.into();
+    m
+}
+
+/// What `reproduce` produced.
+pub struct ReproduceOutput {
+    /// All result rows.
+    pub results: Vec<ResultRow>,
+    /// The report's path.
+    pub report: PathBuf,
+}
+
+/// Run the experiments.
+pub fn reproduce(
+    setting: &Setting,
+    models: &dyn LearnedModels,
+    cfg: &ReproduceConfig,
+    out: &Path,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<ReproduceOutput> {
+    let cache = out.join("cache");
+    std::fs::create_dir_all(&cache).with_context(|| format!("creating {}", cache.display()))?;
+    let spec0 = DatasetSpec::new(DatasetKind::Test, 10.0, 0);
+    let cb = Codebook::dft(spec0.codebook, spec0.beams, spec0.elements)?;
+    let ula = Ula {
+        elements: spec0.elements,
+        spacing_wavelengths: spec0.spacing_wavelengths,
+    };
+    let mut run = Run {
+        cfg,
+        out,
+        results: Vec::new(),
+        log,
+    };
+    let periodic = SwitchingRule::Periodic { every: cfg.periodic_every };
+    let uneven = CandidateStrategy::Uneven { j0: 2 };
+
+    // Methods of the 1 s comparison (Fig. 5): full scanning every period.
+    let scan = aligner(SwitchingRule::AlwaysScan, cfg);
+    let track = aligner(SwitchingRule::None, cfg);
+    let mut one_s: Vec<Method> = vec![methods::oracle()];
+    if let Some(f) = models.scanning() {
+        one_s.push(Method::new("ODE-LSTM (scan every T)", f, scan.clone()));
+    }
+    if let Some(f) = models.tracking(uneven) {
+        one_s.push(Method::new("AOBA ODE-LSTM (track, uneven)", f, track.clone()));
+    }
+    if let Some(f) = models.lstm() {
+        one_s.push(Method::new("LSTM (scan every T)", f, scan.clone()));
+    }
+    if let Some(f) = models.arima() {
+        one_s.push(Method::new("ARIMA (scan every T)", f, scan.clone()));
+    }
+    one_s.push(methods::ekf(cb.clone(), ula, 0.1, scan.clone()));
+    one_s.push(methods::scan_every_period());
+
+    let mut per_tau: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut by_speed: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    let mut fig4: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for &v in &cfg.speeds_mps {
+        log(&format!("1 s test set at {v} m/s"));
+        let set = test_set(setting, cfg, DatasetKind::Test, v, &cache)?;
+        for m in &one_s {
+            let metrics = run.eval("1s", m, &set, v)?;
+            by_speed.entry(m.name.clone()).or_default().push((v, metrics.mean_gain()));
+            if v == cfg.focus_speed_mps {
+                per_tau.insert(m.name.clone(), metrics.gain_per_instant());
+            }
+        }
+        for st in [CandidateStrategy::Even, uneven, CandidateStrategy::Interleaved] {
+            if let Some(f) = models.tracking(st) {
+                let m = Method::new(format!("{st}"), f, AlignerConfig { strategy: st, ..track.clone() });
+                let metrics = run.eval("fig4", &m, &set, v)?;
+                fig4.entry(format!("{st}")).or_default().push((v, metrics.accuracy()));
+            }
+        }
+    }
+
+    // 4 s with mode switching (Fig. 6, Table II).
+    let mut rules: Vec<Method> = Vec::new();
+    let tracker = models.tracking(uneven);
+    let with = |name: &str, sw: SwitchingRule| -> Method {
+        match &tracker {
+            Some(f) => Method::new(format!("AOBA {name}"), f.clone(), aligner(sw, cfg)),
+            None => named(methods::ekf(cb.clone(), ula, 0.1, aligner(sw, cfg)), format!("EKF {name}")),
+        }
+    };
+    rules.push(with("track only", SwitchingRule::None));
+    rules.push(with("periodic", periodic));
+    rules.push(with("adaptive (measured gain)", SwitchingRule::Adaptive { gain: GainSource::Measured }));
+    rules.push(with("adaptive (genie gain)", SwitchingRule::Adaptive { gain: GainSource::Genie }));
+    if let Some(f) = models.scanning() {
+        rules.push(Method::new("ODE-LSTM scan every T", f, scan.clone()));
+    }
+    rules.push(methods::scan_every_period());
+    let mut long_per_instant: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut long_by_speed: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    let mut overhead: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for &v in &cfg.speeds_mps {
+        log(&format!("4 s set at {v} m/s"));
+        let set = test_set(setting, cfg, DatasetKind::Long, v, &cache)?;
+        for m in &rules {
+            let metrics = run.eval("4s", m, &set, v)?;
+            long_by_speed.entry(m.name.clone()).or_default().push((v, metrics.mean_gain()));
+            overhead.entry(m.name.clone()).or_default().push((v, metrics.overhead()));
+            if v == cfg.focus_speed_mps {
+                long_per_instant.insert(m.name.clone(), per_period_gain(&m.clone(), &set, cfg.seed)?);
+            }
+        }
+    }
+
+    // Figures and tables.
+    let figs = out.join("figures");
+    std::fs::create_dir_all(&figs)?;
+    let to_series = |m: &BTreeMap<String, Vec<(f64, f64)>>| -> Vec<Series> {
+        m.iter().map(|(k, v)| Series { label: k.clone(), points: v.clone() }).collect()
+    };
+    let tau_series: Vec<Series> = per_tau
+        .iter()
+        .map(|(k, v)| Series {
+            label: k.clone(),
+            points: v.iter().enumerate().map(|(i, g)| ((i + 1) as f64 / 100.0, *g)).collect(),
+        })
+        .collect();
+    line_chart(&figs.join("fig5a_gain_vs_tau"), &Chart {
+        title: &format!("Fig. 5a: normalised gain vs tau, 1 s, {} m/s", cfg.focus_speed_mps),
+        x_label: "tau (fraction of T)",
+        y_label: "normalised beamforming gain",
+        y_range: (0.0, 1.02),
+        series: &tau_series,
+    })?;
+    write_series_csv(&figs.join("fig5a_gain_vs_tau.csv"), "tau", &tau_series)?;
+    let s5b = to_series(&by_speed);
+    line_chart(&figs.join("fig5b_gain_vs_speed"), &Chart {
+        title: "Fig. 5b: mean normalised gain vs speed, 1 s",
+        x_label: "speed (m/s)",
+        y_label: "normalised beamforming gain",
+        y_range: (0.0, 1.02),
+        series: &s5b,
+    })?;
+    write_series_csv(&figs.join("fig5b_gain_vs_speed.csv"), "speed_mps", &s5b)?;
+    let mut figures = vec!["fig5a_gain_vs_tau", "fig5b_gain_vs_speed"];
+    if !fig4.is_empty() {
+        let s4 = to_series(&fig4);
+        line_chart(&figs.join("fig4_candidates_vs_speed"), &Chart {
+            title: "Fig. 4: top-1 accuracy of candidate strategies vs speed (tracking, S = 11)",
+            x_label: "speed (m/s)",
+            y_label: "top-1 accuracy",
+            y_range: (0.0, 1.02),
+            series: &s4,
+        })?;
+        write_series_csv(&figs.join("fig4_candidates_vs_speed.csv"), "speed_mps", &s4)?;
+        figures.insert(0, "fig4_candidates_vs_speed");
+    }
+    let s6a: Vec<Series> = long_per_instant
+        .iter()
+        .map(|(k, v)| Series {
+            label: k.clone(),
+            points: v.iter().enumerate().map(|(i, g)| (i as f64 * 0.1, *g)).collect(),
+        })
+        .collect();
+    line_chart(&figs.join("fig6a_gain_vs_time"), &Chart {
+        title: &format!("Fig. 6a: normalised gain per period, 4 s, {} m/s", cfg.focus_speed_mps),
+        x_label: "time (s)",
+        y_label: "normalised beamforming gain",
+        y_range: (0.0, 1.02),
+        series: &s6a,
+    })?;
+    write_series_csv(&figs.join("fig6a_gain_vs_time.csv"), "time_s", &s6a)?;
+    let s6b = to_series(&long_by_speed);
+    line_chart(&figs.join("fig6b_gain_vs_speed"), &Chart {
+        title: "Fig. 6b: mean normalised gain vs speed, 4 s with mode switching",
+        x_label: "speed (m/s)",
+        y_label: "normalised beamforming gain",
+        y_range: (0.0, 1.02),
+        series: &s6b,
+    })?;
+    write_series_csv(&figs.join("fig6b_gain_vs_speed.csv"), "speed_mps", &s6b)?;
+    figures.extend(["fig6a_gain_vs_time", "fig6b_gain_vs_speed"]);
+    let sov = to_series(&overhead);
+    write_series_csv(&out.join("table2_overhead.csv"), "speed_mps", &sov)?;
+
+    write_atomic(&out.join("results.json"), serde_json::to_string_pretty(&serde_json::json!({
+        "config": cfg,
+        "setting": setting.description,
+        "models": models.describe(),
+        "results": run.results,
+    }))?.as_bytes())?;
+    let report = out.join("report.md");
+    write_atomic(&report, report_md(cfg, setting, models, &figures, &sov, &run.results).as_bytes())?;
+    let _ = run.out;
+    Ok(ReproduceOutput { results: run.results, report })
+}
+
+/// Mean normalised gain of each period (averaged over its instants and the trajectories).
+fn per_period_gain(m: &Method, set: &Dataset, seed: u64) -> Result<Vec<f64>> {
+    use aoba_protocol::{BeamAligner, Genie, SampleEnvironment, SampleGenie};
+    let p = set.spec.periods;
+    let mut sums = vec![0.0; p];
+    let mut count = vec![0usize; p];
+    let genie_needed = m.uses_genie();
+    for s in &set.samples {
+        let mut pred = (m.factory)();
+        let mut env = SampleEnvironment::new(s, seed);
+        let genie = SampleGenie(s);
+        let g: Option<&dyn Genie> = if genie_needed { Some(&genie) } else { None };
+        let r = BeamAligner::new(m.aligner.clone(), pred.as_mut()).run(&mut env, g)?;
+        for (n, per) in r.periods.iter().enumerate() {
+            for (k, &b) in per.beams.iter().enumerate() {
+                sums[n] += genie.normalized_gain(n, k, b);
+                count[n] += 1;
+            }
+        }
+    }
+    Ok(sums.iter().zip(&count).map(|(s, &c)| s / c.max(1) as f64).collect())
+}
+
+fn write_series_csv(path: &Path, x: &str, series: &[Series]) -> Result<()> {
+    let mut header = vec![x.to_string()];
+    header.extend(series.iter().map(|s| format!("\"{}\"", s.label)));
+    let n = series.iter().map(|s| s.points.len()).max().unwrap_or(0);
+    let rows: Vec<Vec<String>> = (0..n)
+        .map(|i| {
+            let mut r = vec![series.iter().find_map(|s| s.points.get(i)).map(|p| format!("{}", p.0)).unwrap_or_default()];
+            r.extend(series.iter().map(|s| s.points.get(i).map(|p| format!("{:.6}", p.1)).unwrap_or_default()));
+            r
+        })
+        .collect();
+    let h: Vec<&str> = header.iter().map(String::as_str).collect();
+    write_csv(path, &h, &rows)
+}
+
+fn report_md(
+    cfg: &ReproduceConfig,
+    setting: &Setting,
+    models: &dyn LearnedModels,
+    figures: &[&str],
+    overhead: &[Series],
+    results: &[ResultRow],
+) -> String {
+    let mut s = String::new();
+    s += "# aoba reproduce report\n\n";
+    if cfg.scale == "quick" {
+        s += &format!(
+            "**Quick run** (reduced sizes: {} test trajectories of 1 s and {} of 4 s per speed; learned models trained on reduced sets). \
+             Numbers are indicative; `aoba reproduce --full` runs the paper's scale.\n\n",
+            cfg.test_trajectories, cfg.long_trajectories
+        );
+    }
+    s += &format!("Channels: {}.\n\n", setting.description);
+    s += "Everything below uses only what a real system observes (measured pilots, received power), except rows marked *genie*: \
+          the oracle and the authors' ablation that switches on the true gain.\n\n";
+    s += "## Models\n\n";
+    for d in models.describe() {
+        s += &format!("- {d}\n");
+    }
+    s += "\n## Figures\n\n";
+    for f in figures {
+        s += &format!("![{f}](figures/{f}.png)\n\n");
+    }
+    s += "## Table II: training overhead (beams probed / (Q x periods)), 4 s\n\n| method |";
+    let speeds: Vec<f64> = overhead.first().map(|x| x.points.iter().map(|p| p.0).collect()).unwrap_or_default();
+    for v in &speeds {
+        s += &format!(" {v} m/s |");
+    }
+    s += "\n|---|";
+    for _ in &speeds {
+        s += "---|";
+    }
+    s += "\n";
+    for o in overhead {
+        s += &format!("| {} |", o.label);
+        for p in &o.points {
+            s += &format!(" {:.1}% |", 100.0 * p.1);
+        }
+        s += "\n";
+    }
+    s += "\n## All results\n\n| experiment | method | speed (m/s) | gain | accuracy | overhead | SE (bit/s/Hz) |\n|---|---|---|---|---|---|---|\n";
+    for r in results {
+        s += &format!(
+            "| {} | {}{} | {} | {:.3} | {:.3} | {:.3} | {:.2} |\n",
+            r.experiment,
+            r.method,
+            if r.genie { " *genie*" } else { "" },
+            r.speed_mps,
+            r.mean_gain,
+            r.accuracy,
+            r.overhead,
+            r.spectral_efficiency
+        );
+    }
+    s += &format!("\n## Settings\n\n```json\n{}\n```\n", serde_json::to_string_pretty(cfg).unwrap_or_default());
+    s
+}
