@@ -3,7 +3,7 @@
 
 use aoba_channel::{Codebook, Ula};
 use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
-use aoba_protocol::baselines::{HoldLastBeam, Oracle};
+use aoba_protocol::baselines::{ArimaPredictor, HoldLastBeam, Oracle};
 use aoba_protocol::{AlignerConfig, BeamPredictor, SwitchingRule};
 use std::sync::Arc;
 
@@ -78,6 +78,15 @@ pub fn ekf(codebook: Codebook, ula: Ula, period_s: f64, aligner: AlignerConfig) 
     Method::new(
         "EKF",
         Arc::new(move || Box::new(EkfPredictor::new(codebook.clone(), ula, cfg))),
+        aligner,
+    )
+}
+
+/// The ARIMA baseline with the given protocol.
+pub fn arima(aligner: AlignerConfig) -> Method {
+    Method::new(
+        "ARIMA",
+        Arc::new(|| Box::new(ArimaPredictor::default())),
         aligner,
     )
 }

@@ -73,8 +73,6 @@ pub trait LearnedModels: Sync {
     fn scanning(&self) -> Option<Factory>;
     /// One-step LSTM baseline (full scanning).
     fn lstm(&self) -> Option<Factory>;
-    /// ARIMA baseline.
-    fn arima(&self) -> Option<Factory>;
     /// One line per model: what it is and how it was trained.
     fn describe(&self) -> Vec<String>;
 }
@@ -90,9 +88,6 @@ impl LearnedModels for NoModels {
         None
     }
     fn lstm(&self) -> Option<Factory> {
-        None
-    }
-    fn arima(&self) -> Option<Factory> {
         None
     }
     fn describe(&self) -> Vec<String> {
@@ -136,9 +131,19 @@ fn set_seed(cfg: &ReproduceConfig, kind: DatasetKind, speed: f64) -> u64 {
 }
 
 /// A test set: loaded from the cache or generated and cached.
-pub fn test_set(setting: &Setting, cfg: &ReproduceConfig, kind: DatasetKind, speed: f64, cache: &Path) -> Result<Dataset> {
+pub fn test_set(
+    setting: &Setting,
+    cfg: &ReproduceConfig,
+    kind: DatasetKind,
+    speed: f64,
+    cache: &Path,
+) -> Result<Dataset> {
     let mut spec = DatasetSpec::new(kind, speed, set_seed(cfg, kind, speed));
-    spec.trajectories = if kind == DatasetKind::Long { cfg.long_trajectories } else { cfg.test_trajectories };
+    spec.trajectories = if kind == DatasetKind::Long {
+        cfg.long_trajectories
+    } else {
+        cfg.test_trajectories
+    };
     let path = cache.join(format!("{kind}_{speed}mps_{}.npz", spec.trajectories));
     if let Ok(d) = read_npz(&path) {
         if d.spec == spec {
@@ -160,7 +165,8 @@ struct Run<'a> {
 
 impl Run<'_> {
     fn eval(&mut self, exp: &str, m: &Method, set: &Dataset, speed: f64) -> Result<Metrics> {
-        let metrics = evaluate(m, set, self.cfg.seed).with_context(|| format!("{} at {speed} m/s", m.name))?;
+        let metrics = evaluate(m, set, self.cfg.seed)
+            .with_context(|| format!("{} at {speed} m/s", m.name))?;
         (self.log)(&format!(
             "  {exp} {speed:>4} m/s  {:<34} gain {:.3}  acc {:.3}  overhead {:.3}",
             m.name,
@@ -225,7 +231,9 @@ pub fn reproduce(
         results: Vec::new(),
         log,
     };
-    let periodic = SwitchingRule::Periodic { every: cfg.periodic_every };
+    let periodic = SwitchingRule::Periodic {
+        every: cfg.periodic_every,
+    };
     let uneven = CandidateStrategy::Uneven { j0: 2 };
 
     // Methods of the 1 s comparison (Fig. 5): full scanning every period.
@@ -236,14 +244,16 @@ pub fn reproduce(
         one_s.push(Method::new("ODE-LSTM (scan every T)", f, scan.clone()));
     }
     if let Some(f) = models.tracking(uneven) {
-        one_s.push(Method::new("AOBA ODE-LSTM (track, uneven)", f, track.clone()));
+        one_s.push(Method::new(
+            "AOBA ODE-LSTM (track, uneven)",
+            f,
+            track.clone(),
+        ));
     }
     if let Some(f) = models.lstm() {
         one_s.push(Method::new("LSTM (scan every T)", f, scan.clone()));
     }
-    if let Some(f) = models.arima() {
-        one_s.push(Method::new("ARIMA (scan every T)", f, scan.clone()));
-    }
+    one_s.push(named(methods::arima(scan.clone()), "ARIMA (scan every T)"));
     one_s.push(methods::ekf(cb.clone(), ula, 0.1, scan.clone()));
     one_s.push(methods::scan_every_period());
 
@@ -255,16 +265,32 @@ pub fn reproduce(
         let set = test_set(setting, cfg, DatasetKind::Test, v, &cache)?;
         for m in &one_s {
             let metrics = run.eval("1s", m, &set, v)?;
-            by_speed.entry(m.name.clone()).or_default().push((v, metrics.mean_gain()));
+            by_speed
+                .entry(m.name.clone())
+                .or_default()
+                .push((v, metrics.mean_gain()));
             if v == cfg.focus_speed_mps {
                 per_tau.insert(m.name.clone(), metrics.gain_per_instant());
             }
         }
-        for st in [CandidateStrategy::Even, uneven, CandidateStrategy::Interleaved] {
+        for st in [
+            CandidateStrategy::Even,
+            uneven,
+            CandidateStrategy::Interleaved,
+        ] {
             if let Some(f) = models.tracking(st) {
-                let m = Method::new(format!("{st}"), f, AlignerConfig { strategy: st, ..track.clone() });
+                let m = Method::new(
+                    format!("{st}"),
+                    f,
+                    AlignerConfig {
+                        strategy: st,
+                        ..track.clone()
+                    },
+                );
                 let metrics = run.eval("fig4", &m, &set, v)?;
-                fig4.entry(format!("{st}")).or_default().push((v, metrics.accuracy()));
+                fig4.entry(format!("{st}"))
+                    .or_default()
+                    .push((v, metrics.accuracy()));
             }
         }
     }
@@ -275,13 +301,26 @@ pub fn reproduce(
     let with = |name: &str, sw: SwitchingRule| -> Method {
         match &tracker {
             Some(f) => Method::new(format!("AOBA {name}"), f.clone(), aligner(sw, cfg)),
-            None => named(methods::ekf(cb.clone(), ula, 0.1, aligner(sw, cfg)), format!("EKF {name}")),
+            None => named(
+                methods::ekf(cb.clone(), ula, 0.1, aligner(sw, cfg)),
+                format!("EKF {name}"),
+            ),
         }
     };
     rules.push(with("track only", SwitchingRule::None));
     rules.push(with("periodic", periodic));
-    rules.push(with("adaptive (measured gain)", SwitchingRule::Adaptive { gain: GainSource::Measured }));
-    rules.push(with("adaptive (genie gain)", SwitchingRule::Adaptive { gain: GainSource::Genie }));
+    rules.push(with(
+        "adaptive (measured gain)",
+        SwitchingRule::Adaptive {
+            gain: GainSource::Measured,
+        },
+    ));
+    rules.push(with(
+        "adaptive (genie gain)",
+        SwitchingRule::Adaptive {
+            gain: GainSource::Genie,
+        },
+    ));
     if let Some(f) = models.scanning() {
         rules.push(Method::new("ODE-LSTM scan every T", f, scan.clone()));
     }
@@ -294,10 +333,17 @@ pub fn reproduce(
         let set = test_set(setting, cfg, DatasetKind::Long, v, &cache)?;
         for m in &rules {
             let metrics = run.eval("4s", m, &set, v)?;
-            long_by_speed.entry(m.name.clone()).or_default().push((v, metrics.mean_gain()));
-            overhead.entry(m.name.clone()).or_default().push((v, metrics.overhead()));
+            long_by_speed
+                .entry(m.name.clone())
+                .or_default()
+                .push((v, metrics.mean_gain()));
+            overhead
+                .entry(m.name.clone())
+                .or_default()
+                .push((v, metrics.overhead()));
             if v == cfg.focus_speed_mps {
-                long_per_instant.insert(m.name.clone(), per_period_gain(&m.clone(), &set, cfg.seed)?);
+                long_per_instant
+                    .insert(m.name.clone(), per_period_gain(&m.clone(), &set, cfg.seed)?);
             }
         }
     }
@@ -306,42 +352,63 @@ pub fn reproduce(
     let figs = out.join("figures");
     std::fs::create_dir_all(&figs)?;
     let to_series = |m: &BTreeMap<String, Vec<(f64, f64)>>| -> Vec<Series> {
-        m.iter().map(|(k, v)| Series { label: k.clone(), points: v.clone() }).collect()
+        m.iter()
+            .map(|(k, v)| Series {
+                label: k.clone(),
+                points: v.clone(),
+            })
+            .collect()
     };
     let tau_series: Vec<Series> = per_tau
         .iter()
         .map(|(k, v)| Series {
             label: k.clone(),
-            points: v.iter().enumerate().map(|(i, g)| ((i + 1) as f64 / 100.0, *g)).collect(),
+            points: v
+                .iter()
+                .enumerate()
+                .map(|(i, g)| ((i + 1) as f64 / 100.0, *g))
+                .collect(),
         })
         .collect();
-    line_chart(&figs.join("fig5a_gain_vs_tau"), &Chart {
-        title: &format!("Fig. 5a: normalised gain vs tau, 1 s, {} m/s", cfg.focus_speed_mps),
-        x_label: "tau (fraction of T)",
-        y_label: "normalised beamforming gain",
-        y_range: (0.0, 1.02),
-        series: &tau_series,
-    })?;
+    line_chart(
+        &figs.join("fig5a_gain_vs_tau"),
+        &Chart {
+            title: &format!(
+                "Fig. 5a: normalised gain vs tau, 1 s, {} m/s",
+                cfg.focus_speed_mps
+            ),
+            x_label: "tau (fraction of T)",
+            y_label: "normalised beamforming gain",
+            y_range: (0.0, 1.02),
+            series: &tau_series,
+        },
+    )?;
     write_series_csv(&figs.join("fig5a_gain_vs_tau.csv"), "tau", &tau_series)?;
     let s5b = to_series(&by_speed);
-    line_chart(&figs.join("fig5b_gain_vs_speed"), &Chart {
-        title: "Fig. 5b: mean normalised gain vs speed, 1 s",
-        x_label: "speed (m/s)",
-        y_label: "normalised beamforming gain",
-        y_range: (0.0, 1.02),
-        series: &s5b,
-    })?;
+    line_chart(
+        &figs.join("fig5b_gain_vs_speed"),
+        &Chart {
+            title: "Fig. 5b: mean normalised gain vs speed, 1 s",
+            x_label: "speed (m/s)",
+            y_label: "normalised beamforming gain",
+            y_range: (0.0, 1.02),
+            series: &s5b,
+        },
+    )?;
     write_series_csv(&figs.join("fig5b_gain_vs_speed.csv"), "speed_mps", &s5b)?;
     let mut figures = vec!["fig5a_gain_vs_tau", "fig5b_gain_vs_speed"];
     if !fig4.is_empty() {
         let s4 = to_series(&fig4);
-        line_chart(&figs.join("fig4_candidates_vs_speed"), &Chart {
-            title: "Fig. 4: top-1 accuracy of candidate strategies vs speed (tracking, S = 11)",
-            x_label: "speed (m/s)",
-            y_label: "top-1 accuracy",
-            y_range: (0.0, 1.02),
-            series: &s4,
-        })?;
+        line_chart(
+            &figs.join("fig4_candidates_vs_speed"),
+            &Chart {
+                title: "Fig. 4: top-1 accuracy of candidate strategies vs speed (tracking, S = 11)",
+                x_label: "speed (m/s)",
+                y_label: "top-1 accuracy",
+                y_range: (0.0, 1.02),
+                series: &s4,
+            },
+        )?;
         write_series_csv(&figs.join("fig4_candidates_vs_speed.csv"), "speed_mps", &s4)?;
         figures.insert(0, "fig4_candidates_vs_speed");
     }
@@ -349,40 +416,63 @@ pub fn reproduce(
         .iter()
         .map(|(k, v)| Series {
             label: k.clone(),
-            points: v.iter().enumerate().map(|(i, g)| (i as f64 * 0.1, *g)).collect(),
+            points: v
+                .iter()
+                .enumerate()
+                .map(|(i, g)| (i as f64 * 0.1, *g))
+                .collect(),
         })
         .collect();
-    line_chart(&figs.join("fig6a_gain_vs_time"), &Chart {
-        title: &format!("Fig. 6a: normalised gain per period, 4 s, {} m/s", cfg.focus_speed_mps),
-        x_label: "time (s)",
-        y_label: "normalised beamforming gain",
-        y_range: (0.0, 1.02),
-        series: &s6a,
-    })?;
+    line_chart(
+        &figs.join("fig6a_gain_vs_time"),
+        &Chart {
+            title: &format!(
+                "Fig. 6a: normalised gain per period, 4 s, {} m/s",
+                cfg.focus_speed_mps
+            ),
+            x_label: "time (s)",
+            y_label: "normalised beamforming gain",
+            y_range: (0.0, 1.02),
+            series: &s6a,
+        },
+    )?;
     write_series_csv(&figs.join("fig6a_gain_vs_time.csv"), "time_s", &s6a)?;
     let s6b = to_series(&long_by_speed);
-    line_chart(&figs.join("fig6b_gain_vs_speed"), &Chart {
-        title: "Fig. 6b: mean normalised gain vs speed, 4 s with mode switching",
-        x_label: "speed (m/s)",
-        y_label: "normalised beamforming gain",
-        y_range: (0.0, 1.02),
-        series: &s6b,
-    })?;
+    line_chart(
+        &figs.join("fig6b_gain_vs_speed"),
+        &Chart {
+            title: "Fig. 6b: mean normalised gain vs speed, 4 s with mode switching",
+            x_label: "speed (m/s)",
+            y_label: "normalised beamforming gain",
+            y_range: (0.0, 1.02),
+            series: &s6b,
+        },
+    )?;
     write_series_csv(&figs.join("fig6b_gain_vs_speed.csv"), "speed_mps", &s6b)?;
     figures.extend(["fig6a_gain_vs_time", "fig6b_gain_vs_speed"]);
     let sov = to_series(&overhead);
     write_series_csv(&out.join("table2_overhead.csv"), "speed_mps", &sov)?;
 
-    write_atomic(&out.join("results.json"), serde_json::to_string_pretty(&serde_json::json!({
-        "config": cfg,
-        "setting": setting.description,
-        "models": models.describe(),
-        "results": run.results,
-    }))?.as_bytes())?;
+    write_atomic(
+        &out.join("results.json"),
+        serde_json::to_string_pretty(&serde_json::json!({
+            "config": cfg,
+            "setting": setting.description,
+            "models": models.describe(),
+            "results": run.results,
+        }))?
+        .as_bytes(),
+    )?;
     let report = out.join("report.md");
-    write_atomic(&report, report_md(cfg, setting, models, &figures, &sov, &run.results).as_bytes())?;
+    write_atomic(
+        &report,
+        report_md(cfg, setting, models, &figures, &sov, &run.results).as_bytes(),
+    )?;
     let _ = run.out;
-    Ok(ReproduceOutput { results: run.results, report })
+    Ok(ReproduceOutput {
+        results: run.results,
+        report,
+    })
 }
 
 /// Mean normalised gain of each period (averaged over its instants and the trajectories).
@@ -405,7 +495,11 @@ fn per_period_gain(m: &Method, set: &Dataset, seed: u64) -> Result<Vec<f64>> {
             }
         }
     }
-    Ok(sums.iter().zip(&count).map(|(s, &c)| s / c.max(1) as f64).collect())
+    Ok(sums
+        .iter()
+        .zip(&count)
+        .map(|(s, &c)| s / c.max(1) as f64)
+        .collect())
 }
 
 fn write_series_csv(path: &Path, x: &str, series: &[Series]) -> Result<()> {
@@ -414,8 +508,17 @@ fn write_series_csv(path: &Path, x: &str, series: &[Series]) -> Result<()> {
     let n = series.iter().map(|s| s.points.len()).max().unwrap_or(0);
     let rows: Vec<Vec<String>> = (0..n)
         .map(|i| {
-            let mut r = vec![series.iter().find_map(|s| s.points.get(i)).map(|p| format!("{}", p.0)).unwrap_or_default()];
-            r.extend(series.iter().map(|s| s.points.get(i).map(|p| format!("{:.6}", p.1)).unwrap_or_default()));
+            let mut r = vec![series
+                .iter()
+                .find_map(|s| s.points.get(i))
+                .map(|p| format!("{}", p.0))
+                .unwrap_or_default()];
+            r.extend(series.iter().map(|s| {
+                s.points
+                    .get(i)
+                    .map(|p| format!("{:.6}", p.1))
+                    .unwrap_or_default()
+            }));
             r
         })
         .collect();
@@ -452,7 +555,10 @@ fn report_md(
         s += &format!("![{f}](figures/{f}.png)\n\n");
     }
     s += "## Table II: training overhead (beams probed / (Q x periods)), 4 s\n\n| method |";
-    let speeds: Vec<f64> = overhead.first().map(|x| x.points.iter().map(|p| p.0).collect()).unwrap_or_default();
+    let speeds: Vec<f64> = overhead
+        .first()
+        .map(|x| x.points.iter().map(|p| p.0).collect())
+        .unwrap_or_default();
     for v in &speeds {
         s += &format!(" {v} m/s |");
     }
@@ -482,6 +588,9 @@ fn report_md(
             r.spectral_efficiency
         );
     }
-    s += &format!("\n## Settings\n\n```json\n{}\n```\n", serde_json::to_string_pretty(cfg).unwrap_or_default());
+    s += &format!(
+        "\n## Settings\n\n```json\n{}\n```\n",
+        serde_json::to_string_pretty(cfg).unwrap_or_default()
+    );
     s
 }

@@ -166,7 +166,6 @@ impl<'a> BeamAligner<'a> {
         let mut stages: Vec<Stage> = Vec::new();
         let mut periods = Vec::new();
         let mut direction = Direction::Unknown;
-        let mut stage_power: Option<f64> = None;
         for n in 0..env.periods() {
             let mode = switcher.decide(&cfg.switching, n);
             let probed: Vec<usize> = match mode {
@@ -211,7 +210,7 @@ impl<'a> BeamAligner<'a> {
             };
             // Reference of the measured gain: the strongest pilot of this stage
             // (the best beam when tracking keeps it inside the candidate set).
-            stage_power = Some(stage.strongest_power());
+            let stage_power = stage.strongest_power();
             // Direction of motion from measured beams (and, failing that, the predictions).
             if let Some(prev) = stages.last() {
                 let d = Direction::of_change(prev.strongest_beam(), stage.strongest_beam());
@@ -259,7 +258,7 @@ impl<'a> BeamAligner<'a> {
                     _,
                 ) => {
                     let p = env.data_power(n, k, beams[k]);
-                    p / stage_power.unwrap_or(p).max(1e-300)
+                    p / stage_power.max(1e-300)
                 }
                 _ => f64::NAN,
             };

@@ -28,7 +28,11 @@ pub struct ReproduceArgs {
 
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
-    let mut cfg = if a.full { ReproduceConfig::full() } else { ReproduceConfig::quick() };
+    let mut cfg = if a.full {
+        ReproduceConfig::full()
+    } else {
+        ReproduceConfig::quick()
+    };
     cfg.seed = a.seed;
     let (source, grid) = a.source.build()?;
     let setting = Setting {
@@ -38,9 +42,17 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     };
     let t0 = std::time::Instant::now();
     let log = |s: &str| eprintln!("[{:>6.1} s] {s}", t0.elapsed().as_secs_f64());
-    log(&format!("aoba reproduce ({}) into {}", cfg.scale, a.out.display()));
+    log(&format!(
+        "aoba reproduce ({}) into {}",
+        cfg.scale,
+        a.out.display()
+    ));
     let out = reproduce(&setting, &NoModels, &cfg, &a.out, &log)?;
-    log(&format!("done: {} results; report at {}", out.results.len(), out.report.display()));
+    log(&format!(
+        "done: {} results; report at {}",
+        out.results.len(),
+        out.report.display()
+    ));
     println!("{}", out.report.display());
     Ok(())
 }
