@@ -15,7 +15,7 @@ pub struct SceneArgs {
     /// Built-in scenario name (`o1`) or a scene TOML file.
     #[arg(long, default_value = "o1")]
     scenario: String,
-    /// Output prefix: writes PREFIX.png and PREFIX.svg [default: scene-<name>].
+    /// Output prefix: writes PREFIX.png and PREFIX.svg [default: scene-NAME].
     #[arg(long)]
     out: Option<PathBuf>,
     /// Base station to highlight (and to trace from with --paths-to).

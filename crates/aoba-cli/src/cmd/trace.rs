@@ -36,7 +36,7 @@ pub struct TraceArgs {
     /// Output format.
     #[arg(long, value_enum, default_value = "json")]
     format: Format,
-    /// Codebook: `centered` (phase-centred DFT) or `paper` (f_q[m] = e^{j 2 pi m q / Q}).
+    /// Codebook: `centered` (phase-centred DFT) or `paper` (`f_q[m] = e^{j 2 pi m q / Q}`).
     #[arg(long, default_value = "centered")]
     codebook: CodebookKind,
     /// Number of beams Q.
