@@ -23,6 +23,10 @@ enum Command {
     Scene(cmd::scene::SceneArgs),
     /// Generate a data set (train / val / test / long) as .npz.
     Dataset(cmd::dataset::DatasetArgs),
+    /// Train a predictor (ODE-LSTM tracking / scanning, or the one-step LSTM).
+    Train(cmd::train::TrainArgs),
+    /// Run a trained model through the protocol on a data set (per-instant CSV + summary).
+    Predict(cmd::predict::PredictArgs),
     /// The paper's experiments in one command: figures, tables, results.json, report.md.
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// Benchmarks that print figures (positions per second, ...).
@@ -41,6 +45,8 @@ fn main() {
         Command::Trace(a) => cmd::trace::run(a),
         Command::Scene(a) => cmd::scene::run(a),
         Command::Dataset(a) => cmd::dataset::run(a),
+        Command::Train(a) => cmd::train::run(a),
+        Command::Predict(a) => cmd::predict::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };

@@ -2,6 +2,8 @@
 
 pub mod bench;
 pub mod dataset;
+pub mod predict;
 pub mod reproduce;
 pub mod scene;
 pub mod trace;
+pub mod train;

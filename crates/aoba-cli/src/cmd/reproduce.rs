@@ -3,6 +3,7 @@
 
 use crate::cmd::dataset::SourceArgs;
 use anyhow::Result;
+use aoba_experiments::learned::{train_models, TrainPlan};
 use aoba_experiments::reproduce::{reproduce, NoModels, ReproduceConfig, Setting};
 use clap::Args;
 use std::path::PathBuf;
@@ -24,6 +25,12 @@ pub struct ReproduceArgs {
     /// Base seed.
     #[arg(long, default_value_t = 2024)]
     seed: u64,
+    /// Skip the learned predictors (classical baselines only).
+    #[arg(long)]
+    no_models: bool,
+    /// Override the number of training epochs.
+    #[arg(long)]
+    epochs: Option<usize>,
 }
 
 /// Run `aoba reproduce`.
@@ -47,7 +54,20 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         cfg.scale,
         a.out.display()
     ));
-    let out = reproduce(&setting, &NoModels, &cfg, &a.out, &log)?;
+    let out = if a.no_models {
+        reproduce(&setting, &NoModels, &cfg, &a.out, &log)?
+    } else {
+        let mut plan = if a.full {
+            TrainPlan::full(a.seed)
+        } else {
+            TrainPlan::quick(a.seed)
+        };
+        if let Some(e) = a.epochs {
+            plan.epochs = e;
+        }
+        let models = train_models(&setting, &plan, &a.out.join("models"), &log)?;
+        reproduce(&setting, &models, &cfg, &a.out, &log)?
+    };
     log(&format!(
         "done: {} results; report at {}",
         out.results.len(),

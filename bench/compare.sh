@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# Side-by-side speed of aoba-predict (burn 0.22.1, flex CPU) and the same models in PyTorch CPU.
+#
+# Runs the Rust bench (crates/aoba-predict/examples/bench.rs) and bench/pytorch_odelstm.py
+# alternately, ROUNDS times (rust, python, rust, python, ...), each with 2 threads, then
+# prints per case the median over rounds of each side's per-run medians, and the ratio
+# burn / PyTorch in speed (training: samples/s ratio; inference: PyTorch ms / burn ms;
+# > 1 means burn is faster).
+#
+# Usage (from the workspace root):
+#   cargo build --release -p aoba-predict --example bench     # once
+#   bash bench/compare.sh                                     # ROUNDS=3 by default
+#   ROUNDS=3 BENCH_STEPS=15 RUST_BENCH=target/release/examples/bench \
+#     PYTHON=/work/torch-venv/bin/python bash bench/compare.sh
+#
+# Before each run it waits (up to QUIET_WAIT=120 s) for the rest of the machine to use under
+# QUIET_MAX=0.3 cores, and after each run it records how many cores other processes used
+# meanwhile ($OUTDIR/load.txt): with 2 cores, a concurrent build slows both sides, and
+# PyTorch's OpenMP threads far more than burn's rayon pool (see bench/README.md).
+#
+# The Rust side runs the built binary directly (the same thing `cargo run --release -p
+# aoba-predict --example bench` runs) so that no cargo build can start in the middle of the
+# measurement. Raw outputs go to $OUTDIR (default bench/out/).
+set -euo pipefail
+
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/.." && pwd)"
+ROUNDS="${ROUNDS:-3}"
+THREADS="${THREADS:-2}"
+export BENCH_STEPS="${BENCH_STEPS:-15}"
+RUST_BENCH="${RUST_BENCH:-$root/target/release/examples/bench}"
+PYTHON="${PYTHON:-/work/torch-venv/bin/python}"
+OUTDIR="${OUTDIR:-$here/out}"
+QUIET_WAIT="${QUIET_WAIT:-120}"   # seconds to wait for a quiet machine before each run (0: don't)
+QUIET_MAX="${QUIET_MAX:-0.3}"     # cores that other processes may use for it to count as quiet
+mkdir -p "$OUTDIR"
+
+[ -x "$RUST_BENCH" ] || { echo "no Rust bench binary at $RUST_BENCH (build it first)" >&2; exit 1; }
+"$PYTHON" -c 'import torch' || { echo "no torch in $PYTHON" >&2; exit 1; }
+
+export RAYON_NUM_THREADS="$THREADS" BENCH_THREADS="$THREADS"
+export OMP_NUM_THREADS="$THREADS" MKL_NUM_THREADS="$THREADS"
+
+echo "# $(date -u +%FT%TZ)  rounds=$ROUNDS threads=$THREADS BENCH_STEPS=$BENCH_STEPS"
+echo "# rust:   $RUST_BENCH"
+echo "# python: $PYTHON ($("$PYTHON" -c 'import torch; print("torch", torch.__version__)'))"
+# Busy and idle CPU ticks of the whole machine (USER_HZ).
+stat_ticks() { awk '/^cpu /{print $2+$3+$4+$7+$8+$9, $5+$6}' /proc/stat; }
+hz="$(getconf CLK_TCK)"
+
+# Waits (at most QUIET_WAIT s) until the rest of the machine uses under QUIET_MAX cores,
+# sampled over 3 s, so that a concurrent build does not distort a run.
+wait_quiet() {
+    local waited=0 a b busy="?"
+    [ "$QUIET_WAIT" -gt 0 ] || return 0
+    while [ "$waited" -lt "$QUIET_WAIT" ]; do
+        a=($(stat_ticks)); sleep 3; b=($(stat_ticks)); waited=$((waited + 3))
+        busy=$(awk -v d="$((b[0] - a[0]))" -v hz="$hz" 'BEGIN{printf "%.2f", d / hz / 3}')
+        if awk -v x="$busy" -v m="$QUIET_MAX" 'BEGIN{exit !(x < m)}'; then return; fi
+    done
+    echo "# (machine still busy after ${QUIET_WAIT}s: ${busy} cores in use; running anyway)"
+}
+
+# run_measured LABEL OUTFILE CMD...: runs CMD, tees its stdout to OUTFILE, and records how
+# many cores other processes used on average during the run.
+run_measured() {
+    local label="$1" out="$2"; shift 2
+    wait_quiet
+    local a b
+    a=($(stat_ticks))
+    /usr/bin/time -f "%U %S %e" -o "$OUTDIR/.time" "$@" | tee "$out"
+    b=($(stat_ticks))
+    read -r u s e < "$OUTDIR/.time"
+    awk -v lbl="$label" -v busy="$((b[0] - a[0]))" -v hz="$hz" -v u="$u" -v s="$s" -v e="$e" \
+        'BEGIN{o = (busy / hz - u - s) / e; if (o < 0) o = 0;
+               printf "# %s: wall %.1f s, own CPU %.1f s, other processes %.2f cores on average\n", lbl, e, u + s, o}' \
+        | tee -a "$OUTDIR/load.txt"
+}
+
+: > "$OUTDIR/load.txt"
+echo "# uptime before: $(uptime)"
+for r in $(seq 1 "$ROUNDS"); do
+    echo "# round $r: burn"
+    run_measured "round $r burn" "$OUTDIR/rust_$r.txt" "$RUST_BENCH"
+    echo "# round $r: pytorch"
+    run_measured "round $r pytorch" "$OUTDIR/torch_$r.txt" "$PYTHON" "$here/pytorch_odelstm.py"
+done
+echo "# uptime after:  $(uptime)"
+
+# Lines: "train  <name...> <ms> ms/step  <sps> samples/s" and
+#        "infer  <name...> <ms> ms / 99 instants (median of 50)".
+"$PYTHON" - "$OUTDIR" "$ROUNDS" <<'EOF'
+import re, statistics, sys
+outdir, rounds = sys.argv[1], int(sys.argv[2])
+tr = re.compile(r"^train\s+(.+?)\s+([\d.]+) ms/step\s+([\d.]+) samples/s")
+inf = re.compile(r"^infer\s+(.+?)\s+([\d.]+) ms / 99 instants")
+data = {}  # (kind, side, name) -> list of values over rounds
+for side, prefix in (("burn", "rust"), ("torch", "torch")):
+    for r in range(1, rounds + 1):
+        for line in open(f"{outdir}/{prefix}_{r}.txt"):
+            if m := tr.match(line):
+                data.setdefault(("train", side, m[1]), []).append(float(m[3]))
+            elif m := inf.match(line):
+                data.setdefault(("infer", side, m[1]), []).append(float(m[2]))
+names = []
+for (_, _, n) in data:
+    if n not in names:
+        names.append(n)
+med = lambda k: statistics.median(data[k]) if k in data else float("nan")
+spread = lambda k: (f"{min(data[k]):.4g}-{max(data[k]):.4g}" if k in data else "-")
+print()
+print(f"Training, batch 32, P=10, K=9 (samples/s, median of {rounds} runs; each run a median of the timed steps)")
+print(f"| model | burn flex | PyTorch | burn / PyTorch |")
+print(f"|---|---:|---:|---:|")
+for n in names:
+    b, t = med(("train", "burn", n)), med(("train", "torch", n))
+    print(f"| {n} | {b:.0f} ({spread(('train','burn',n))}) | {t:.0f} ({spread(('train','torch',n))}) | {b / t:.2f}x |")
+print()
+print(f"Single-user inference, 10 pilots, 99 instants (ms per call, median of {rounds} runs of median-of-50)")
+print(f"| model | burn flex | PyTorch | burn speed / PyTorch speed |")
+print(f"|---|---:|---:|---:|")
+for n in names:
+    b, t = med(("infer", "burn", n)), med(("infer", "torch", n))
+    print(f"| {n} | {b:.3f} ({spread(('infer','burn',n))}) | {t:.3f} ({spread(('infer','torch',n))}) | {t / b:.2f}x |")
+EOF

@@ -1,0 +1,251 @@
+//! `aoba train`: train one predictor (ODE-LSTM on tracking or all beams, or
+//! the one-step LSTM) on data sets generated on the fly, with a progress line
+//! per epoch, a checkpoint every epoch (`--resume` continues after a kill),
+//! and the training curve as CSV and PNG next to the model.
+
+use crate::cmd::dataset::SourceArgs;
+use anyhow::{bail, Context, Result};
+use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
+use aoba_experiments::output::{write_atomic, write_csv};
+use aoba_experiments::plot::{line_chart, Chart, Series};
+use aoba_predict::bridge::{train_on_sets, PilotView};
+use aoba_predict::{EpochStats, LstmBaselineConfig, OdeLstmConfig, TrainConfig};
+use aoba_protocol::{AlignerConfig, CandidateStrategy, SwitchingRule};
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+
+/// Which model.
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub enum ModelKind {
+    /// ODE-LSTM on the S tracking beams.
+    Track,
+    /// ODE-LSTM on all Q beams.
+    Scan,
+    /// One-step LSTM on all Q beams.
+    Lstm,
+}
+
+/// Candidate strategy on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Strategy {
+    /// c-5 .. c+5.
+    Even,
+    /// J0 = 2 beams behind, 8 ahead.
+    Uneven,
+    /// Steps of 2 ahead.
+    Interleaved,
+}
+
+impl From<Strategy> for CandidateStrategy {
+    fn from(s: Strategy) -> Self {
+        match s {
+            Strategy::Even => CandidateStrategy::Even,
+            Strategy::Uneven => CandidateStrategy::Uneven { j0: 2 },
+            Strategy::Interleaved => CandidateStrategy::Interleaved,
+        }
+    }
+}
+
+/// Arguments of `aoba train`.
+#[derive(Args)]
+pub struct TrainArgs {
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Model to train.
+    #[arg(long, value_enum, default_value = "track")]
+    model: ModelKind,
+    /// Candidate strategy (tracking model).
+    #[arg(long, value_enum, default_value = "uneven")]
+    strategy: Strategy,
+    /// Speed(s) in m/s, comma separated: one model per speed is the paper's
+    /// protocol; several speeds train one model for all.
+    #[arg(long, value_delimiter = ',', default_value = "10")]
+    speed: Vec<f64>,
+    /// Training trajectories (1 s).
+    #[arg(long, default_value_t = 10_240)]
+    trajectories: usize,
+    /// Validation trajectories.
+    #[arg(long, default_value_t = 1_024)]
+    val_trajectories: usize,
+    /// Epochs.
+    #[arg(long, default_value_t = 60)]
+    epochs: usize,
+    /// Initial learning rate (halved on validation plateau).
+    #[arg(long, default_value_t = 3e-5)]
+    lr: f64,
+    /// Batch size.
+    #[arg(long, default_value_t = 32)]
+    batch: usize,
+    /// Seed of the data sets and of the training run.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Model directory (config.json, weights.bpk, checkpoint, curve).
+    #[arg(long)]
+    out: PathBuf,
+    /// Continue from the checkpoint in --out.
+    #[arg(long)]
+    resume: bool,
+}
+
+/// Run `aoba train`.
+pub fn run(a: TrainArgs) -> Result<()> {
+    let ckpt = a.out.join("checkpoint.bin");
+    if !a.resume && (ckpt.exists() || a.out.join("weights.bpk").exists()) {
+        bail!(
+            "{} already holds a model or checkpoint: pass --resume to continue it, or choose another --out (nothing was overwritten)",
+            a.out.display()
+        );
+    }
+    let (source, grid) = a.source.build()?;
+    let make = |kind, n, salt| -> Result<_> {
+        let mut spec = DatasetSpec::new(kind, a.speed[0], a.seed * 7919 + salt);
+        spec.speeds_mps = a.speed.clone();
+        spec.trajectories = n;
+        Ok(DatasetGenerator::new(spec, source.clone(), grid.clone())?.generate(&|_| {})?)
+    };
+    eprintln!(
+        "generating {} training and {} validation trajectories ...",
+        a.trajectories, a.val_trajectories
+    );
+    let train = make(DatasetKind::Train, a.trajectories, 1)?;
+    let val = make(DatasetKind::Val, a.val_trajectories, 2)?;
+    let tc = TrainConfig {
+        epochs: a.epochs,
+        lr: a.lr,
+        seed: a.seed,
+        ..TrainConfig::default()
+    };
+    let aligner = AlignerConfig {
+        strategy: a.strategy.into(),
+        switching: if a.model == ModelKind::Track {
+            SwitchingRule::Periodic { every: 4 }
+        } else {
+            SwitchingRule::AlwaysScan
+        },
+        ..AlignerConfig::default()
+    };
+    let view = match a.model {
+        ModelKind::Track => PilotView::Tracking {
+            beams: aligner.tracking_beams,
+        },
+        _ => PilotView::Scanning {
+            beams: train.spec.beams,
+        },
+    };
+    let device = aoba_predict::cpu_device();
+    let t0 = std::time::Instant::now();
+    let mut log = |e: &EpochStats| {
+        eprintln!(
+            "epoch {:>3}/{}: lr {:.1e}  train loss {:.4} acc {:.3}  val loss {:.4} acc {:.3}  ({:.1} s, {:.0} samples/s)",
+            e.epoch + 1,
+            a.epochs,
+            e.lr,
+            e.train.loss,
+            e.train.accuracy,
+            e.valid.map(|v| v.loss).unwrap_or(f64::NAN),
+            e.valid.map(|v| v.accuracy).unwrap_or(f64::NAN),
+            e.seconds,
+            e.train.samples as f64 / e.seconds.max(1e-9)
+        )
+    };
+    let history = match a.model {
+        ModelKind::Lstm => {
+            train_on_sets(
+                &LstmBaselineConfig::scanning(),
+                &train,
+                &val,
+                view,
+                &aligner,
+                tc,
+                a.batch,
+                &a.out,
+                &device,
+                &mut log,
+            )
+            .map_err(anyhow::Error::msg)?
+            .history
+        }
+        ModelKind::Track | ModelKind::Scan => {
+            let cfg = if a.model == ModelKind::Track {
+                OdeLstmConfig::tracking()
+            } else {
+                OdeLstmConfig::scanning()
+            };
+            train_on_sets(
+                &cfg, &train, &val, view, &aligner, tc, a.batch, &a.out, &device, &mut log,
+            )
+            .map_err(anyhow::Error::msg)?
+            .history
+        }
+    };
+    write_atomic(
+        &a.out.join("protocol.json"),
+        serde_json::to_string_pretty(
+            &serde_json::json!({ "view": view, "aligner": aligner, "speeds_mps": a.speed }),
+        )?
+        .as_bytes(),
+    )?;
+    let rows: Vec<Vec<String>> = history
+        .iter()
+        .map(|e| {
+            vec![
+                (e.epoch + 1).to_string(),
+                format!("{:e}", e.lr),
+                format!("{:.6}", e.train.loss),
+                format!("{:.6}", e.train.accuracy),
+                e.valid
+                    .map(|v| format!("{:.6}", v.loss))
+                    .unwrap_or_default(),
+                e.valid
+                    .map(|v| format!("{:.6}", v.accuracy))
+                    .unwrap_or_default(),
+                format!("{:.3}", e.seconds),
+            ]
+        })
+        .collect();
+    write_csv(
+        &a.out.join("curve.csv"),
+        &[
+            "epoch",
+            "lr",
+            "train_loss",
+            "train_accuracy",
+            "val_loss",
+            "val_accuracy",
+            "seconds",
+        ],
+        &rows,
+    )
+    .context("writing the training curve")?;
+    let acc = |f: fn(&EpochStats) -> f64| {
+        history
+            .iter()
+            .map(|e| ((e.epoch + 1) as f64, f(e)))
+            .collect::<Vec<_>>()
+    };
+    line_chart(
+        &a.out.join("curve"),
+        &Chart {
+            title: "training curve",
+            x_label: "epoch",
+            y_label: "top-1 accuracy",
+            y_range: (0.0, 1.0),
+            series: &[
+                Series {
+                    label: "train".into(),
+                    points: acc(|e| e.train.accuracy),
+                },
+                Series {
+                    label: "validation".into(),
+                    points: acc(|e| e.valid.map(|v| v.accuracy).unwrap_or(0.0)),
+                },
+            ],
+        },
+    )?;
+    println!(
+        "model in {} ({:.0} s); curve in curve.csv / curve.png",
+        a.out.display(),
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,221 @@
+//! Host-side batches and the [`BatchSource`] trait through which a caller feeds training
+//! and validation data, plus [`InMemorySource`], a shuffling source over samples in memory.
+
+use crate::rng::SeedRng;
+use burn::tensor::{Device, Int, Tensor, TensorData};
+
+/// Error type a [`BatchSource`] may return.
+pub type BatchError = Box<dyn std::error::Error + Send + Sync>;
+
+/// One batch in host memory, row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HostBatch {
+    /// Received pilots, `[batch, 2, P, beams]` (real, imaginary).
+    pub pilots: Vec<f32>,
+    /// Shape of `pilots`.
+    pub pilots_shape: [usize; 4],
+    /// Query offsets as fractions of the period, `[batch, P, K]`, increasing along `K`.
+    pub offsets: Vec<f32>,
+    /// Candidate-relative labels, `[batch, P, K]`, in `0..beams`.
+    pub labels: Vec<i64>,
+    /// Number of queries per period, `K`.
+    pub queries: usize,
+}
+
+impl HostBatch {
+    /// Builds a batch, checking that the lengths agree with the shapes and labels are in range.
+    pub fn new(
+        pilots: Vec<f32>,
+        pilots_shape: [usize; 4],
+        offsets: Vec<f32>,
+        labels: Vec<i64>,
+        queries: usize,
+    ) -> Result<Self, String> {
+        let b = Self {
+            pilots,
+            pilots_shape,
+            offsets,
+            labels,
+            queries,
+        };
+        b.validate()?;
+        Ok(b)
+    }
+
+    /// Batch size.
+    pub fn batch_size(&self) -> usize {
+        self.pilots_shape[0]
+    }
+
+    /// Shape of offsets and labels, `[batch, P, K]`.
+    pub fn query_shape(&self) -> [usize; 3] {
+        [self.pilots_shape[0], self.pilots_shape[2], self.queries]
+    }
+
+    /// Checks shapes and label range.
+    pub fn validate(&self) -> Result<(), String> {
+        let [b, c, p, n] = self.pilots_shape;
+        if b == 0 || c == 0 || p == 0 || n == 0 || self.queries == 0 {
+            return Err(format!(
+                "empty dimension in batch: pilots {:?}, K {}",
+                self.pilots_shape, self.queries
+            ));
+        }
+        if self.pilots.len() != b * c * p * n {
+            return Err(format!(
+                "pilots: {} values for shape {:?}",
+                self.pilots.len(),
+                self.pilots_shape
+            ));
+        }
+        let q = b * p * self.queries;
+        if self.offsets.len() != q || self.labels.len() != q {
+            return Err(format!(
+                "offsets/labels: {}/{} values, expected {q} for [{b}, {p}, {}]",
+                self.offsets.len(),
+                self.labels.len(),
+                self.queries
+            ));
+        }
+        if let Some(l) = self.labels.iter().find(|&&l| l < 0 || l as usize >= n) {
+            return Err(format!("label {l} outside 0..{n}"));
+        }
+        Ok(())
+    }
+
+    /// The batch as tensors on `device`: pilots `[B,2,P,N]`, offsets `[B,P,K]`, labels `[B,P,K]`.
+    pub fn to_tensors(&self, device: &Device) -> (Tensor<4>, Tensor<3>, Tensor<3, Int>) {
+        let qs = self.query_shape();
+        let pilots = Tensor::from_data(
+            TensorData::new(self.pilots.clone(), self.pilots_shape),
+            device,
+        );
+        let offsets = Tensor::from_data(TensorData::new(self.offsets.clone(), qs), device);
+        let labels = Tensor::from_data(TensorData::new(self.labels.clone(), qs), device);
+        (pilots, offsets, labels)
+    }
+}
+
+/// A supplier of batches, one pass (epoch) at a time.
+pub trait BatchSource {
+    /// Starts a new pass. `rng` is the run's shuffling generator: a source that shuffles must
+    /// draw only from it (it is saved in checkpoints, so a resumed run shuffles identically).
+    fn start_epoch(&mut self, epoch: usize, rng: &mut SeedRng);
+
+    /// The next batch of the pass, or `None` when the pass is over.
+    fn next_batch(&mut self) -> Result<Option<HostBatch>, BatchError>;
+}
+
+/// Samples held in memory, served in batches, optionally reshuffled every epoch.
+#[derive(Clone, Debug)]
+pub struct InMemorySource {
+    pilots: Vec<f32>,
+    offsets: Vec<f32>,
+    labels: Vec<i64>,
+    sample_shape: [usize; 3],
+    queries: usize,
+    batch_size: usize,
+    shuffle: bool,
+    drop_last: bool,
+    order: Vec<usize>,
+    pos: usize,
+}
+
+impl InMemorySource {
+    /// `pilots` `[n, 2, P, beams]`, `offsets` and `labels` `[n, P, K]`.
+    pub fn new(
+        pilots: Vec<f32>,
+        pilots_shape: [usize; 4],
+        offsets: Vec<f32>,
+        labels: Vec<i64>,
+        queries: usize,
+        batch_size: usize,
+    ) -> Result<Self, String> {
+        HostBatch {
+            pilots: pilots.clone(),
+            pilots_shape,
+            offsets: offsets.clone(),
+            labels: labels.clone(),
+            queries,
+        }
+        .validate()?;
+        if batch_size == 0 {
+            return Err("batch_size must be > 0".into());
+        }
+        let [n, c, p, b] = pilots_shape;
+        Ok(Self {
+            pilots,
+            offsets,
+            labels,
+            sample_shape: [c, p, b],
+            queries,
+            batch_size,
+            shuffle: true,
+            drop_last: false,
+            order: (0..n).collect(),
+            pos: 0,
+        })
+    }
+
+    /// Whether to reshuffle every epoch (default true).
+    pub fn with_shuffle(mut self, shuffle: bool) -> Self {
+        self.shuffle = shuffle;
+        self
+    }
+
+    /// Whether to drop a last, smaller batch (default false).
+    pub fn with_drop_last(mut self, drop_last: bool) -> Self {
+        self.drop_last = drop_last;
+        self
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.order.len()
+    }
+
+    /// Whether there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.order.is_empty()
+    }
+}
+
+impl BatchSource for InMemorySource {
+    fn start_epoch(&mut self, _epoch: usize, rng: &mut SeedRng) {
+        self.order = (0..self.order.len()).collect();
+        if self.shuffle {
+            rng.shuffle(&mut self.order);
+        }
+        self.pos = 0;
+    }
+
+    fn next_batch(&mut self) -> Result<Option<HostBatch>, BatchError> {
+        let left = self.order.len() - self.pos;
+        if left == 0 || (self.drop_last && left < self.batch_size) {
+            return Ok(None);
+        }
+        let take = left.min(self.batch_size);
+        let [c, p, n] = self.sample_shape;
+        let (ps, qs) = (c * p * n, p * self.queries);
+        let mut batch = HostBatch {
+            pilots: Vec::with_capacity(take * ps),
+            pilots_shape: [take, c, p, n],
+            offsets: Vec::with_capacity(take * qs),
+            labels: Vec::with_capacity(take * qs),
+            queries: self.queries,
+        };
+        for &i in &self.order[self.pos..self.pos + take] {
+            batch
+                .pilots
+                .extend_from_slice(&self.pilots[i * ps..(i + 1) * ps]);
+            batch
+                .offsets
+                .extend_from_slice(&self.offsets[i * qs..(i + 1) * qs]);
+            batch
+                .labels
+                .extend_from_slice(&self.labels[i * qs..(i + 1) * qs]);
+        }
+        self.pos += take;
+        Ok(Some(batch))
+    }
+}

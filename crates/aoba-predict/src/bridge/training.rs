@@ -1,0 +1,68 @@
+//! Training a model on protocol samples of a training and a validation set,
+//! with a checkpoint every epoch (an interrupted run resumes from it) and the
+//! finished model saved as a model directory that later runs reuse.
+
+use super::samples::protocol_samples;
+use super::view::PilotView;
+use crate::files::{load_model, save_model};
+use crate::predictor::PredictorConfig;
+use crate::train::{EpochStats, TrainConfig, Trainer};
+use aoba_dataset::Dataset;
+use aoba_protocol::AlignerConfig;
+use burn::tensor::Device;
+use std::path::Path;
+
+/// A trained (or reloaded) model and its training curve.
+pub struct TrainedModel<M> {
+    /// The model, validation mode.
+    pub model: M,
+    /// Per-epoch statistics (empty when reloaded from `dir`).
+    pub history: Vec<EpochStats>,
+    /// Whether it was loaded from an earlier run instead of trained.
+    pub reused: bool,
+}
+
+/// Train `config` on `train` (validated on `val`) as the protocol feeds it
+/// through `view`, saving the model in `dir`. A model already in `dir` with
+/// the same configuration is reused; a checkpoint in `dir` is resumed.
+#[allow(clippy::too_many_arguments)]
+pub fn train_on_sets<C: PredictorConfig>(
+    config: &C,
+    train: &Dataset,
+    val: &Dataset,
+    view: PilotView,
+    aligner: &AlignerConfig,
+    train_config: TrainConfig,
+    batch_size: usize,
+    dir: &Path,
+    device: &Device,
+    on_epoch: &mut dyn FnMut(&EpochStats),
+) -> Result<TrainedModel<C::Model>, String> {
+    if dir.join("weights.bpk").exists() {
+        if let Ok(model) = load_model::<C::Model>(dir, config, device) {
+            return Ok(TrainedModel {
+                model,
+                history: Vec::new(),
+                reused: true,
+            });
+        }
+    }
+    let mut tr = protocol_samples(train, view, aligner, batch_size, train_config.seed)?;
+    let mut va = protocol_samples(val, view, aligner, batch_size, train_config.seed + 1)?
+        .with_shuffle(false);
+    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let ckpt = dir.join("checkpoint.bin");
+    let mut trainer = Trainer::<C::Model>::resume_or_new(config, train_config, device, &ckpt)
+        .map_err(|e| e.to_string())?;
+    trainer
+        .fit_with(&mut tr, Some(&mut va), on_epoch)
+        .map_err(|e| e.to_string())?;
+    let history = trainer.history().to_vec();
+    let model = trainer.into_valid_model();
+    save_model(&model, dir).map_err(|e| e.to_string())?;
+    Ok(TrainedModel {
+        model,
+        history,
+        reused: false,
+    })
+}

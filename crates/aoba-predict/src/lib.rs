@@ -1,0 +1,63 @@
+//! `aoba-predict`: the continuous-time beam predictor of AOBA (arXiv 2311.01752) — an
+//! ODE-LSTM — and its one-step LSTM baseline, with their training core, single-user
+//! inference and model files, on burn 0.22.
+//!
+//! Data layout used throughout:
+//! - pilots `[batch, 2, P, beams]`: real and imaginary part of the received pilot on each
+//!   probed beam, for `P` periods (one pilot at the start of each period);
+//! - query offsets `[batch, P, K]`: instants inside each period as fractions of the period
+//!   `T`, in `(0, 1)`, increasing along `K`;
+//! - labels `[batch, P, K]`: index of the best beam within the probed set
+//!   ([`labels::candidate_label`]);
+//! - logits `[batch, P, K, beams]`.
+//!
+//! Devices: [`cpu_device`] (burn's pure-Rust `flex` backend) is the default; with the cargo
+//! feature `wgpu`, `wgpu_device()` gives burn's wgpu backend. Training wraps whichever
+//! device it is given with autodiff.
+
+#![warn(missing_docs)]
+
+pub mod act;
+pub mod batch;
+pub mod bridge;
+pub mod cell;
+pub mod extractor;
+pub mod files;
+pub mod infer;
+pub mod labels;
+pub mod loss;
+pub mod lstm_baseline;
+pub mod model;
+pub mod ode;
+pub mod predictor;
+pub mod rng;
+pub mod train;
+
+pub use batch::{BatchError, BatchSource, HostBatch, InMemorySource};
+pub use cell::{LstmCell, LstmCellConfig, LstmState};
+pub use extractor::{ExtractorConfig, FeatureExtractor};
+pub use files::{load_model, load_model_any, save_model, FieldDiff, ModelFileError};
+pub use infer::{Prediction, SingleUserPredictor};
+pub use lstm_baseline::{LstmBaseline, LstmBaselineConfig};
+pub use model::{OdeLstm, OdeLstmConfig};
+pub use ode::{OdeFunc, OdeFuncConfig, OdeSolver};
+pub use predictor::{BeamPredictor, PredictorConfig};
+pub use rng::SeedRng;
+pub use train::{
+    evaluate, init_seeded, EpochStats, EvalStats, GradClip, PlateauConfig, PlateauState,
+    TrainConfig, TrainError, TrainState, Trainer,
+};
+
+/// Re-export of the burn crate this library is built on (pinned to 0.22.1).
+pub use burn;
+
+/// The CPU device: burn's pure-Rust `flex` backend.
+pub fn cpu_device() -> burn::tensor::Device {
+    burn::tensor::Device::flex()
+}
+
+/// burn's wgpu device (default adapter). Only with the `wgpu` cargo feature.
+#[cfg(feature = "wgpu")]
+pub fn wgpu_device() -> burn::tensor::Device {
+    burn::tensor::Device::wgpu(burn::tensor::DeviceKind::DefaultDevice)
+}

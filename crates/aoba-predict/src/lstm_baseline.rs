@@ -1,0 +1,139 @@
+//! One-step LSTM baseline: the same feature extractor, an LSTM cell over the pilots, and one
+//! output per period, held for every query instant of that period.
+//!
+//! (The authors' few-beam baseline used the scanning-size CNN 2 -> 64 -> 256 -> 256 with
+//! hidden 256 even for S = 11; [`LstmBaselineConfig::tracking`] uses the tracking-size CNN
+//! like the ODE-LSTM preset. Both are configurable.)
+
+use crate::cell::{LstmCell, LstmCellConfig};
+use crate::extractor::{ExtractorConfig, FeatureExtractor};
+use crate::predictor::{BeamPredictor, PredictorConfig};
+use burn::module::Module;
+use burn::nn::{Dropout, DropoutConfig, Linear, LinearConfig};
+use burn::tensor::{Device, Tensor};
+use serde::{Deserialize, Serialize};
+
+/// Configuration of an [`LstmBaseline`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LstmBaselineConfig {
+    /// Feature extractor (its `num_beams` is also the number of output classes).
+    pub extractor: ExtractorConfig,
+    /// LSTM hidden size.
+    pub hidden_size: usize,
+    /// Dropout probability before the output layer.
+    pub dropout: f64,
+}
+
+impl LstmBaselineConfig {
+    /// Tracking preset: S = 11, CNN 2 -> 32 -> 64, hidden 64, dropout 0.3.
+    pub fn tracking() -> Self {
+        Self {
+            extractor: ExtractorConfig::tracking(11),
+            hidden_size: 64,
+            dropout: 0.3,
+        }
+    }
+
+    /// Scanning preset: Q = 64, CNN 2 -> 64 -> 256 -> 256, hidden 256, dropout 0.3.
+    pub fn scanning() -> Self {
+        Self {
+            extractor: ExtractorConfig::scanning(64),
+            hidden_size: 256,
+            dropout: 0.3,
+        }
+    }
+
+    /// Sets the dropout probability.
+    pub fn with_dropout(mut self, dropout: f64) -> Self {
+        self.dropout = dropout;
+        self
+    }
+}
+
+impl PredictorConfig for LstmBaselineConfig {
+    type Model = LstmBaseline;
+
+    fn init(&self, device: &Device) -> LstmBaseline {
+        if let Err(e) = PredictorConfig::validate(self) {
+            panic!("invalid LstmBaselineConfig: {e}");
+        }
+        LstmBaseline {
+            extractor: self.extractor.init(device),
+            lstm: LstmCellConfig::new(self.extractor.feature_size(), self.hidden_size).init(device),
+            dropout: DropoutConfig::new(self.dropout).init(),
+            head: LinearConfig::new(self.hidden_size, self.extractor.num_beams).init(device),
+            config: self.clone(),
+        }
+    }
+
+    fn validate(&self) -> Result<(), String> {
+        self.extractor.validate()?;
+        if self.hidden_size == 0 {
+            return Err("hidden_size must be > 0".into());
+        }
+        if !(0.0..1.0).contains(&self.dropout) {
+            return Err(format!("dropout must be in [0, 1), got {}", self.dropout));
+        }
+        Ok(())
+    }
+}
+
+/// One-step LSTM baseline.
+#[derive(Module, Debug)]
+pub struct LstmBaseline {
+    /// Per-pilot feature extractor.
+    pub extractor: FeatureExtractor,
+    /// LSTM cell, one step per pilot.
+    pub lstm: LstmCell,
+    /// Dropout before the head.
+    pub dropout: Dropout,
+    /// Output layer, hidden -> beams.
+    pub head: Linear,
+    /// The configuration it was built from.
+    #[module(skip)]
+    pub config: LstmBaselineConfig,
+}
+
+impl LstmBaseline {
+    /// One logit vector per period: pilots `[batch, 2, P, beams]` -> `[batch, P, beams]`.
+    pub fn forward(&self, pilots: Tensor<4>) -> Tensor<3> {
+        let feats = self.extractor.forward(pilots);
+        let (hidden, _) = self.lstm.forward_sequence(feats);
+        self.head.forward(self.dropout.forward(hidden))
+    }
+}
+
+impl BeamPredictor for LstmBaseline {
+    type Config = LstmBaselineConfig;
+    const KIND: &'static str = "lstm_baseline";
+
+    fn config(&self) -> &LstmBaselineConfig {
+        &self.config
+    }
+
+    fn num_beams(&self) -> usize {
+        self.config.extractor.num_beams
+    }
+
+    /// The per-period logits repeated over the `K` queries of each period.
+    fn forward_queries(&self, pilots: Tensor<4>, offsets: Tensor<3>) -> Tensor<4> {
+        let [b, p, k] = offsets.dims();
+        let n = self.num_beams();
+        let logits = self.forward(pilots); // [b, p, n]
+        assert_eq!(
+            logits.dims()[..2],
+            [b, p],
+            "LstmBaseline: pilots and offsets disagree"
+        );
+        logits.unsqueeze_dim::<4>(2).expand([b, p, k, n])
+    }
+
+    fn forward_last_period(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3> {
+        let [b, k] = offsets.dims();
+        let n = self.num_beams();
+        let feats = self.extractor.forward(pilots);
+        let (_, last) = self.lstm.forward_sequence(feats);
+        let logits = self.head.forward(self.dropout.forward(last.hidden)); // [b, n]
+        logits.unsqueeze_dim::<3>(1).expand([b, k, n])
+    }
+}

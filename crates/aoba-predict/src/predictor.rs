@@ -1,0 +1,46 @@
+//! The interface shared by the ODE-LSTM and the one-step LSTM baseline, so that training,
+//! inference and model files are written once.
+
+use burn::module::Module;
+use burn::tensor::{Device, Tensor};
+use serde::de::DeserializeOwned;
+use serde::Serialize;
+use std::fmt::Debug;
+
+/// Configuration of a [`BeamPredictor`]: serialisable, comparable, and able to build it.
+pub trait PredictorConfig:
+    Serialize + DeserializeOwned + Clone + PartialEq + Debug + Send + Sync + 'static
+{
+    /// The model this configuration builds.
+    type Model: BeamPredictor<Config = Self>;
+
+    /// Builds the model with backend-random initial weights (not reproducible by itself;
+    /// see [`crate::init_seeded`]).
+    fn init(&self, device: &Device) -> Self::Model;
+
+    /// Checks the sizes; returns a description of the first problem found.
+    fn validate(&self) -> Result<(), String>;
+}
+
+/// A beam predictor: pilots in, logits over the probed beams at every query instant out.
+pub trait BeamPredictor: Module + Clone + Debug + Send + 'static {
+    /// Its configuration type.
+    type Config: PredictorConfig<Model = Self>;
+
+    /// Name of the model kind, written into model files (`"ode_lstm"`, `"lstm_baseline"`).
+    const KIND: &'static str;
+
+    /// The configuration the model was built from.
+    fn config(&self) -> &Self::Config;
+
+    /// Number of output classes (probed beams), S or Q.
+    fn num_beams(&self) -> usize;
+
+    /// Logits `[batch, P, K, beams]` for pilots `[batch, 2, P, beams]` and query offsets
+    /// `[batch, P, K]` (fractions of the period, each period's pilot at offset 0).
+    fn forward_queries(&self, pilots: Tensor<4>, offsets: Tensor<3>) -> Tensor<4>;
+
+    /// Logits `[batch, K, beams]` for the queries `[batch, K]` of the *last* period only
+    /// (the prediction a live system makes after its latest pilot).
+    fn forward_last_period(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3>;
+}

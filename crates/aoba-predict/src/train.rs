@@ -1,0 +1,684 @@
+//! Training loop core: Adam, learning-rate halving on a validation plateau, per-tensor
+//! gradient clipping, per-epoch validation, non-finite-loss detection and atomic
+//! checkpoints that let an interrupted run resume and reproduce the uninterrupted one.
+//!
+//! # Reproducibility
+//! Every random draw is seeded from [`TrainConfig::seed`]: the initial weights
+//! ([`init_seeded`]), dropout (the backend RNG is re-seeded before each batch's forward pass
+//! from `(seed, epoch, batch)`, see [`crate::rng`]), and shuffling (the caller's
+//! [`BatchSource`] draws from the run's [`SeedRng`], stored in [`TrainState`]). With the
+//! same seed, data and configuration, two runs give the same loss curve bit for bit (on
+//! the same machine and backend).
+//!
+//! # Checkpoints
+//! After every epoch the trainer writes one file (temporary file + rename, so a kill never
+//! leaves a torn checkpoint) holding the weights, the Adam state, the epoch counter, the
+//! scheduler state, the RNG state and the history. A run killed mid-epoch loses only that
+//! epoch: [`Trainer::resume_or_new`] reloads the file and continues from the next epoch.
+//!
+//! # Gradient clipping
+//! burn clips each parameter tensor's gradient on its own ([`GradClip::PerTensorNorm`]
+//! rescales a tensor whose L2 norm exceeds the threshold; [`GradClip::Value`] clamps every
+//! component); there is no global-norm clipping. The authors used none.
+
+use crate::batch::{BatchError, BatchSource};
+use crate::files::{
+    config_diff, model_from_bytes, model_to_bytes, write_atomic, FieldDiff, ModelFileError,
+};
+use crate::loss::{query_cross_entropy, top1_counts};
+use crate::predictor::{BeamPredictor, PredictorConfig};
+use crate::rng::{derive_seed, with_backend_seed, SeedRng};
+use burn::grad_clipping::GradientClipping;
+use burn::module::{Module, ModuleVisitor, Param};
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Bytes, Device, Tensor};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Gradient clipping, applied by burn to each parameter tensor separately.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum GradClip {
+    /// No clipping.
+    None,
+    /// Clamp every gradient component to `[-v, v]`.
+    Value(f32),
+    /// Rescale each parameter tensor's gradient to L2 norm at most `v` (per tensor, not global).
+    PerTensorNorm(f32),
+}
+
+/// Reduce-on-plateau schedule (PyTorch `ReduceLROnPlateau`, mode min, relative threshold,
+/// no cooldown).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlateauConfig {
+    /// Multiplier applied to the learning rate on a plateau.
+    pub factor: f64,
+    /// Epochs without improvement tolerated before reducing.
+    pub patience: usize,
+    /// Relative improvement needed: `metric < best * (1 - threshold)`.
+    pub threshold: f64,
+    /// Lower bound of the learning rate.
+    pub min_lr: f64,
+}
+
+impl Default for PlateauConfig {
+    fn default() -> Self {
+        Self {
+            factor: 0.5,
+            patience: 2,
+            threshold: 1e-4,
+            min_lr: 1e-7,
+        }
+    }
+}
+
+/// State of the plateau scheduler.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct PlateauState {
+    /// Best metric so far.
+    pub best: Option<f64>,
+    /// Epochs since the last improvement.
+    pub num_bad_epochs: usize,
+}
+
+impl PlateauState {
+    /// Feeds one epoch's metric; returns the learning rate for the next epoch.
+    pub fn step(&mut self, cfg: &PlateauConfig, metric: f64, lr: f64) -> f64 {
+        let improved = match self.best {
+            None => true,
+            Some(best) => metric < best * (1.0 - cfg.threshold),
+        };
+        if improved {
+            self.best = Some(metric);
+            self.num_bad_epochs = 0;
+        } else {
+            self.num_bad_epochs += 1;
+        }
+        if self.num_bad_epochs > cfg.patience {
+            self.num_bad_epochs = 0;
+            let new_lr = (lr * cfg.factor).max(cfg.min_lr);
+            if lr - new_lr > 1e-12 {
+                return new_lr;
+            }
+        }
+        lr
+    }
+}
+
+/// Training hyper-parameters (defaults: the authors' values).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    /// Total number of epochs of the run (a resumed run continues up to this).
+    pub epochs: usize,
+    /// Initial learning rate (3e-5).
+    pub lr: f64,
+    /// Adam beta 1 (0.9).
+    pub beta1: f32,
+    /// Adam beta 2 (0.999).
+    pub beta2: f32,
+    /// Adam epsilon (1e-8, PyTorch's default).
+    pub adam_epsilon: f32,
+    /// Learning-rate schedule.
+    pub plateau: PlateauConfig,
+    /// Gradient clipping (default: per-tensor L2 norm 1.0).
+    pub grad_clip: GradClip,
+    /// Seed of every random draw of the run.
+    pub seed: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            epochs: 60,
+            lr: 3e-5,
+            beta1: 0.9,
+            beta2: 0.999,
+            adam_epsilon: 1e-8,
+            plateau: PlateauConfig::default(),
+            grad_clip: GradClip::PerTensorNorm(1.0),
+            seed: 0,
+        }
+    }
+}
+
+impl TrainConfig {
+    fn optimizer(&self) -> ModuleOptimizer {
+        let optim = AdamConfig::new()
+            .with_beta_1(self.beta1)
+            .with_beta_2(self.beta2)
+            .with_epsilon(self.adam_epsilon)
+            .init();
+        match self.grad_clip {
+            GradClip::None => optim,
+            GradClip::Value(v) => optim.with_grad_clipping(GradientClipping::Value(v)),
+            GradClip::PerTensorNorm(v) => optim.with_grad_clipping(GradientClipping::Norm(v)),
+        }
+    }
+}
+
+/// Loss and top-1 accuracy over one pass of a source.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EvalStats {
+    /// Mean per-sample loss (loss summed over periods and instants).
+    pub loss: f64,
+    /// Fraction of query instants whose arg-max equals the label.
+    pub accuracy: f64,
+    /// Number of samples.
+    pub samples: usize,
+}
+
+/// What happened in one epoch.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EpochStats {
+    /// Epoch index (0-based).
+    pub epoch: usize,
+    /// Learning rate used during the epoch.
+    pub lr: f64,
+    /// Training loss and accuracy (dropout on, weights changing during the pass).
+    pub train: EvalStats,
+    /// Validation loss and accuracy, if a validation source was given.
+    pub valid: Option<EvalStats>,
+    /// Wall-clock seconds of the epoch (training + validation).
+    pub seconds: f64,
+}
+
+/// Everything besides weights and optimizer moments that a resumed run needs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainState {
+    /// Seed of the run.
+    pub seed: u64,
+    /// Completed epochs.
+    pub epochs_done: usize,
+    /// Learning rate for the next epoch.
+    pub lr: f64,
+    /// Scheduler state.
+    pub plateau: PlateauState,
+    /// Shuffling generator handed to the training source.
+    pub rng: SeedRng,
+    /// Per-epoch statistics so far.
+    pub history: Vec<EpochStats>,
+}
+
+/// Errors of training.
+#[derive(Debug)]
+pub enum TrainError {
+    /// The loss of a batch was NaN or infinite; the weights were not updated by it.
+    NonFiniteLoss {
+        /// Epoch index.
+        epoch: usize,
+        /// Batch index within the epoch.
+        batch: usize,
+        /// The loss value.
+        value: f64,
+    },
+    /// A batch source failed.
+    Source {
+        /// Epoch index.
+        epoch: usize,
+        /// Batch index within the epoch.
+        batch: usize,
+        /// The cause.
+        source: BatchError,
+    },
+    /// A batch had inconsistent shapes or labels.
+    BadBatch {
+        /// Epoch index.
+        epoch: usize,
+        /// Batch index within the epoch.
+        batch: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A source yielded no batch in a pass.
+    EmptySource {
+        /// Epoch index.
+        epoch: usize,
+    },
+    /// Reading or writing a checkpoint failed, or it does not match this run.
+    Checkpoint(ModelFileError),
+}
+
+impl fmt::Display for TrainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TrainError::NonFiniteLoss {
+                epoch,
+                batch,
+                value,
+            } => write!(
+                f,
+                "non-finite training loss {value} at epoch {epoch}, batch {batch}: \
+                 training stopped before applying this batch (lower the learning rate, \
+                 enable gradient clipping, or check the input for NaN/inf)"
+            ),
+            TrainError::Source {
+                epoch,
+                batch,
+                source,
+            } => {
+                write!(
+                    f,
+                    "batch source failed at epoch {epoch}, batch {batch}: {source}"
+                )
+            }
+            TrainError::BadBatch {
+                epoch,
+                batch,
+                message,
+            } => {
+                write!(f, "bad batch at epoch {epoch}, batch {batch}: {message}")
+            }
+            TrainError::EmptySource { epoch } => {
+                write!(f, "batch source yielded no batch in epoch {epoch}")
+            }
+            TrainError::Checkpoint(e) => write!(f, "checkpoint: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for TrainError {}
+
+impl From<ModelFileError> for TrainError {
+    fn from(e: ModelFileError) -> Self {
+        TrainError::Checkpoint(e)
+    }
+}
+
+struct Materialize;
+
+impl ModuleVisitor for Materialize {
+    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+        let _ = param.val();
+    }
+}
+
+/// Builds a model whose initial weights are a function of `seed` only.
+///
+/// burn initialises parameters lazily from its global backend RNG; this seeds that RNG and
+/// forces every parameter to initialise under [`crate::rng::BACKEND_RNG_LOCK`].
+pub fn init_seeded<C: PredictorConfig>(config: &C, device: &Device, seed: u64) -> C::Model {
+    with_backend_seed(device, derive_seed(seed, &[0x1417]), || {
+        let model = config.init(device);
+        model.visit(&mut Materialize);
+        model
+    })
+}
+
+/// Evaluates `model` (put in validation mode: dropout off, BatchNorm running statistics)
+/// over one pass of `source`. `rng` is handed to the source's `start_epoch`.
+pub fn evaluate<M: BeamPredictor>(
+    model: &M,
+    source: &mut dyn BatchSource,
+    device: &Device,
+    epoch: usize,
+    rng: &mut SeedRng,
+) -> Result<EvalStats, TrainError> {
+    let model = model.valid();
+    let device = device.clone().without_autodiff();
+    source.start_epoch(epoch, rng);
+    let (mut loss_sum, mut correct, mut total, mut samples) = (0.0f64, 0usize, 0usize, 0usize);
+    let mut batch_idx = 0;
+    loop {
+        let batch = match source.next_batch() {
+            Ok(Some(b)) => b,
+            Ok(None) => break,
+            Err(source) => {
+                return Err(TrainError::Source {
+                    epoch,
+                    batch: batch_idx,
+                    source,
+                })
+            }
+        };
+        batch.validate().map_err(|message| TrainError::BadBatch {
+            epoch,
+            batch: batch_idx,
+            message,
+        })?;
+        let (x, o, y) = batch.to_tensors(&device);
+        let logits = model.forward_queries(x, o);
+        let loss: f64 = query_cross_entropy(logits.clone(), y.clone()).into_scalar::<f32>() as f64;
+        let (c, t) = top1_counts(logits, y);
+        let n = batch.batch_size();
+        loss_sum += loss * n as f64;
+        correct += c;
+        total += t;
+        samples += n;
+        batch_idx += 1;
+    }
+    if samples == 0 {
+        return Err(TrainError::EmptySource { epoch });
+    }
+    Ok(EvalStats {
+        loss: loss_sum / samples as f64,
+        accuracy: correct as f64 / total as f64,
+        samples,
+    })
+}
+
+const CHECKPOINT_MAGIC: &[u8; 8] = b"AOBACKP1";
+
+#[derive(Serialize, Deserialize)]
+struct CheckpointMeta {
+    kind: String,
+    model_config: serde_json::Value,
+    train_config: TrainConfig,
+    state: TrainState,
+}
+
+/// Owns a model on an autodiff device, its optimizer and the run state.
+pub struct Trainer<M: BeamPredictor> {
+    model: M,
+    optim: ModuleOptimizer,
+    state: TrainState,
+    config: TrainConfig,
+    device: Device,
+    checkpoint: Option<PathBuf>,
+}
+
+impl<M: BeamPredictor> Trainer<M> {
+    /// A fresh run: weights from [`init_seeded`] with `config.seed`. `device` is made an
+    /// autodiff device if it is not one.
+    pub fn new(model_config: &M::Config, config: TrainConfig, device: &Device) -> Self {
+        let device = device.clone().autodiff();
+        let model = init_seeded(model_config, &device, config.seed);
+        Self::from_model(model, config, &device)
+    }
+
+    /// A fresh run starting from the given model's weights.
+    pub fn from_model(model: M, config: TrainConfig, device: &Device) -> Self {
+        let device = device.clone().autodiff();
+        let model = model.fork(&device).train();
+        let state = TrainState {
+            seed: config.seed,
+            epochs_done: 0,
+            lr: config.lr,
+            plateau: PlateauState::default(),
+            rng: SeedRng::new(derive_seed(config.seed, &[0x5eed])),
+            history: Vec::new(),
+        };
+        Self {
+            optim: config.optimizer(),
+            model,
+            state,
+            config,
+            device,
+            checkpoint: None,
+        }
+    }
+
+    /// Resumes from the checkpoint at `path` if the file exists, else starts a fresh run;
+    /// either way a checkpoint is written to `path` after every epoch.
+    pub fn resume_or_new(
+        model_config: &M::Config,
+        config: TrainConfig,
+        device: &Device,
+        path: impl AsRef<Path>,
+    ) -> Result<Self, TrainError> {
+        let path = path.as_ref();
+        let trainer = if path.exists() {
+            Self::load_checkpoint(model_config, config, device, path)?
+        } else {
+            Self::new(model_config, config, device)
+        };
+        Ok(trainer.with_checkpoint(path))
+    }
+
+    /// Writes a checkpoint to `path` after every epoch.
+    pub fn with_checkpoint(mut self, path: impl AsRef<Path>) -> Self {
+        self.checkpoint = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// The model (on the autodiff device, training mode).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The model in validation mode on the plain device (for inference or saving).
+    pub fn valid_model(&self) -> M {
+        self.model.valid()
+    }
+
+    /// Run state (epochs done, learning rate, scheduler, RNG, history).
+    pub fn state(&self) -> &TrainState {
+        &self.state
+    }
+
+    /// Per-epoch statistics so far.
+    pub fn history(&self) -> &[EpochStats] {
+        &self.state.history
+    }
+
+    /// The training configuration.
+    pub fn config(&self) -> &TrainConfig {
+        &self.config
+    }
+
+    /// Trains until `config.epochs` epochs are done. See [`Trainer::fit_with`].
+    pub fn fit(
+        &mut self,
+        train: &mut dyn BatchSource,
+        valid: Option<&mut dyn BatchSource>,
+    ) -> Result<(), TrainError> {
+        self.fit_with(train, valid, &mut |_| {})
+    }
+
+    /// Trains until `config.epochs` epochs are done, calling `on_epoch` after each epoch
+    /// (after its checkpoint is written). The plateau schedule follows the validation loss,
+    /// or the training loss when no validation source is given.
+    pub fn fit_with(
+        &mut self,
+        train: &mut dyn BatchSource,
+        mut valid: Option<&mut dyn BatchSource>,
+        on_epoch: &mut dyn FnMut(&EpochStats),
+    ) -> Result<(), TrainError> {
+        while self.state.epochs_done < self.config.epochs {
+            let stats = self.run_epoch(train, valid.as_deref_mut())?;
+            on_epoch(&stats);
+        }
+        Ok(())
+    }
+
+    /// Runs one epoch (training pass, validation, schedule step, checkpoint).
+    pub fn run_epoch(
+        &mut self,
+        train: &mut dyn BatchSource,
+        valid: Option<&mut (dyn BatchSource + '_)>,
+    ) -> Result<EpochStats, TrainError> {
+        let start = Instant::now();
+        let epoch = self.state.epochs_done;
+        let lr = self.state.lr;
+        let seed = self.state.seed;
+        // Work on a copy of the RNG so that a failed epoch leaves the state untouched.
+        let mut rng = self.state.rng.clone();
+        train.start_epoch(epoch, &mut rng);
+        let mut model = self.model.clone();
+        let mut optim = self.optim.clone();
+        let (mut loss_sum, mut correct, mut total, mut samples) = (0.0f64, 0usize, 0usize, 0usize);
+        let mut batch_idx = 0usize;
+        loop {
+            let batch = match train.next_batch() {
+                Ok(Some(b)) => b,
+                Ok(None) => break,
+                Err(source) => {
+                    return Err(TrainError::Source {
+                        epoch,
+                        batch: batch_idx,
+                        source,
+                    })
+                }
+            };
+            batch.validate().map_err(|message| TrainError::BadBatch {
+                epoch,
+                batch: batch_idx,
+                message,
+            })?;
+            let (x, o, y) = batch.to_tensors(&self.device);
+            let dropout_seed = derive_seed(seed, &[epoch as u64, batch_idx as u64]);
+            let logits =
+                with_backend_seed(&self.device, dropout_seed, || model.forward_queries(x, o));
+            let loss = query_cross_entropy(logits.clone(), y.clone());
+            let value = loss.clone().into_scalar::<f32>() as f64;
+            if !value.is_finite() {
+                return Err(TrainError::NonFiniteLoss {
+                    epoch,
+                    batch: batch_idx,
+                    value,
+                });
+            }
+            let (c, t) = top1_counts(logits, y);
+            let grads = GradientsParams::from_grads(loss.backward(), &model);
+            model = optim.step(lr, model, grads);
+            let n = batch.batch_size();
+            loss_sum += value * n as f64;
+            correct += c;
+            total += t;
+            samples += n;
+            batch_idx += 1;
+        }
+        if samples == 0 {
+            return Err(TrainError::EmptySource { epoch });
+        }
+        let train_stats = EvalStats {
+            loss: loss_sum / samples as f64,
+            accuracy: correct as f64 / total as f64,
+            samples,
+        };
+        let valid_stats = match valid {
+            Some(src) => {
+                let mut vrng = SeedRng::new(derive_seed(seed, &[0xa11d, epoch as u64]));
+                Some(evaluate(&model, src, &self.device, epoch, &mut vrng)?)
+            }
+            None => None,
+        };
+        let metric = valid_stats.map(|v| v.loss).unwrap_or(train_stats.loss);
+        let mut plateau = self.state.plateau.clone();
+        let next_lr = plateau.step(&self.config.plateau, metric, lr);
+        let stats = EpochStats {
+            epoch,
+            lr,
+            train: train_stats,
+            valid: valid_stats,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        // Commit the epoch.
+        self.model = model;
+        self.optim = optim;
+        self.state.epochs_done = epoch + 1;
+        self.state.lr = next_lr;
+        self.state.plateau = plateau;
+        self.state.rng = rng;
+        self.state.history.push(stats.clone());
+        if let Some(path) = self.checkpoint.clone() {
+            self.save_checkpoint(&path)?;
+        }
+        Ok(stats)
+    }
+
+    /// Writes a checkpoint (weights, Adam state, run state) atomically to `path`.
+    pub fn save_checkpoint(&self, path: impl AsRef<Path>) -> Result<(), TrainError> {
+        let meta = CheckpointMeta {
+            kind: M::KIND.to_string(),
+            model_config: serde_json::to_value(self.model.config()).expect("config serialises"),
+            train_config: self.config.clone(),
+            state: self.state.clone(),
+        };
+        let meta = serde_json::to_vec(&meta).expect("checkpoint meta serialises");
+        let weights = model_to_bytes(&self.model)?;
+        let optim = self
+            .optim
+            .into_bytes()
+            .map_err(|e| ModelFileError::Record(format!("optimizer state: {e}")))?;
+        let mut out = Vec::with_capacity(32 + meta.len() + weights.len() + optim.len());
+        out.extend_from_slice(CHECKPOINT_MAGIC);
+        for part in [&meta[..], &weights[..], &optim[..]] {
+            out.extend_from_slice(&(part.len() as u64).to_le_bytes());
+            out.extend_from_slice(part);
+        }
+        write_atomic(path.as_ref(), &out)?;
+        Ok(())
+    }
+
+    /// Restores a run from the checkpoint at `path`.
+    ///
+    /// The stored model kind and configuration must equal `model_config` and the stored seed
+    /// must equal `config.seed`, else [`ModelFileError::ConfigMismatch`] names the fields.
+    /// Other training settings (e.g. `epochs`) are taken from `config`.
+    pub fn load_checkpoint(
+        model_config: &M::Config,
+        config: TrainConfig,
+        device: &Device,
+        path: impl AsRef<Path>,
+    ) -> Result<Self, TrainError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| ModelFileError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let bad = |m: &str| ModelFileError::Json {
+            path: path.to_path_buf(),
+            message: m.to_string(),
+        };
+        if bytes.len() < 8 || &bytes[..8] != CHECKPOINT_MAGIC {
+            return Err(bad("not an aoba checkpoint (bad magic)").into());
+        }
+        let mut parts = Vec::new();
+        let mut pos = 8usize;
+        for _ in 0..3 {
+            let len_bytes: [u8; 8] = bytes
+                .get(pos..pos + 8)
+                .and_then(|s| s.try_into().ok())
+                .ok_or_else(|| bad("truncated checkpoint"))?;
+            let len = u64::from_le_bytes(len_bytes) as usize;
+            pos += 8;
+            let part = bytes
+                .get(pos..pos + len)
+                .ok_or_else(|| bad("truncated checkpoint"))?;
+            parts.push(part.to_vec());
+            pos += len;
+        }
+        let meta: CheckpointMeta =
+            serde_json::from_slice(&parts[0]).map_err(|e| bad(&format!("metadata: {e}")))?;
+        if meta.kind != M::KIND {
+            return Err(ModelFileError::KindMismatch {
+                expected: M::KIND.into(),
+                found: meta.kind,
+            }
+            .into());
+        }
+        let stored: M::Config = serde_json::from_value(meta.model_config)
+            .map_err(|e| bad(&format!("model config: {e}")))?;
+        let mut diffs = config_diff(model_config, &stored);
+        if meta.state.seed != config.seed {
+            diffs.push(FieldDiff {
+                path: "seed".into(),
+                expected: config.seed.to_string(),
+                found: meta.state.seed.to_string(),
+            });
+        }
+        if !diffs.is_empty() {
+            return Err(ModelFileError::ConfigMismatch(diffs).into());
+        }
+        let device = device.clone().autodiff();
+        let model = model_from_bytes(stored.init(&device), parts[1].clone())?;
+        let optim = config
+            .optimizer()
+            .from_bytes(Bytes::from_bytes_vec(parts[2].clone()))
+            .map_err(|e| ModelFileError::Record(format!("optimizer state: {e}")))?;
+        Ok(Self {
+            model,
+            optim,
+            state: meta.state,
+            config,
+            device,
+            checkpoint: None,
+        })
+    }
+
+    /// Consumes the trainer, returning the model in validation mode on the plain device.
+    pub fn into_valid_model(self) -> M {
+        self.model.valid()
+    }
+}

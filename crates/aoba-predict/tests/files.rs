@@ -1,0 +1,135 @@
+//! Model files: save -> load gives identical outputs; a config mismatch names the field.
+
+mod common;
+
+use aoba_predict::files::{config_diff, CONFIG_FILE, WEIGHTS_FILE};
+use aoba_predict::*;
+use common::synthetic;
+
+fn tmpdir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("aoba-files-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+/// Trains one short epoch so BatchNorm running statistics are not at their initial values.
+fn trained<C: PredictorConfig>(cfg: &C) -> C::Model {
+    let data = synthetic(64, 2, 3, 1);
+    let mut t = Trainer::<C::Model>::new(
+        cfg,
+        TrainConfig {
+            epochs: 1,
+            lr: 1e-3,
+            seed: 3,
+            ..Default::default()
+        },
+        &cpu_device(),
+    );
+    t.fit(&mut data.source(32), None).unwrap();
+    t.into_valid_model()
+}
+
+fn outputs<M: BeamPredictor>(m: &M) -> Vec<f32> {
+    let data = synthetic(8, 2, 3, 9).batch();
+    let (x, o, _) = data.to_tensors(&cpu_device());
+    m.valid()
+        .forward_queries(x, o)
+        .into_data()
+        .try_into_vec::<f32>()
+        .unwrap()
+}
+
+#[test]
+fn save_load_identical_outputs_both_models() {
+    let device = cpu_device();
+    let ode_cfg = OdeLstmConfig::tracking();
+    let m = trained(&ode_cfg);
+    let dir = tmpdir("ode");
+    save_model(&m, &dir).unwrap();
+    assert!(dir.join(CONFIG_FILE).exists() && dir.join(WEIGHTS_FILE).exists());
+    let loaded: OdeLstm = load_model(&dir, &ode_cfg, &device).unwrap();
+    assert_eq!(outputs(&m), outputs(&loaded));
+    let any: OdeLstm = load_model_any(&dir, &device).unwrap();
+    assert_eq!(any.config, ode_cfg);
+    assert_eq!(outputs(&m), outputs(&any));
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    let lstm_cfg = LstmBaselineConfig::tracking();
+    let m = trained(&lstm_cfg);
+    let dir = tmpdir("lstm");
+    save_model(&m, &dir).unwrap();
+    let loaded: LstmBaseline = load_model(&dir, &lstm_cfg, &device).unwrap();
+    assert_eq!(outputs(&m), outputs(&loaded));
+    // Wrong kind.
+    let err = load_model::<OdeLstm>(&dir, &ode_cfg, &device).unwrap_err();
+    assert!(matches!(err, ModelFileError::KindMismatch { .. }), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn config_mismatch_names_the_fields() {
+    let device = cpu_device();
+    let cfg = OdeLstmConfig::tracking();
+    let m = init_seeded(&cfg, &device, 1);
+    let dir = tmpdir("mismatch");
+    save_model(&m, &dir).unwrap();
+
+    let mut other = cfg.clone();
+    other.extractor.num_beams = 64;
+    other.solver = OdeSolver::Rk4;
+    other.extractor.conv_channels[1] = 128;
+    let err = load_model::<OdeLstm>(&dir, &other, &device).unwrap_err();
+    let ModelFileError::ConfigMismatch(diffs) = &err else {
+        panic!("{err}")
+    };
+    let paths: Vec<&str> = diffs.iter().map(|d| d.path.as_str()).collect();
+    assert_eq!(
+        paths,
+        [
+            "extractor.conv_channels[1]",
+            "extractor.num_beams",
+            "solver"
+        ]
+    );
+    let msg = err.to_string();
+    assert!(
+        msg.contains("`extractor.num_beams`: expected 64, found 11"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("`solver`: expected \"rk4\", found \"euler\""),
+        "{msg}"
+    );
+
+    assert!(config_diff(&cfg, &cfg).is_empty());
+    let mut shorter = cfg.clone();
+    shorter.extractor.conv_channels.pop();
+    let d = config_diff(&cfg, &shorter);
+    assert_eq!(d.len(), 1);
+    assert_eq!(d[0].path, "extractor.conv_channels");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn corrupt_weights_are_an_error_not_a_panic() {
+    let device = cpu_device();
+    let cfg = OdeLstmConfig::tracking();
+    let dir = tmpdir("corrupt");
+    save_model(&init_seeded(&cfg, &device, 1), &dir).unwrap();
+    std::fs::write(dir.join(WEIGHTS_FILE), b"garbage").unwrap();
+    let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
+    assert!(matches!(err, ModelFileError::Record(_)), "{err}");
+    // Weights of another size: decoding works, applying must fail.
+    save_model(&init_seeded(&OdeLstmConfig::scanning(), &device, 1), &dir).unwrap();
+    let mut cfg_file: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join(CONFIG_FILE)).unwrap()).unwrap();
+    cfg_file["config"] = serde_json::to_value(&cfg).unwrap();
+    std::fs::write(
+        dir.join(CONFIG_FILE),
+        serde_json::to_vec(&cfg_file).unwrap(),
+    )
+    .unwrap();
+    let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
+    assert!(matches!(err, ModelFileError::Record(_)), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

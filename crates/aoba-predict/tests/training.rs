@@ -1,0 +1,239 @@
+//! Training core: learning a task that needs time, reproducibility, resume after a kill,
+//! checkpoint mismatch and non-finite-loss errors.
+
+mod common;
+
+use aoba_predict::extractor::ExtractorConfig;
+use aoba_predict::*;
+use common::{synthetic, FailAt};
+
+/// A small ODE-LSTM for the synthetic task (11 beams).
+fn small_ode() -> OdeLstmConfig {
+    OdeLstmConfig::new(ExtractorConfig::with_channels(11, vec![8, 16]), 16).with_dropout(0.1)
+}
+
+fn small_lstm() -> LstmBaselineConfig {
+    LstmBaselineConfig {
+        extractor: ExtractorConfig::with_channels(11, vec![8, 16]),
+        hidden_size: 16,
+        dropout: 0.1,
+    }
+}
+
+fn fast_train(epochs: usize, seed: u64) -> TrainConfig {
+    TrainConfig {
+        epochs,
+        lr: 1e-2,
+        seed,
+        ..TrainConfig::default()
+    }
+}
+
+const EPOCHS: usize = 30;
+
+fn losses(h: &[EpochStats]) -> Vec<(f64, f64)> {
+    h.iter()
+        .map(|e| (e.train.loss, e.valid.map(|v| v.loss).unwrap_or(f64::NAN)))
+        .collect()
+}
+
+#[test]
+fn ode_lstm_learns_a_task_that_needs_time_and_lstm_cannot() {
+    let data = synthetic(320, 2, 4, 1);
+    let val = synthetic(160, 2, 4, 2);
+    let device = cpu_device();
+    let start = std::time::Instant::now();
+    let mut trainer = Trainer::<OdeLstm>::new(&small_ode(), fast_train(EPOCHS, 7), &device);
+    trainer
+        .fit(&mut data.source(32), Some(&mut val.source(80)))
+        .unwrap();
+    let h = trainer.history();
+    let first = h[0].train.loss;
+    let last = h.last().unwrap();
+    let acc = last.valid.unwrap().accuracy;
+    eprintln!(
+        "ode-lstm: {:.1}s, train loss {first:.3} -> {:.3}, valid acc {acc:.3}",
+        start.elapsed().as_secs_f64(),
+        last.train.loss
+    );
+    assert!(
+        last.train.loss < 0.25 * first,
+        "loss {first} -> {}",
+        last.train.loss
+    );
+    assert!(acc > 0.90, "validation accuracy {acc}");
+
+    // The time-blind baseline, same budget: half of every period's instants change label
+    // at tau = 0.5, so it stays well below.
+    let mut base = Trainer::<LstmBaseline>::new(&small_lstm(), fast_train(EPOCHS, 7), &device);
+    base.fit(&mut data.source(32), Some(&mut val.source(80)))
+        .unwrap();
+    let base_acc = base.history().last().unwrap().valid.unwrap().accuracy;
+    eprintln!("lstm baseline valid acc {base_acc:.3}");
+    assert!(
+        base_acc < 0.8 && base_acc + 0.1 < acc,
+        "baseline {base_acc} vs ode-lstm {acc}"
+    );
+}
+
+#[test]
+fn same_seed_same_loss_curve_other_seed_differs() {
+    let data = synthetic(96, 2, 3, 3);
+    let val = synthetic(32, 2, 3, 4);
+    let device = cpu_device();
+    let run = |seed| {
+        let mut t = Trainer::<OdeLstm>::new(&small_ode(), fast_train(3, seed), &device);
+        t.fit(&mut data.source(16), Some(&mut val.source(32)))
+            .unwrap();
+        losses(t.history())
+    };
+    let a = run(5);
+    let b = run(5);
+    let c = run(6);
+    assert_eq!(a, b, "same seed must reproduce the curve exactly");
+    assert_ne!(a, c);
+}
+
+#[test]
+fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
+    let data = synthetic(96, 2, 3, 5);
+    let val = synthetic(32, 2, 3, 6);
+    let device = cpu_device();
+    let dir = std::env::temp_dir().join(format!("aoba-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let ck_a = dir.join("a.ckpt");
+    let ck_b = dir.join("b.ckpt");
+    let _ = std::fs::remove_file(&ck_a);
+    let _ = std::fs::remove_file(&ck_b);
+
+    // Uninterrupted, 4 epochs.
+    let mut a =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_a).unwrap();
+    a.fit(&mut data.source(16), Some(&mut val.source(32)))
+        .unwrap();
+
+    // Killed in epoch 2 (0-based) at batch 3: epochs 0 and 1 are checkpointed.
+    let mut b =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_b).unwrap();
+    let err = b
+        .fit(
+            &mut FailAt::new(data.source(16), 2, 3),
+            Some(&mut val.source(32)),
+        )
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            TrainError::Source {
+                epoch: 2,
+                batch: 3,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    drop(b);
+
+    // A new process would do this: resume from the file and continue.
+    let mut b =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_b).unwrap();
+    assert_eq!(b.state().epochs_done, 2);
+    b.fit(&mut data.source(16), Some(&mut val.source(32)))
+        .unwrap();
+    assert_eq!(losses(a.history()), losses(b.history()));
+    assert_eq!(a.state().lr, b.state().lr);
+    assert_eq!(a.state().rng, b.state().rng);
+
+    // No temporary files are left behind.
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn checkpoint_of_another_config_or_seed_is_refused_naming_the_field() {
+    let data = synthetic(32, 2, 3, 7);
+    let device = cpu_device();
+    let path = std::env::temp_dir().join(format!("aoba-mismatch-{}.ckpt", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let mut t =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(1, 1), &device, &path).unwrap();
+    t.fit(&mut data.source(16), None).unwrap();
+
+    let mut other = small_ode();
+    other.hidden_size = 24;
+    let err = Trainer::<OdeLstm>::resume_or_new(&other, fast_train(2, 1), &device, &path)
+        .err()
+        .unwrap();
+    let msg = err.to_string();
+    assert!(
+        msg.contains("`hidden_size`") && msg.contains("expected 24, found 16"),
+        "{msg}"
+    );
+
+    let err = Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(2, 2), &device, &path)
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("`seed`"), "{err}");
+
+    // The baseline cannot resume an ODE-LSTM checkpoint.
+    let err =
+        Trainer::<LstmBaseline>::resume_or_new(&small_lstm(), fast_train(2, 1), &device, &path)
+            .err()
+            .unwrap();
+    assert!(err.to_string().contains("kind"), "{err}");
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn non_finite_loss_is_a_clear_error() {
+    let mut data = synthetic(32, 2, 3, 8);
+    data.pilots[5] = f32::NAN;
+    let device = cpu_device();
+    let mut t = Trainer::<OdeLstm>::new(&small_ode(), fast_train(1, 1), &device);
+    let err = t
+        .fit(&mut data.source(32).with_shuffle(false), None)
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            TrainError::NonFiniteLoss {
+                epoch: 0,
+                batch: 0,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(
+        err.to_string().contains("non-finite training loss"),
+        "{err}"
+    );
+    assert_eq!(t.state().epochs_done, 0);
+}
+
+#[test]
+fn plateau_schedule_halves_after_patience_and_respects_min() {
+    let cfg = PlateauConfig::default();
+    let mut s = PlateauState::default();
+    let mut lr = 1e-6;
+    let metrics = [1.0, 0.9, 0.9, 0.9, 0.9, 0.95, 0.95, 0.96];
+    let mut lrs = Vec::new();
+    for m in metrics {
+        lr = s.step(&cfg, m, lr);
+        lrs.push(lr);
+    }
+    // improvements at 1.0, 0.9; bad epochs 1, 2, 3 -> halve after the third (patience 2).
+    assert_eq!(lrs[..4], [1e-6, 1e-6, 1e-6, 1e-6]);
+    assert_eq!(lrs[4], 5e-7);
+    assert_eq!(lrs[7], 2.5e-7);
+    let mut lr = 1.5e-7;
+    let mut s = PlateauState::default();
+    for _ in 0..10 {
+        lr = s.step(&cfg, 1.0, lr);
+    }
+    assert_eq!(lr, 1e-7);
+}
