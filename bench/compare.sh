@@ -13,9 +13,10 @@
 #   ROUNDS=3 BENCH_STEPS=15 RUST_BENCH=target/release/examples/bench \
 #     PYTHON=/work/torch-venv/bin/python bash bench/compare.sh
 #
-# Before each run it waits (up to QUIET_WAIT=120 s) for the rest of the machine to use under
-# QUIET_MAX=0.3 cores, and after each run it records how many cores other processes used
-# meanwhile ($OUTDIR/load.txt): with 2 cores, a concurrent build slows both sides, and
+# Before each run it waits (up to QUIET_WAIT=600 s) for the rest of the machine to use under
+# QUIET_MAX=0.15 cores, and after each run it records how many cores other processes used
+# meanwhile ($OUTDIR/load.txt); a run they disturbed (>= QUIET_MAX) is thrown away and run
+# again (TRIES=8 at most). With 2 cores, a concurrent build slows both sides, and
 # PyTorch's OpenMP threads far more than burn's rayon pool (see bench/README.md).
 #
 # The Rust side runs the built binary directly (the same thing `cargo run --release -p
@@ -31,8 +32,9 @@ export BENCH_STEPS="${BENCH_STEPS:-15}"
 RUST_BENCH="${RUST_BENCH:-$root/target/release/examples/bench}"
 PYTHON="${PYTHON:-/work/torch-venv/bin/python}"
 OUTDIR="${OUTDIR:-$here/out}"
-QUIET_WAIT="${QUIET_WAIT:-120}"   # seconds to wait for a quiet machine before each run (0: don't)
-QUIET_MAX="${QUIET_MAX:-0.3}"     # cores that other processes may use for it to count as quiet
+QUIET_WAIT="${QUIET_WAIT:-600}"   # seconds to wait for a quiet machine before each run (0: don't)
+TRIES="${TRIES:-8}"               # runs at most, per measurement, until one is not disturbed
+QUIET_MAX="${QUIET_MAX:-0.15}"     # cores that other processes may use for it to count as quiet
 mkdir -p "$OUTDIR"
 
 [ -x "$RUST_BENCH" ] || { echo "no Rust bench binary at $RUST_BENCH (build it first)" >&2; exit 1; }
@@ -62,19 +64,30 @@ wait_quiet() {
 }
 
 # run_measured LABEL OUTFILE CMD...: runs CMD, tees its stdout to OUTFILE, and records how
-# many cores other processes used on average during the run.
+# many cores other processes used on average during the run. A run during which they used
+# QUIET_MAX cores or more is discarded and repeated (at most TRIES runs in all; the last
+# one is kept and marked "(loaded)" in load.txt).
 run_measured() {
     local label="$1" out="$2"; shift 2
-    wait_quiet
-    local a b
-    a=($(stat_ticks))
-    /usr/bin/time -f "%U %S %e" -o "$OUTDIR/.time" "$@" | tee "$out"
-    b=($(stat_ticks))
-    read -r u s e < "$OUTDIR/.time"
-    awk -v lbl="$label" -v busy="$((b[0] - a[0]))" -v hz="$hz" -v u="$u" -v s="$s" -v e="$e" \
-        'BEGIN{o = (busy / hz - u - s) / e; if (o < 0) o = 0;
-               printf "# %s: wall %.1f s, own CPU %.1f s, other processes %.2f cores on average\n", lbl, e, u + s, o}' \
-        | tee -a "$OUTDIR/load.txt"
+    local a b u s e other try
+    for try in $(seq 1 "$TRIES"); do
+        wait_quiet
+        a=($(stat_ticks))
+        /usr/bin/time -f "%U %S %e" -o "$OUTDIR/.time" "$@" > "$out"
+        b=($(stat_ticks))
+        read -r u s e < "$OUTDIR/.time"
+        other=$(awk -v busy="$((b[0] - a[0]))" -v hz="$hz" -v u="$u" -v s="$s" -v e="$e" \
+            'BEGIN{o = (busy / hz - u - s) / e; if (o < 0) o = 0; printf "%.2f", o}')
+        if awk -v x="$other" -v m="$QUIET_MAX" 'BEGIN{exit !(x < m)}'; then
+            cat "$out"
+            echo "# $label: wall $e s, own CPU $(awk -v u="$u" -v s="$s" 'BEGIN{print u+s}') s, other processes $other cores on average (try $try)" \
+                | tee -a "$OUTDIR/load.txt"
+            return
+        fi
+        echo "# $label: discarded try $try, other processes used $other cores" | tee -a "$OUTDIR/load.txt"
+    done
+    cat "$out"
+    echo "# $label: (loaded) kept try $TRIES, other processes $other cores on average" | tee -a "$OUTDIR/load.txt"
 }
 
 : > "$OUTDIR/load.txt"

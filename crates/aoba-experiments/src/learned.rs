@@ -26,8 +26,10 @@ pub struct TrainPlan {
     pub val_trajectories: usize,
     /// Speeds mixed into the training set (m/s).
     pub speeds_mps: Vec<f64>,
-    /// Epochs.
+    /// Epochs of the tracking models.
     pub epochs: usize,
+    /// Epochs of the all-beam models (about 10x costlier per epoch).
+    pub scan_epochs: usize,
     /// Initial learning rate.
     pub lr: f64,
     /// Batch size.
@@ -48,10 +50,11 @@ impl TrainPlan {
     /// Small sets and few epochs (minutes on 2 cores).
     pub fn quick(seed: u64) -> Self {
         Self {
-            train_trajectories: 768,
-            val_trajectories: 128,
+            train_trajectories: 1536,
+            val_trajectories: 192,
             speeds_mps: vec![5.0, 10.0, 15.0, 20.0, 25.0, 30.0],
-            epochs: 6,
+            epochs: 14,
+            scan_epochs: 5,
             lr: 2e-3,
             batch_size: 32,
             strategies: vec![
@@ -72,6 +75,7 @@ impl TrainPlan {
             train_trajectories: 10_240 * 6,
             val_trajectories: 2_560,
             epochs: 60,
+            scan_epochs: 60,
             lr: 3e-5,
             ..Self::quick(seed)
         }
@@ -162,8 +166,8 @@ pub fn train_models(
         scanning: None,
         lstm: None,
         notes: vec![format!(
-            "trained on {} trajectories (speeds {:?} mixed, one model for all speeds), {} epochs, lr {}, batch {}",
-            plan.train_trajectories, plan.speeds_mps, plan.epochs, plan.lr, plan.batch_size
+            "trained on {} trajectories (speeds {:?} mixed, one model for all speeds), {} epochs (all-beam models {}), lr {}, batch {}",
+            plan.train_trajectories, plan.speeds_mps, plan.epochs, plan.scan_epochs, plan.lr, plan.batch_size
         )],
     };
     let epoch_log = |name: String| {
@@ -226,6 +230,10 @@ pub fn train_models(
             }),
         );
     }
+    let tc = TrainConfig {
+        epochs: plan.scan_epochs,
+        ..tc
+    };
     let scan_view = PilotView::Scanning {
         beams: train.spec.beams,
     };

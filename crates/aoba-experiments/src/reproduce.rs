@@ -321,6 +321,10 @@ pub fn reproduce(
             gain: GainSource::Genie,
         },
     ));
+    // The authors' code: candidates centred on the true best beam (ablation).
+    let mut genie_centre = with("periodic, genie candidates", periodic);
+    genie_centre.aligner.genie_candidates = true;
+    rules.push(genie_centre);
     if let Some(f) = models.scanning() {
         rules.push(Method::new("ODE-LSTM scan every T", f, scan.clone()));
     }

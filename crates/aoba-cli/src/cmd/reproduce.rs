@@ -64,6 +64,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         };
         if let Some(e) = a.epochs {
             plan.epochs = e;
+            plan.scan_epochs = e;
         }
         let models = train_models(&setting, &plan, &a.out.join("models"), &log)?;
         reproduce(&setting, &models, &cfg, &a.out, &log)?
