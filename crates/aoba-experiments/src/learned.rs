@@ -191,7 +191,10 @@ pub fn train_models(
             switching: SwitchingRule::Periodic { every: 4 },
             ..AlignerConfig::default()
         };
-        let view = PilotView::Tracking { beams: s };
+        let view = PilotView::Tracking {
+            beams: s,
+            strategy: st,
+        };
         let cfg = OdeLstmConfig::tracking();
         let sub = dir.join(format!(
             "ode_lstm_track_{}",

@@ -55,7 +55,10 @@ fn protocol_of(dir: &Path, beams: usize, q: usize) -> Result<(PilotView, Aligner
         )
     } else {
         (
-            PilotView::Tracking { beams },
+            PilotView::Tracking {
+                beams,
+                strategy: AlignerConfig::default().strategy,
+            },
             AlignerConfig {
                 tracking_beams: beams,
                 ..AlignerConfig::default()

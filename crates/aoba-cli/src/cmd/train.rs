@@ -127,6 +127,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     let view = match a.model {
         ModelKind::Track => PilotView::Tracking {
             beams: aligner.tracking_beams,
+            strategy: aligner.strategy,
         },
         _ => PilotView::Scanning {
             beams: train.spec.beams,

@@ -65,11 +65,26 @@ impl<M: Model> aoba_protocol::BeamPredictor for ProtocolPredictor<M> {
         // Stages the view cannot use (a tracking stage for a scanning model)
         // end the window; with no usable stage, hold the strongest beam.
         let mut start = ctx.stages.len().saturating_sub(self.window);
-        while start < ctx.stages.len() && self.view.of(&ctx.stages[start], ctx.beams).is_none() {
+        let prev = |i: usize| {
+            if i == 0 {
+                None
+            } else {
+                Some(&ctx.stages[i - 1])
+            }
+        };
+        while start < ctx.stages.len()
+            && self
+                .view
+                .of(&ctx.stages[start], prev(start), ctx.beams)
+                .is_none()
+        {
             start += 1;
         }
         let hold = vec![last.strongest_beam(); ctx.taus.len()];
-        let Some((pilots, beams)) = self.view.window(&ctx.stages[start..], ctx.beams) else {
+        let Some((pilots, beams)) = self
+            .view
+            .window(&ctx.stages[start..], prev(start), ctx.beams)
+        else {
             self.history.push(vec![Vec::new(); ctx.taus.len()]);
             return hold;
         };

@@ -63,12 +63,13 @@ pub fn protocol_samples(
                 .run(&mut env, None)
                 .map_err(|e| e.to_string())?;
             let (pilots, _) = view
-                .window(&rec.0, q)
+                .window(&rec.0, None, q)
                 .ok_or_else(|| "a stage has no view for this model".to_string())?;
             let mut offsets = Vec::with_capacity(periods * k);
             let mut labels = Vec::with_capacity(periods * k);
             for (p, st) in rec.0.iter().enumerate() {
-                let (beams, _, _) = view.of(st, q).expect("checked by window");
+                let prev = if p == 0 { None } else { Some(&rec.0[p - 1]) };
+                let (beams, _, _) = view.of(st, prev, q).expect("checked by window");
                 for i in 1..=k {
                     offsets.push(s.tau[s.at(p, i)] as f32);
                     let best = s.best_beam[s.at(p, i)] as usize;
