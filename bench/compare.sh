@@ -63,7 +63,7 @@ wait_quiet() {
     echo "# (machine still busy after ${QUIET_WAIT}s: ${busy} cores in use; running anyway)"
 }
 
-# run_measured LABEL OUTFILE CMD...: runs CMD, tees its stdout to OUTFILE, and records how
+# run_measured LABEL OUTFILE CMD...: runs CMD, writes its stdout to OUTFILE, and records how
 # many cores other processes used on average during the run. A run during which they used
 # QUIET_MAX cores or more is discarded and repeated (at most TRIES runs in all; the last
 # one is kept and marked "(loaded)" in load.txt).
