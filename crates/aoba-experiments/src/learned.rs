@@ -8,6 +8,8 @@ use crate::reproduce::{LearnedModels, Setting};
 use anyhow::{anyhow, Result};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bridge::{train_on_sets, PilotView, ProtocolPredictor};
+use aoba_predict::burn::tensor::Device;
+use aoba_predict::PredictorConfig;
 use aoba_predict::{
     EpochStats, LstmBaselineConfig, OdeLstmConfig, SingleUserPredictor, TrainConfig,
 };
@@ -170,21 +172,8 @@ pub fn train_models(
             plan.train_trajectories, plan.speeds_mps, plan.epochs, plan.scan_epochs, plan.lr, plan.batch_size
         )],
     };
-    let epoch_log = |name: String| {
-        move |e: &EpochStats| {
-            log(&format!(
-                "  {name} epoch {}: train loss {:.3}, val accuracy {:.3}, {:.1} s",
-                e.epoch + 1,
-                e.train.loss,
-                e.valid.map(|v| v.accuracy).unwrap_or(f64::NAN),
-                e.seconds
-            ))
-        }
-    };
+    let sets = (&train, &val);
     for &st in &plan.strategies {
-        let name = format!("ODE-LSTM tracking ({st})");
-        log(&format!("training {name}"));
-        let t0 = std::time::Instant::now();
         let aligner = AlignerConfig {
             strategy: st,
             tracking_beams: s,
@@ -195,43 +184,28 @@ pub fn train_models(
             beams: s,
             strategy: st,
         };
-        let cfg = OdeLstmConfig::tracking();
-        let sub = dir.join(format!(
+        let sub = format!(
             "ode_lstm_track_{}",
             st.to_string().replace(['(', ')', '='], "_")
-        ));
-        let m = train_on_sets(
-            &cfg,
-            &train,
-            &val,
-            view,
-            &aligner,
-            tc.clone(),
-            plan.batch_size,
-            &sub,
-            &device,
-            &mut epoch_log(name.clone()),
-        )
-        .map_err(|e| anyhow!("{name}: {e}"))?;
-        out.notes.push(note(
-            &name,
-            &m.history,
-            m.reused,
-            t0.elapsed().as_secs_f64(),
-        ));
-        let model = m.model;
-        let dev = device.clone();
-        out.tracking.insert(
-            st.to_string(),
-            Arc::new(move || {
-                Box::new(ProtocolPredictor::new(
-                    SingleUserPredictor::new(model.clone(), &dev),
-                    view,
-                    10,
-                    "ODE-LSTM",
-                ))
-            }),
         );
+        let job = Job {
+            name: format!("ODE-LSTM tracking ({st})"),
+            label: "ODE-LSTM",
+            view,
+            aligner: &aligner,
+            train_config: tc.clone(),
+            dir: dir.join(sub),
+        };
+        let f = train_one(
+            &OdeLstmConfig::tracking(),
+            job,
+            sets,
+            plan,
+            &device,
+            log,
+            &mut out.notes,
+        )?;
+        out.tracking.insert(st.to_string(), f);
     }
     let tc = TrainConfig {
         epochs: plan.scan_epochs,
@@ -244,73 +218,102 @@ pub fn train_models(
         switching: SwitchingRule::AlwaysScan,
         ..AlignerConfig::default()
     };
+    let scan_job = |name: &str, label: &'static str, sub: &str| Job {
+        name: name.to_string(),
+        label,
+        view: scan_view,
+        aligner: &scan_aligner,
+        train_config: tc.clone(),
+        dir: dir.join(sub),
+    };
     if plan.scanning {
-        let name = "ODE-LSTM scanning (all beams)".to_string();
-        log(&format!("training {name}"));
-        let t0 = std::time::Instant::now();
-        let m = train_on_sets(
+        let job = scan_job("ODE-LSTM scanning (all beams)", "ODE-LSTM", "ode_lstm_scan");
+        out.scanning = Some(train_one(
             &OdeLstmConfig::scanning(),
-            &train,
-            &val,
-            scan_view,
-            &scan_aligner,
-            tc.clone(),
-            plan.batch_size,
-            &dir.join("ode_lstm_scan"),
+            job,
+            sets,
+            plan,
             &device,
-            &mut epoch_log(name.clone()),
-        )
-        .map_err(|e| anyhow!("{name}: {e}"))?;
-        out.notes.push(note(
-            &name,
-            &m.history,
-            m.reused,
-            t0.elapsed().as_secs_f64(),
-        ));
-        let model = m.model;
-        let dev = device.clone();
-        out.scanning = Some(Arc::new(move || {
-            Box::new(ProtocolPredictor::new(
-                SingleUserPredictor::new(model.clone(), &dev),
-                scan_view,
-                10,
-                "ODE-LSTM",
-            ))
-        }));
+            log,
+            &mut out.notes,
+        )?);
     }
     if plan.lstm {
-        let name = "one-step LSTM (all beams)".to_string();
-        log(&format!("training {name}"));
-        let t0 = std::time::Instant::now();
-        let m = train_on_sets(
+        let job = scan_job("one-step LSTM (all beams)", "LSTM", "lstm_scan");
+        out.lstm = Some(train_one(
             &LstmBaselineConfig::scanning(),
-            &train,
-            &val,
-            scan_view,
-            &scan_aligner,
-            tc,
-            plan.batch_size,
-            &dir.join("lstm_scan"),
+            job,
+            sets,
+            plan,
             &device,
-            &mut epoch_log(name.clone()),
-        )
-        .map_err(|e| anyhow!("{name}: {e}"))?;
-        out.notes.push(note(
-            &name,
-            &m.history,
-            m.reused,
-            t0.elapsed().as_secs_f64(),
-        ));
-        let model = m.model;
-        let dev = device.clone();
-        out.lstm = Some(Arc::new(move || {
-            Box::new(ProtocolPredictor::new(
-                SingleUserPredictor::new(model.clone(), &dev),
-                scan_view,
-                10,
-                "LSTM",
-            ))
-        }));
+            log,
+            &mut out.notes,
+        )?);
     }
     Ok(out)
+}
+
+/// One model to train: what it is called, what it sees, where it lives.
+struct Job<'a> {
+    name: String,
+    label: &'static str,
+    view: PilotView,
+    aligner: &'a AlignerConfig,
+    train_config: TrainConfig,
+    dir: std::path::PathBuf,
+}
+
+/// Train (or reuse) one model, note how it went, and return its factory.
+fn train_one<C: PredictorConfig>(
+    config: &C,
+    job: Job,
+    (train, val): (&Dataset, &Dataset),
+    plan: &TrainPlan,
+    device: &Device,
+    log: &(dyn Fn(&str) + Sync),
+    notes: &mut Vec<String>,
+) -> Result<Factory>
+where
+    C::Model: Sync,
+{
+    let name = job.name;
+    log(&format!("training {name}"));
+    let t0 = std::time::Instant::now();
+    let mut on_epoch = |e: &EpochStats| {
+        log(&format!(
+            "  {name} epoch {}: train loss {:.3}, val accuracy {:.3}, {:.1} s",
+            e.epoch + 1,
+            e.train.loss,
+            e.valid.map(|v| v.accuracy).unwrap_or(f64::NAN),
+            e.seconds
+        ))
+    };
+    let m = train_on_sets(
+        config,
+        train,
+        val,
+        job.view,
+        job.aligner,
+        job.train_config,
+        plan.batch_size,
+        &job.dir,
+        device,
+        &mut on_epoch,
+    )
+    .map_err(|e| anyhow!("{name}: {e}"))?;
+    notes.push(note(
+        &name,
+        &m.history,
+        m.reused,
+        t0.elapsed().as_secs_f64(),
+    ));
+    let (model, dev, view, label) = (m.model, device.clone(), job.view, job.label);
+    Ok(Arc::new(move || {
+        Box::new(ProtocolPredictor::new(
+            SingleUserPredictor::new(model.clone(), &dev),
+            view,
+            10,
+            label,
+        ))
+    }))
 }

@@ -374,48 +374,37 @@ pub fn reproduce(
                 .collect(),
         })
         .collect();
-    line_chart(
-        &figs.join("fig5a_gain_vs_tau"),
-        &Chart {
-            title: &format!(
-                "Fig. 5a: normalised gain vs tau, 1 s, {} m/s",
-                cfg.focus_speed_mps
-            ),
-            x_label: "tau (fraction of T)",
-            y_label: "normalised beamforming gain",
-            y_range: (0.0, 1.02),
-            series: &tau_series,
-        },
-    )?;
-    write_series_csv(&figs.join("fig5a_gain_vs_tau.csv"), "tau", &tau_series)?;
-    let s5b = to_series(&by_speed);
-    line_chart(
-        &figs.join("fig5b_gain_vs_speed"),
-        &Chart {
-            title: "Fig. 5b: mean normalised gain vs speed, 1 s",
-            x_label: "speed (m/s)",
-            y_label: "normalised beamforming gain",
-            y_range: (0.0, 1.02),
-            series: &s5b,
-        },
-    )?;
-    write_series_csv(&figs.join("fig5b_gain_vs_speed.csv"), "speed_mps", &s5b)?;
-    let mut figures = vec!["fig5a_gain_vs_tau", "fig5b_gain_vs_speed"];
+    let gain = "normalised beamforming gain";
+    let mut figures = Vec::new();
     if !fig4.is_empty() {
-        let s4 = to_series(&fig4);
-        line_chart(
-            &figs.join("fig4_candidates_vs_speed"),
-            &Chart {
-                title: "Fig. 4: top-1 accuracy of candidate strategies vs speed (tracking, S = 11)",
-                x_label: "speed (m/s)",
-                y_label: "top-1 accuracy",
-                y_range: (0.0, 1.02),
-                series: &s4,
-            },
-        )?;
-        write_series_csv(&figs.join("fig4_candidates_vs_speed.csv"), "speed_mps", &s4)?;
-        figures.insert(0, "fig4_candidates_vs_speed");
+        figures.push(figure(
+            &figs,
+            "fig4_candidates_vs_speed",
+            "Fig. 4: top-1 accuracy of candidate strategies vs speed (tracking, S = 11)",
+            ("speed (m/s)", "speed_mps"),
+            "top-1 accuracy",
+            &to_series(&fig4),
+        )?);
     }
+    figures.push(figure(
+        &figs,
+        "fig5a_gain_vs_tau",
+        &format!(
+            "Fig. 5a: normalised gain vs tau, 1 s, {} m/s",
+            cfg.focus_speed_mps
+        ),
+        ("tau (fraction of T)", "tau"),
+        gain,
+        &tau_series,
+    )?);
+    figures.push(figure(
+        &figs,
+        "fig5b_gain_vs_speed",
+        "Fig. 5b: mean normalised gain vs speed, 1 s",
+        ("speed (m/s)", "speed_mps"),
+        gain,
+        &to_series(&by_speed),
+    )?);
     let s6a: Vec<Series> = long_per_instant
         .iter()
         .map(|(k, v)| Series {
@@ -427,33 +416,25 @@ pub fn reproduce(
                 .collect(),
         })
         .collect();
-    line_chart(
-        &figs.join("fig6a_gain_vs_time"),
-        &Chart {
-            title: &format!(
-                "Fig. 6a: normalised gain per period, 4 s, {} m/s",
-                cfg.focus_speed_mps
-            ),
-            x_label: "time (s)",
-            y_label: "normalised beamforming gain",
-            y_range: (0.0, 1.02),
-            series: &s6a,
-        },
-    )?;
-    write_series_csv(&figs.join("fig6a_gain_vs_time.csv"), "time_s", &s6a)?;
-    let s6b = to_series(&long_by_speed);
-    line_chart(
-        &figs.join("fig6b_gain_vs_speed"),
-        &Chart {
-            title: "Fig. 6b: mean normalised gain vs speed, 4 s with mode switching",
-            x_label: "speed (m/s)",
-            y_label: "normalised beamforming gain",
-            y_range: (0.0, 1.02),
-            series: &s6b,
-        },
-    )?;
-    write_series_csv(&figs.join("fig6b_gain_vs_speed.csv"), "speed_mps", &s6b)?;
-    figures.extend(["fig6a_gain_vs_time", "fig6b_gain_vs_speed"]);
+    figures.push(figure(
+        &figs,
+        "fig6a_gain_vs_time",
+        &format!(
+            "Fig. 6a: normalised gain per period, 4 s, {} m/s",
+            cfg.focus_speed_mps
+        ),
+        ("time (s)", "time_s"),
+        gain,
+        &s6a,
+    )?);
+    figures.push(figure(
+        &figs,
+        "fig6b_gain_vs_speed",
+        "Fig. 6b: mean normalised gain vs speed, 4 s with mode switching",
+        ("speed (m/s)", "speed_mps"),
+        gain,
+        &to_series(&long_by_speed),
+    )?);
     let sov = to_series(&overhead);
     write_series_csv(&out.join("table2_overhead.csv"), "speed_mps", &sov)?;
 
@@ -504,6 +485,30 @@ fn per_period_gain(m: &Method, set: &Dataset, seed: u64) -> Result<Vec<f64>> {
         .zip(&count)
         .map(|(s, &c)| s / c.max(1) as f64)
         .collect())
+}
+
+/// Draw one figure (PNG + SVG) and write the numbers behind it (CSV);
+/// returns its name for the report.
+fn figure(
+    dir: &Path,
+    name: &'static str,
+    title: &str,
+    (x_label, x_column): (&str, &str),
+    y_label: &str,
+    series: &[Series],
+) -> Result<&'static str> {
+    line_chart(
+        &dir.join(name),
+        &Chart {
+            title,
+            x_label,
+            y_label,
+            y_range: (0.0, 1.02),
+            series,
+        },
+    )?;
+    write_series_csv(&dir.join(format!("{name}.csv")), x_column, series)?;
+    Ok(name)
 }
 
 fn write_series_csv(path: &Path, x: &str, series: &[Series]) -> Result<()> {
