@@ -1,16 +1,16 @@
 #!/usr/bin/env bash
 # Side-by-side speed of aoba-predict (burn 0.22.1, flex CPU) and the same models in PyTorch CPU.
 #
-# Runs the Rust bench (crates/aoba-predict/examples/bench.rs) and bench/pytorch_odelstm.py
-# alternately, ROUNDS times (rust, python, rust, python, ...), each with 2 threads, then
+# Runs the Rust bench (`aoba bench train` then `aoba bench infer --engine both`) and
+# bench/pytorch_odelstm.py alternately, ROUNDS times (rust, python, rust, python, ...), each with 2 threads, then
 # prints per case the median over rounds of each side's per-run medians, and the ratio
 # burn / PyTorch in speed (training: samples/s ratio; inference: PyTorch ms / burn ms;
 # > 1 means burn is faster).
 #
 # Usage (from the workspace root):
-#   cargo build --release -p aoba-predict --example bench     # once
+#   cargo build --release -p aoba-cli                         # once
 #   bash bench/compare.sh                                     # ROUNDS=3 by default
-#   ROUNDS=3 BENCH_STEPS=15 RUST_BENCH=target/release/examples/bench \
+#   ROUNDS=3 BENCH_STEPS=15 AOBA=target/release/aoba \
 #     PYTHON=/work/torch-venv/bin/python bash bench/compare.sh
 #
 # Before each run it waits (up to QUIET_WAIT=600 s) for the rest of the machine to use under
@@ -19,9 +19,8 @@
 # again (TRIES=8 at most). With 2 cores, a concurrent build slows both sides, and
 # PyTorch's OpenMP threads far more than burn's rayon pool (see bench/README.md).
 #
-# The Rust side runs the built binary directly (the same thing `cargo run --release -p
-# aoba-predict --example bench` runs) so that no cargo build can start in the middle of the
-# measurement. Raw outputs go to $OUTDIR (default bench/out/).
+# The Rust side runs the built binary directly (what `cargo run --release -- bench train`
+# runs) so that no cargo build can start in the middle of the measurement. Raw outputs go to $OUTDIR (default bench/out/).
 set -euo pipefail
 
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -29,7 +28,7 @@ root="$(cd "$here/.." && pwd)"
 ROUNDS="${ROUNDS:-3}"
 THREADS="${THREADS:-2}"
 export BENCH_STEPS="${BENCH_STEPS:-15}"
-RUST_BENCH="${RUST_BENCH:-$root/target/release/examples/bench}"
+AOBA="${AOBA:-$root/target/release/aoba}"
 PYTHON="${PYTHON:-/work/torch-venv/bin/python}"
 OUTDIR="${OUTDIR:-$here/out}"
 QUIET_WAIT="${QUIET_WAIT:-600}"   # seconds to wait for a quiet machine before each run (0: don't)
@@ -37,14 +36,18 @@ TRIES="${TRIES:-8}"               # runs at most, per measurement, until one is 
 QUIET_MAX="${QUIET_MAX:-0.15}"     # cores that other processes may use for it to count as quiet
 mkdir -p "$OUTDIR"
 
-[ -x "$RUST_BENCH" ] || { echo "no Rust bench binary at $RUST_BENCH (build it first)" >&2; exit 1; }
+[ -x "$AOBA" ] || { echo "no aoba binary at $AOBA (cargo build --release -p aoba-cli first)" >&2; exit 1; }
+rust_bench() {
+    "$AOBA" bench train --steps "$BENCH_STEPS" && "$AOBA" bench infer --engine both --runs 50
+}
+export -f rust_bench; export AOBA
 "$PYTHON" -c 'import torch' || { echo "no torch in $PYTHON" >&2; exit 1; }
 
 export RAYON_NUM_THREADS="$THREADS" BENCH_THREADS="$THREADS"
 export OMP_NUM_THREADS="$THREADS" MKL_NUM_THREADS="$THREADS"
 
 echo "# $(date -u +%FT%TZ)  rounds=$ROUNDS threads=$THREADS BENCH_STEPS=$BENCH_STEPS"
-echo "# rust:   $RUST_BENCH"
+echo "# rust:   $AOBA bench train|infer"
 echo "# python: $PYTHON ($("$PYTHON" -c 'import torch; print("torch", torch.__version__)'))"
 # Busy and idle CPU ticks of the whole machine (USER_HZ).
 stat_ticks() { awk '/^cpu /{print $2+$3+$4+$7+$8+$9, $5+$6}' /proc/stat; }
@@ -94,19 +97,21 @@ run_measured() {
 echo "# uptime before: $(uptime)"
 for r in $(seq 1 "$ROUNDS"); do
     echo "# round $r: burn"
-    run_measured "round $r burn" "$OUTDIR/rust_$r.txt" "$RUST_BENCH"
+    run_measured "round $r burn" "$OUTDIR/rust_$r.txt" bash -c rust_bench
     echo "# round $r: pytorch"
     run_measured "round $r pytorch" "$OUTDIR/torch_$r.txt" "$PYTHON" "$here/pytorch_odelstm.py"
 done
 echo "# uptime after:  $(uptime)"
 
-# Lines: "train  <name...> <ms> ms/step  <sps> samples/s" and
-#        "infer  <name...> <ms> ms / 99 instants (median of 50)".
+# Lines: "train  <name...> <ms> ms/step  <sps> samples/s",
+#        "infer  <name...> <ms> ms / 99 instants (median of 50)" (burn and PyTorch) and
+#        "infer-native  <name...> <ms> ms / 99 instants ..." (aoba's native engine).
 "$PYTHON" - "$OUTDIR" "$ROUNDS" <<'EOF'
 import re, statistics, sys
 outdir, rounds = sys.argv[1], int(sys.argv[2])
 tr = re.compile(r"^train\s+(.+?)\s+([\d.]+) ms/step\s+([\d.]+) samples/s")
 inf = re.compile(r"^infer\s+(.+?)\s+([\d.]+) ms / 99 instants")
+nat = re.compile(r"^infer-native\s+(.+?)\s+([\d.]+) ms / 99 instants")
 data = {}  # (kind, side, name) -> list of values over rounds
 for side, prefix in (("burn", "rust"), ("torch", "torch")):
     for r in range(1, rounds + 1):
@@ -115,6 +120,8 @@ for side, prefix in (("burn", "rust"), ("torch", "torch")):
                 data.setdefault(("train", side, m[1]), []).append(float(m[3]))
             elif m := inf.match(line):
                 data.setdefault(("infer", side, m[1]), []).append(float(m[2]))
+            elif m := nat.match(line):
+                data.setdefault(("infer", "native", m[1]), []).append(float(m[2]))
 names = []
 for (_, _, n) in data:
     if n not in names:
@@ -130,9 +137,10 @@ for n in names:
     print(f"| {n} | {b:.0f} ({spread(('train','burn',n))}) | {t:.0f} ({spread(('train','torch',n))}) | {b / t:.2f}x |")
 print()
 print(f"Single-user inference, 10 pilots, 99 instants (ms per call, median of {rounds} runs of median-of-50)")
-print(f"| model | burn flex | PyTorch | burn speed / PyTorch speed |")
-print(f"|---|---:|---:|---:|")
+print(f"| model | burn flex | aoba native | PyTorch | burn speed / PyTorch | native speed / PyTorch |")
+print(f"|---|---:|---:|---:|---:|---:|")
 for n in names:
-    b, t = med(("infer", "burn", n)), med(("infer", "torch", n))
-    print(f"| {n} | {b:.3f} ({spread(('infer','burn',n))}) | {t:.3f} ({spread(('infer','torch',n))}) | {t / b:.2f}x |")
+    b, v, t = med(("infer", "burn", n)), med(("infer", "native", n)), med(("infer", "torch", n))
+    print(f"| {n} | {b:.3f} ({spread(('infer','burn',n))}) | {v:.4f} ({spread(('infer','native',n))}) "
+          f"| {t:.3f} ({spread(('infer','torch',n))}) | {t / b:.2f}x | {t / v:.1f}x |")
 EOF

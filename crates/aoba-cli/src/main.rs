@@ -3,6 +3,7 @@
 
 mod cmd;
 mod common;
+mod progress;
 mod scene_plot;
 
 use clap::{Parser, Subcommand};

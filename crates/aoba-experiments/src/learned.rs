@@ -11,7 +11,7 @@ use aoba_predict::bridge::{train_on_sets, PilotView, ProtocolPredictor};
 use aoba_predict::burn::tensor::Device;
 use aoba_predict::PredictorConfig;
 use aoba_predict::{
-    EpochStats, LstmBaselineConfig, OdeLstmConfig, SingleUserPredictor, TrainConfig,
+    BeamPredictor as _, EpochStats, LstmBaselineConfig, OdeLstmConfig, OnEpoch, TrainConfig,
 };
 use aoba_protocol::{AlignerConfig, CandidateStrategy, SwitchingRule};
 use serde::{Deserialize, Serialize};
@@ -279,7 +279,7 @@ where
     let name = job.name;
     log(&format!("training {name}"));
     let t0 = std::time::Instant::now();
-    let mut on_epoch = |e: &EpochStats| {
+    let mut on_epoch = OnEpoch(|e: &EpochStats| {
         log(&format!(
             "  {name} epoch {}: train loss {:.3}, val accuracy {:.3}, {:.1} s",
             e.epoch + 1,
@@ -287,7 +287,7 @@ where
             e.valid.map(|v| v.accuracy).unwrap_or(f64::NAN),
             e.seconds
         ))
-    };
+    });
     let m = train_on_sets(
         config,
         train,
@@ -307,13 +307,11 @@ where
         m.reused,
         t0.elapsed().as_secs_f64(),
     ));
-    let (model, dev, view, label) = (m.model, device.clone(), job.view, job.label);
+    // Evaluation runs one user at a time: the native engine computes the same
+    // function as the burn model, several times faster (aoba-predict tests/native.rs).
+    let native = m.model.native().map_err(|e| anyhow!("{name}: {e}"))?;
+    let (view, label) = (job.view, job.label);
     Ok(Arc::new(move || {
-        Box::new(ProtocolPredictor::new(
-            SingleUserPredictor::new(model.clone(), &dev),
-            view,
-            10,
-            label,
-        ))
+        Box::new(ProtocolPredictor::new(native.clone(), view, 10, label))
     }))
 }

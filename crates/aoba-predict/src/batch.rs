@@ -104,6 +104,11 @@ pub trait BatchSource {
 
     /// The next batch of the pass, or `None` when the pass is over.
     fn next_batch(&mut self) -> Result<Option<HostBatch>, BatchError>;
+
+    /// Number of batches in one pass, if known (for progress bars); `None` by default.
+    fn batches_per_pass(&self) -> Option<usize> {
+        None
+    }
 }
 
 /// Samples held in memory, served in batches, optionally reshuffled every epoch.
@@ -217,5 +222,14 @@ impl BatchSource for InMemorySource {
         }
         self.pos += take;
         Ok(Some(batch))
+    }
+
+    fn batches_per_pass(&self) -> Option<usize> {
+        let n = self.order.len();
+        Some(if self.drop_last {
+            n / self.batch_size
+        } else {
+            n.div_ceil(self.batch_size)
+        })
     }
 }

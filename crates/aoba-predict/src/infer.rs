@@ -4,6 +4,10 @@
 //! Only the last period is computed: extractor and LSTM over the window, then the ODE from
 //! the last pilot through the requested offsets (batch of one; no autodiff, dropout off,
 //! BatchNorm running statistics).
+//!
+//! Two engines implement [`UserPredictor`]: [`SingleUserPredictor`] runs the burn model
+//! (any backend), [`crate::native::NativeModel`] a frozen copy on plain `f32` arrays,
+//! several times faster for one user on the CPU.
 
 use crate::labels::candidate_to_global;
 use crate::loss::probabilities;
@@ -22,6 +26,32 @@ pub struct Prediction {
 }
 
 impl Prediction {
+    /// A prediction from probabilities `[K][beams]` row-major: the arg-max of each row
+    /// (the first on ties).
+    pub fn from_probabilities(offsets: &[f32], probs: Vec<f32>, beams: usize) -> Self {
+        let rows: Vec<Vec<f32>> = probs.chunks(beams).map(|r| r.to_vec()).collect();
+        let best = rows
+            .iter()
+            .map(|r| {
+                r.iter()
+                    .enumerate()
+                    .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| {
+                        if p > best.1 {
+                            (i, p)
+                        } else {
+                            best
+                        }
+                    })
+                    .0
+            })
+            .collect();
+        Self {
+            offsets: offsets.to_vec(),
+            beams: best,
+            probabilities: rows,
+        }
+    }
+
     /// The predicted beams mapped to global codebook indices through `candidates`
     /// (the probed set of the last pilot). `None` if an index falls outside the set.
     pub fn global_beams(&self, candidates: &[usize]) -> Option<Vec<usize>> {
@@ -63,18 +93,7 @@ impl<M: BeamPredictor> SingleUserPredictor<M> {
         offsets: &[f32],
     ) -> Result<Prediction, String> {
         let n = self.model.num_beams();
-        if num_pilots == 0 || offsets.is_empty() {
-            return Err("need at least one pilot and one offset".into());
-        }
-        if pilots.len() != 2 * num_pilots * n {
-            return Err(format!(
-                "pilots: {} values, expected 2 x {num_pilots} pilots x {n} beams",
-                pilots.len()
-            ));
-        }
-        if offsets.iter().any(|o| !o.is_finite()) {
-            return Err("offsets must be finite".into());
-        }
+        check_request(n, pilots, num_pilots, offsets)?;
         let k = offsets.len();
         let x = Tensor::<4>::from_data(
             TensorData::new(pilots.to_vec(), [1, 2, num_pilots, n]),
@@ -86,26 +105,92 @@ impl<M: BeamPredictor> SingleUserPredictor<M> {
             .into_data()
             .try_into_vec::<f32>()
             .map_err(|e| format!("reading probabilities: {e:?}"))?;
-        let rows: Vec<Vec<f32>> = probs.chunks(n).map(|r| r.to_vec()).collect();
-        let beams = rows
-            .iter()
-            .map(|r| {
-                r.iter()
-                    .enumerate()
-                    .fold((0usize, f32::NEG_INFINITY), |best, (i, &p)| {
-                        if p > best.1 {
-                            (i, p)
-                        } else {
-                            best
-                        }
-                    })
-                    .0
-            })
-            .collect();
-        Ok(Prediction {
-            offsets: offsets.to_vec(),
-            beams,
-            probabilities: rows,
-        })
+        Ok(Prediction::from_probabilities(offsets, probs, n))
     }
+}
+
+impl<M: BeamPredictor> UserPredictor for SingleUserPredictor<M> {
+    fn num_beams(&self) -> usize {
+        self.model.num_beams()
+    }
+
+    fn predict(
+        &self,
+        pilots: &[f32],
+        num_pilots: usize,
+        offsets: &[f32],
+    ) -> Result<Prediction, String> {
+        SingleUserPredictor::predict(self, pilots, num_pilots, offsets)
+    }
+}
+
+impl UserPredictor for crate::native::NativeModel {
+    fn num_beams(&self) -> usize {
+        crate::native::NativeModel::num_beams(self)
+    }
+
+    fn predict(
+        &self,
+        pilots: &[f32],
+        num_pilots: usize,
+        offsets: &[f32],
+    ) -> Result<Prediction, String> {
+        crate::native::NativeModel::predict(self, pilots, num_pilots, offsets)
+    }
+}
+
+impl<P: UserPredictor + ?Sized> UserPredictor for Box<P> {
+    fn num_beams(&self) -> usize {
+        (**self).num_beams()
+    }
+
+    fn predict(
+        &self,
+        pilots: &[f32],
+        num_pilots: usize,
+        offsets: &[f32],
+    ) -> Result<Prediction, String> {
+        (**self).predict(pilots, num_pilots, offsets)
+    }
+}
+
+/// One user's prediction from a window of pilots, whatever the engine.
+pub trait UserPredictor: Send {
+    /// Number of probed beams the model expects.
+    fn num_beams(&self) -> usize;
+
+    /// Predicts at `offsets` (increasing, fractions of the period) after the last pilot;
+    /// `pilots` is one user's window `[2, P, beams]` row-major.
+    fn predict(
+        &self,
+        pilots: &[f32],
+        num_pilots: usize,
+        offsets: &[f32],
+    ) -> Result<Prediction, String>;
+}
+
+/// Checks a single-user request: a window of `num_pilots >= 1` pilots on `beams` beams,
+/// all finite, and at least one finite offset.
+pub fn check_request(
+    beams: usize,
+    pilots: &[f32],
+    num_pilots: usize,
+    offsets: &[f32],
+) -> Result<(), String> {
+    if num_pilots == 0 || offsets.is_empty() {
+        return Err("need at least one pilot and one offset".into());
+    }
+    if pilots.len() != 2 * num_pilots * beams {
+        return Err(format!(
+            "pilots: {} values, expected 2 x {num_pilots} pilots x {beams} beams",
+            pilots.len()
+        ));
+    }
+    if let Some(i) = pilots.iter().position(|v| !v.is_finite()) {
+        return Err(format!("pilots: value {i} is {} (not finite)", pilots[i]));
+    }
+    if offsets.iter().any(|o| !o.is_finite()) {
+        return Err("offsets must be finite".into());
+    }
+    Ok(())
 }

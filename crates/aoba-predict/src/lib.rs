@@ -19,6 +19,7 @@
 
 pub mod act;
 pub mod batch;
+pub mod bench;
 pub mod bridge;
 pub mod cell;
 pub mod extractor;
@@ -28,6 +29,7 @@ pub mod labels;
 pub mod loss;
 pub mod lstm_baseline;
 pub mod model;
+pub mod native;
 pub mod ode;
 pub mod predictor;
 pub mod rng;
@@ -37,15 +39,17 @@ pub use batch::{BatchError, BatchSource, HostBatch, InMemorySource};
 pub use cell::{LstmCell, LstmCellConfig, LstmState};
 pub use extractor::{ExtractorConfig, FeatureExtractor};
 pub use files::{load_model, load_model_any, save_model, FieldDiff, ModelFileError};
-pub use infer::{Prediction, SingleUserPredictor};
+pub use infer::{Prediction, SingleUserPredictor, UserPredictor};
 pub use lstm_baseline::{LstmBaseline, LstmBaselineConfig};
 pub use model::{OdeLstm, OdeLstmConfig};
+pub use native::NativeModel;
 pub use ode::{OdeFunc, OdeFuncConfig, OdeSolver};
 pub use predictor::{BeamPredictor, PredictorConfig};
 pub use rng::SeedRng;
 pub use train::{
-    evaluate, init_seeded, EpochStats, EvalStats, GradClip, PlateauConfig, PlateauState,
-    TrainConfig, TrainError, TrainState, Trainer,
+    evaluate, init_seeded, BatchProgress, EarlyStopConfig, EarlyStopState, EpochStats, EvalStats,
+    GradClip, OnEpoch, PlateauConfig, PlateauState, TrainConfig, TrainError, TrainObserver,
+    TrainState, Trainer,
 };
 
 /// Re-export of the burn crate this library is built on (pinned to 0.22.1).

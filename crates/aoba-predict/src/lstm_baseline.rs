@@ -99,7 +99,8 @@ impl LstmBaseline {
     pub fn forward(&self, pilots: Tensor<4>) -> Tensor<3> {
         let feats = self.extractor.forward(pilots);
         let (hidden, _) = self.lstm.forward_sequence(feats);
-        self.head.forward(self.dropout.forward(hidden))
+        self.head
+            .forward(self.dropout.forward(hidden))
     }
 }
 
@@ -133,7 +134,13 @@ impl BeamPredictor for LstmBaseline {
         let n = self.num_beams();
         let feats = self.extractor.forward(pilots);
         let (_, last) = self.lstm.forward_sequence(feats);
-        let logits = self.head.forward(self.dropout.forward(last.hidden)); // [b, n]
+        let logits = self
+            .head
+            .forward(self.dropout.forward(last.hidden)); // [b, n]
         logits.unsqueeze_dim::<3>(1).expand([b, k, n])
+    }
+
+    fn native(&self) -> Result<crate::native::NativeModel, String> {
+        crate::native::NativeModel::from_lstm_baseline(self)
     }
 }

@@ -148,7 +148,9 @@ impl OdeLstm {
             hidden.reshape([b * p, h]),
             offsets.reshape([b * p, k]),
         ); // [b*p, k, h]
-        let logits = self.head.forward(self.dropout.forward(states));
+        let logits = self
+            .head
+            .forward(self.dropout.forward(states));
         logits.reshape([b, p, k, n])
     }
 
@@ -191,6 +193,11 @@ impl BeamPredictor for OdeLstm {
 
     fn forward_last_period(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3> {
         let states = self.last_period_states(pilots, offsets);
-        self.head.forward(self.dropout.forward(states))
+        self.head
+            .forward(self.dropout.forward(states))
+    }
+
+    fn native(&self) -> Result<crate::native::NativeModel, String> {
+        crate::native::NativeModel::from_ode_lstm(self)
     }
 }

@@ -43,4 +43,8 @@ pub trait BeamPredictor: Module + Clone + Debug + Send + 'static {
     /// Logits `[batch, K, beams]` for the queries `[batch, K]` of the *last* period only
     /// (the prediction a live system makes after its latest pilot).
     fn forward_last_period(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3>;
+
+    /// A frozen copy for fast single-user inference on the CPU (validation mode:
+    /// BatchNorm running statistics, no dropout); see [`crate::native`].
+    fn native(&self) -> Result<crate::native::NativeModel, String>;
 }

@@ -16,12 +16,23 @@
 //! scheduler state, the RNG state and the history. A run killed mid-epoch loses only that
 //! epoch: [`Trainer::resume_or_new`] reloads the file and continues from the next epoch.
 //!
+//! # Early stopping
+//! With [`TrainConfig::early_stop`] set, the run ends once the validation loss (the
+//! training loss without a validation source) has not improved for `patience` epochs;
+//! with `restore_best`, the model it returns is the one of the best epoch. The best
+//! weights are part of the checkpoint, so a resumed run stops and restores identically.
+//!
+//! # Progress
+//! [`Trainer::fit_observed`] reports every training batch (running loss and accuracy,
+//! batches done and, when the source knows it, batches per pass) and every epoch to a
+//! [`TrainObserver`], e.g. a progress bar.
+//!
 //! # Gradient clipping
 //! burn clips each parameter tensor's gradient on its own ([`GradClip::PerTensorNorm`]
 //! rescales a tensor whose L2 norm exceeds the threshold; [`GradClip::Value`] clamps every
 //! component); there is no global-norm clipping. The authors used none.
 
-use crate::batch::{BatchError, BatchSource};
+use crate::batch::{BatchError, BatchSource, HostBatch};
 use crate::files::{
     config_diff, model_from_bytes, model_to_bytes, write_atomic, FieldDiff, ModelFileError,
 };
@@ -106,6 +117,62 @@ impl PlateauState {
     }
 }
 
+/// Early stopping on the validation loss (relative threshold, like [`PlateauConfig`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct EarlyStopConfig {
+    /// Epochs without improvement after which the run ends.
+    pub patience: usize,
+    /// Relative improvement needed: `metric < best * (1 - threshold)`.
+    pub threshold: f64,
+    /// Return the weights of the best epoch instead of the last one.
+    pub restore_best: bool,
+}
+
+impl EarlyStopConfig {
+    /// Stop after `patience` epochs without improvement, restoring the best weights.
+    pub fn new(patience: usize) -> Self {
+        Self {
+            patience,
+            threshold: 1e-4,
+            restore_best: true,
+        }
+    }
+}
+
+/// State of early stopping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct EarlyStopState {
+    /// Best metric so far.
+    pub best: Option<f64>,
+    /// Epoch (0-based) of the best metric.
+    pub best_epoch: Option<usize>,
+    /// Epochs since the best one.
+    pub bad_epochs: usize,
+    /// Epoch after which the run stopped early, if it did.
+    pub stopped_after: Option<usize>,
+}
+
+impl EarlyStopState {
+    /// Feeds epoch `epoch`'s metric; returns whether it is the best so far.
+    pub fn step(&mut self, cfg: &EarlyStopConfig, epoch: usize, metric: f64) -> bool {
+        let improved = match self.best {
+            None => true,
+            Some(best) => metric < best * (1.0 - cfg.threshold),
+        };
+        if improved {
+            self.best = Some(metric);
+            self.best_epoch = Some(epoch);
+            self.bad_epochs = 0;
+        } else {
+            self.bad_epochs += 1;
+            if self.bad_epochs >= cfg.patience {
+                self.stopped_after = Some(epoch);
+            }
+        }
+        improved
+    }
+}
+
 /// Training hyper-parameters (defaults: the authors' values).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
@@ -125,6 +192,9 @@ pub struct TrainConfig {
     pub grad_clip: GradClip,
     /// Seed of every random draw of the run.
     pub seed: u64,
+    /// Early stopping (default: none, the authors ran a fixed number of epochs).
+    #[serde(default)]
+    pub early_stop: Option<EarlyStopConfig>,
 }
 
 impl Default for TrainConfig {
@@ -138,6 +208,7 @@ impl Default for TrainConfig {
             plateau: PlateauConfig::default(),
             grad_clip: GradClip::PerTensorNorm(1.0),
             seed: 0,
+            early_stop: None,
         }
     }
 }
@@ -198,6 +269,48 @@ pub struct TrainState {
     pub rng: SeedRng,
     /// Per-epoch statistics so far.
     pub history: Vec<EpochStats>,
+    /// Early-stopping state (unused without [`TrainConfig::early_stop`]).
+    #[serde(default)]
+    pub early_stop: EarlyStopState,
+}
+
+/// Progress inside a training pass, reported after every batch.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatchProgress {
+    /// Epoch index (0-based).
+    pub epoch: usize,
+    /// Batches done in this pass.
+    pub batches_done: usize,
+    /// Batches in a pass, if the source knows.
+    pub batches_per_pass: Option<usize>,
+    /// Samples done in this pass.
+    pub samples: usize,
+    /// Loss of the batch just done (per sample).
+    pub batch_loss: f64,
+    /// Mean per-sample loss of the pass so far.
+    pub loss: f64,
+    /// Top-1 accuracy of the pass so far.
+    pub accuracy: f64,
+    /// Learning rate of the epoch.
+    pub lr: f64,
+}
+
+/// Receives training progress from [`Trainer::fit_observed`]. Both methods default to
+/// doing nothing.
+pub trait TrainObserver {
+    /// After every training batch.
+    fn on_batch(&mut self, _progress: &BatchProgress) {}
+    /// After every epoch (validation done, checkpoint written).
+    fn on_epoch(&mut self, _stats: &EpochStats) {}
+}
+
+/// A closure called after every epoch, as a [`TrainObserver`].
+pub struct OnEpoch<F>(pub F);
+
+impl<F: FnMut(&EpochStats)> TrainObserver for OnEpoch<F> {
+    fn on_epoch(&mut self, stats: &EpochStats) {
+        (self.0)(stats)
+    }
 }
 
 /// Errors of training.
@@ -305,6 +418,60 @@ pub fn init_seeded<C: PredictorConfig>(config: &C, device: &Device, seed: u64) -
     })
 }
 
+/// The next batch of a pass, checked; `None` at the end of the pass.
+fn next_checked(
+    source: &mut (dyn BatchSource + '_),
+    epoch: usize,
+    batch: usize,
+) -> Result<Option<HostBatch>, TrainError> {
+    let next = source.next_batch().map_err(|source| TrainError::Source {
+        epoch,
+        batch,
+        source,
+    })?;
+    if let Some(b) = &next {
+        b.validate().map_err(|message| TrainError::BadBatch {
+            epoch,
+            batch,
+            message,
+        })?;
+    }
+    Ok(next)
+}
+
+/// Running loss and accuracy of a pass.
+#[derive(Default)]
+struct Tally {
+    loss_sum: f64,
+    correct: usize,
+    total: usize,
+    samples: usize,
+}
+
+impl Tally {
+    fn add(&mut self, loss: f64, samples: usize, (correct, total): (usize, usize)) {
+        self.loss_sum += loss * samples as f64;
+        self.correct += correct;
+        self.total += total;
+        self.samples += samples;
+    }
+
+    fn stats(&self) -> EvalStats {
+        EvalStats {
+            loss: self.loss_sum / self.samples.max(1) as f64,
+            accuracy: self.correct as f64 / self.total.max(1) as f64,
+            samples: self.samples,
+        }
+    }
+
+    fn finish(&self, epoch: usize) -> Result<EvalStats, TrainError> {
+        if self.samples == 0 {
+            return Err(TrainError::EmptySource { epoch });
+        }
+        Ok(self.stats())
+    }
+}
+
 /// Evaluates `model` (put in validation mode: dropout off, BatchNorm running statistics)
 /// over one pass of `source`. `rng` is handed to the source's `start_epoch`.
 pub fn evaluate<M: BeamPredictor>(
@@ -317,47 +484,22 @@ pub fn evaluate<M: BeamPredictor>(
     let model = model.valid();
     let device = device.clone().without_autodiff();
     source.start_epoch(epoch, rng);
-    let (mut loss_sum, mut correct, mut total, mut samples) = (0.0f64, 0usize, 0usize, 0usize);
+    let mut tally = Tally::default();
     let mut batch_idx = 0;
-    loop {
-        let batch = match source.next_batch() {
-            Ok(Some(b)) => b,
-            Ok(None) => break,
-            Err(source) => {
-                return Err(TrainError::Source {
-                    epoch,
-                    batch: batch_idx,
-                    source,
-                })
-            }
-        };
-        batch.validate().map_err(|message| TrainError::BadBatch {
-            epoch,
-            batch: batch_idx,
-            message,
-        })?;
+    while let Some(batch) = next_checked(source, epoch, batch_idx)? {
         let (x, o, y) = batch.to_tensors(&device);
         let logits = model.forward_queries(x, o);
         let loss: f64 = query_cross_entropy(logits.clone(), y.clone()).into_scalar::<f32>() as f64;
-        let (c, t) = top1_counts(logits, y);
-        let n = batch.batch_size();
-        loss_sum += loss * n as f64;
-        correct += c;
-        total += t;
-        samples += n;
+        tally.add(loss, batch.batch_size(), top1_counts(logits, y));
         batch_idx += 1;
     }
-    if samples == 0 {
-        return Err(TrainError::EmptySource { epoch });
-    }
-    Ok(EvalStats {
-        loss: loss_sum / samples as f64,
-        accuracy: correct as f64 / total as f64,
-        samples,
-    })
+    tally.finish(epoch)
 }
 
-const CHECKPOINT_MAGIC: &[u8; 8] = b"AOBACKP1";
+/// Checkpoint layout 1: metadata, weights, optimizer state.
+const CHECKPOINT_MAGIC_V1: &[u8; 8] = b"AOBACKP1";
+/// Checkpoint layout 2: layout 1 plus the best weights (empty when none are kept).
+const CHECKPOINT_MAGIC: &[u8; 8] = b"AOBACKP2";
 
 #[derive(Serialize, Deserialize)]
 struct CheckpointMeta {
@@ -375,6 +517,10 @@ pub struct Trainer<M: BeamPredictor> {
     config: TrainConfig,
     device: Device,
     checkpoint: Option<PathBuf>,
+    /// Weights of the best epoch so far as model-file bytes (kept only with early stopping
+    /// and `restore_best`). A byte snapshot, not a clone: clones of a burn module share
+    /// their BatchNorm running statistics, which later epochs keep updating.
+    best: Option<Vec<u8>>,
 }
 
 impl<M: BeamPredictor> Trainer<M> {
@@ -397,6 +543,7 @@ impl<M: BeamPredictor> Trainer<M> {
             plateau: PlateauState::default(),
             rng: SeedRng::new(derive_seed(config.seed, &[0x5eed])),
             history: Vec::new(),
+            early_stop: EarlyStopState::default(),
         };
         Self {
             optim: config.optimizer(),
@@ -405,6 +552,7 @@ impl<M: BeamPredictor> Trainer<M> {
             config,
             device,
             checkpoint: None,
+            best: None,
         }
     }
 
@@ -456,29 +604,46 @@ impl<M: BeamPredictor> Trainer<M> {
         &self.config
     }
 
-    /// Trains until `config.epochs` epochs are done. See [`Trainer::fit_with`].
+    /// Trains until `config.epochs` epochs are done. See [`Trainer::fit_observed`].
     pub fn fit(
         &mut self,
         train: &mut dyn BatchSource,
         valid: Option<&mut dyn BatchSource>,
     ) -> Result<(), TrainError> {
-        self.fit_with(train, valid, &mut |_| {})
+        self.fit_observed(train, valid, &mut OnEpoch(|_: &EpochStats| {}))
     }
 
-    /// Trains until `config.epochs` epochs are done, calling `on_epoch` after each epoch
-    /// (after its checkpoint is written). The plateau schedule follows the validation loss,
-    /// or the training loss when no validation source is given.
+    /// Like [`Trainer::fit_observed`], calling `on_epoch` after each epoch.
     pub fn fit_with(
         &mut self,
         train: &mut dyn BatchSource,
-        mut valid: Option<&mut dyn BatchSource>,
+        valid: Option<&mut dyn BatchSource>,
         on_epoch: &mut dyn FnMut(&EpochStats),
     ) -> Result<(), TrainError> {
-        while self.state.epochs_done < self.config.epochs {
-            let stats = self.run_epoch(train, valid.as_deref_mut())?;
-            on_epoch(&stats);
+        self.fit_observed(train, valid, &mut OnEpoch(on_epoch))
+    }
+
+    /// Trains until `config.epochs` epochs are done or early stopping ends the run,
+    /// reporting every batch and epoch to `observer` (an epoch is reported after its
+    /// checkpoint is written). The plateau schedule and early stopping follow the
+    /// validation loss, or the training loss when no validation source is given.
+    pub fn fit_observed(
+        &mut self,
+        train: &mut dyn BatchSource,
+        mut valid: Option<&mut dyn BatchSource>,
+        observer: &mut dyn TrainObserver,
+    ) -> Result<(), TrainError> {
+        while !self.finished() {
+            let stats = self.run_epoch_observed(train, valid.as_deref_mut(), observer)?;
+            observer.on_epoch(&stats);
         }
         Ok(())
+    }
+
+    /// Whether the run is over: all epochs done, or stopped early.
+    pub fn finished(&self) -> bool {
+        self.state.epochs_done >= self.config.epochs
+            || (self.config.early_stop.is_some() && self.state.early_stop.stopped_after.is_some())
     }
 
     /// Runs one epoch (training pass, validation, schedule step, checkpoint).
@@ -487,6 +652,17 @@ impl<M: BeamPredictor> Trainer<M> {
         train: &mut dyn BatchSource,
         valid: Option<&mut (dyn BatchSource + '_)>,
     ) -> Result<EpochStats, TrainError> {
+        self.run_epoch_observed(train, valid, &mut OnEpoch(|_: &EpochStats| {}))
+    }
+
+    /// [`Trainer::run_epoch`], reporting every training batch to `observer` (the epoch
+    /// itself is not reported: that is the caller's, see [`Trainer::fit_observed`]).
+    pub fn run_epoch_observed(
+        &mut self,
+        train: &mut dyn BatchSource,
+        valid: Option<&mut (dyn BatchSource + '_)>,
+        observer: &mut dyn TrainObserver,
+    ) -> Result<EpochStats, TrainError> {
         let start = Instant::now();
         let epoch = self.state.epochs_done;
         let lr = self.state.lr;
@@ -494,27 +670,12 @@ impl<M: BeamPredictor> Trainer<M> {
         // Work on a copy of the RNG so that a failed epoch leaves the state untouched.
         let mut rng = self.state.rng.clone();
         train.start_epoch(epoch, &mut rng);
+        let batches_per_pass = train.batches_per_pass();
         let mut model = self.model.clone();
         let mut optim = self.optim.clone();
-        let (mut loss_sum, mut correct, mut total, mut samples) = (0.0f64, 0usize, 0usize, 0usize);
+        let mut tally = Tally::default();
         let mut batch_idx = 0usize;
-        loop {
-            let batch = match train.next_batch() {
-                Ok(Some(b)) => b,
-                Ok(None) => break,
-                Err(source) => {
-                    return Err(TrainError::Source {
-                        epoch,
-                        batch: batch_idx,
-                        source,
-                    })
-                }
-            };
-            batch.validate().map_err(|message| TrainError::BadBatch {
-                epoch,
-                batch: batch_idx,
-                message,
-            })?;
+        while let Some(batch) = next_checked(train, epoch, batch_idx)? {
             let (x, o, y) = batch.to_tensors(&self.device);
             let dropout_seed = derive_seed(seed, &[epoch as u64, batch_idx as u64]);
             let logits =
@@ -528,24 +689,24 @@ impl<M: BeamPredictor> Trainer<M> {
                     value,
                 });
             }
-            let (c, t) = top1_counts(logits, y);
+            let counts = top1_counts(logits, y);
             let grads = GradientsParams::from_grads(loss.backward(), &model);
             model = optim.step(lr, model, grads);
-            let n = batch.batch_size();
-            loss_sum += value * n as f64;
-            correct += c;
-            total += t;
-            samples += n;
+            tally.add(value, batch.batch_size(), counts);
             batch_idx += 1;
+            let so_far = tally.stats();
+            observer.on_batch(&BatchProgress {
+                epoch,
+                batches_done: batch_idx,
+                batches_per_pass,
+                samples: so_far.samples,
+                batch_loss: value,
+                loss: so_far.loss,
+                accuracy: so_far.accuracy,
+                lr,
+            });
         }
-        if samples == 0 {
-            return Err(TrainError::EmptySource { epoch });
-        }
-        let train_stats = EvalStats {
-            loss: loss_sum / samples as f64,
-            accuracy: correct as f64 / total as f64,
-            samples,
-        };
+        let train_stats = tally.finish(epoch)?;
         let valid_stats = match valid {
             Some(src) => {
                 let mut vrng = SeedRng::new(derive_seed(seed, &[0xa11d, epoch as u64]));
@@ -556,6 +717,13 @@ impl<M: BeamPredictor> Trainer<M> {
         let metric = valid_stats.map(|v| v.loss).unwrap_or(train_stats.loss);
         let mut plateau = self.state.plateau.clone();
         let next_lr = plateau.step(&self.config.plateau, metric, lr);
+        let mut early = self.state.early_stop.clone();
+        let mut best = self.best.clone();
+        if let Some(cfg) = &self.config.early_stop {
+            if early.step(cfg, epoch, metric) && cfg.restore_best {
+                best = Some(model_to_bytes(&model)?);
+            }
+        }
         let stats = EpochStats {
             epoch,
             lr,
@@ -566,9 +734,11 @@ impl<M: BeamPredictor> Trainer<M> {
         // Commit the epoch.
         self.model = model;
         self.optim = optim;
+        self.best = best;
         self.state.epochs_done = epoch + 1;
         self.state.lr = next_lr;
         self.state.plateau = plateau;
+        self.state.early_stop = early;
         self.state.rng = rng;
         self.state.history.push(stats.clone());
         if let Some(path) = self.checkpoint.clone() {
@@ -591,9 +761,11 @@ impl<M: BeamPredictor> Trainer<M> {
             .optim
             .into_bytes()
             .map_err(|e| ModelFileError::Record(format!("optimizer state: {e}")))?;
-        let mut out = Vec::with_capacity(32 + meta.len() + weights.len() + optim.len());
+        let best = self.best.as_deref().unwrap_or(&[]);
+        let mut out =
+            Vec::with_capacity(40 + meta.len() + weights.len() + optim.len() + best.len());
         out.extend_from_slice(CHECKPOINT_MAGIC);
-        for part in [&meta[..], &weights[..], &optim[..]] {
+        for part in [&meta[..], &weights[..], &optim[..], best] {
             out.extend_from_slice(&(part.len() as u64).to_le_bytes());
             out.extend_from_slice(part);
         }
@@ -621,12 +793,14 @@ impl<M: BeamPredictor> Trainer<M> {
             path: path.to_path_buf(),
             message: m.to_string(),
         };
-        if bytes.len() < 8 || &bytes[..8] != CHECKPOINT_MAGIC {
-            return Err(bad("not an aoba checkpoint (bad magic)").into());
-        }
+        let num_parts = match bytes.get(..8) {
+            Some(m) if m == CHECKPOINT_MAGIC => 4,
+            Some(m) if m == CHECKPOINT_MAGIC_V1 => 3,
+            _ => return Err(bad("not an aoba checkpoint (bad magic)").into()),
+        };
         let mut parts = Vec::new();
         let mut pos = 8usize;
-        for _ in 0..3 {
+        for _ in 0..num_parts {
             let len_bytes: [u8; 8] = bytes
                 .get(pos..pos + 8)
                 .and_then(|s| s.try_into().ok())
@@ -663,6 +837,7 @@ impl<M: BeamPredictor> Trainer<M> {
         }
         let device = device.clone().autodiff();
         let model = model_from_bytes(stored.init(&device), parts[1].clone())?;
+        let best = parts.get(3).filter(|p| !p.is_empty()).cloned();
         let optim = config
             .optimizer()
             .from_bytes(Bytes::from_bytes_vec(parts[2].clone()))
@@ -674,11 +849,30 @@ impl<M: BeamPredictor> Trainer<M> {
             config,
             device,
             checkpoint: None,
+            best,
         })
     }
 
-    /// Consumes the trainer, returning the model in validation mode on the plain device.
+    /// Epoch (0-based) whose weights [`Trainer::into_valid_model`] returns: the best one
+    /// under early stopping with `restore_best`, else the last one done.
+    pub fn returned_epoch(&self) -> Option<usize> {
+        match &self.best {
+            Some(_) => self.state.early_stop.best_epoch,
+            None => self.state.epochs_done.checked_sub(1),
+        }
+    }
+
+    /// Consumes the trainer, returning the model in validation mode on the plain device:
+    /// the best epoch's weights under early stopping with `restore_best`, else the last.
+    ///
+    /// # Panics
+    /// If the stored best weights cannot be read back (they were written by this run).
     pub fn into_valid_model(self) -> M {
-        self.model.valid()
+        match self.best {
+            Some(bytes) => model_from_bytes(self.model.config().init(&self.device), bytes)
+                .expect("best weights written by this run load back")
+                .valid(),
+            None => self.model.valid(),
+        }
     }
 }

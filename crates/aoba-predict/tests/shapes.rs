@@ -3,6 +3,7 @@
 
 mod common;
 
+use aoba_predict::bench::random_batch;
 use aoba_predict::burn::module::Module;
 use aoba_predict::burn::tensor::{Device, Tensor, TensorData};
 use aoba_predict::*;
@@ -16,20 +17,8 @@ fn random_inputs(
     beams: usize,
     seed: u64,
 ) -> (Tensor<4>, Tensor<3>) {
-    let mut rng = SeedRng::new(seed);
-    let pilots: Vec<f32> = (0..b * 2 * p * beams)
-        .map(|_| rng.normal() as f32)
-        .collect();
-    let mut offsets = Vec::new();
-    for _ in 0..b * p {
-        let mut t: Vec<f32> = (0..k).map(|_| rng.next_f32()).collect();
-        t.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        offsets.extend(t);
-    }
-    (
-        Tensor::from_data(TensorData::new(pilots, [b, 2, p, beams]), device),
-        Tensor::from_data(TensorData::new(offsets, [b, p, k]), device),
-    )
+    let (x, o, _) = random_batch(beams, b, p, k, seed).to_tensors(device);
+    (x, o)
 }
 
 #[test]

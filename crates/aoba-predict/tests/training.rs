@@ -237,3 +237,161 @@ fn plateau_schedule_halves_after_patience_and_respects_min() {
     }
     assert_eq!(lr, 1e-7);
 }
+
+/// Records what a [`TrainObserver`] is told.
+#[derive(Default)]
+struct Recorder {
+    batches: Vec<BatchProgress>,
+    epochs: Vec<EpochStats>,
+}
+
+impl TrainObserver for Recorder {
+    fn on_batch(&mut self, p: &BatchProgress) {
+        self.batches.push(*p);
+    }
+    fn on_epoch(&mut self, e: &EpochStats) {
+        self.epochs.push(e.clone());
+    }
+}
+
+fn early_config(patience: usize) -> TrainConfig {
+    TrainConfig {
+        early_stop: Some(EarlyStopConfig::new(patience)),
+        ..fast_train(40, 3)
+    }
+}
+
+/// Validation loss of `model` on `val` (validation mode).
+fn val_loss<M: BeamPredictor>(model: &M, val: &common::Synthetic) -> f64 {
+    evaluate(
+        model,
+        &mut val.source(64).with_shuffle(false),
+        &cpu_device(),
+        0,
+        &mut SeedRng::new(0),
+    )
+    .unwrap()
+    .loss
+}
+
+/// The epoch early stopping must keep: the first whose loss beats the best so far by the
+/// relative threshold, replayed independently of the trainer.
+fn expected_best(h: &[EpochStats]) -> usize {
+    let mut best = 0;
+    for (i, e) in h.iter().enumerate() {
+        if e.valid.unwrap().loss < h[best].valid.unwrap().loss * (1.0 - 1e-4) {
+            best = i;
+        }
+    }
+    best
+}
+
+#[test]
+fn early_stopping_ends_the_run_at_patience_and_returns_the_best_epoch() {
+    let data = synthetic(96, 2, 3, 11);
+    let val = synthetic(64, 2, 3, 12).with_random_labels(13);
+    let mut t = Trainer::<OdeLstm>::new(&small_ode(), early_config(3), &cpu_device());
+    let mut rec = Recorder::default();
+    t.fit_observed(&mut data.source(16), Some(&mut val.source(32)), &mut rec)
+        .unwrap();
+    let h = t.history().to_vec();
+    let best = expected_best(&h);
+    eprintln!(
+        "val losses {:?}, best {best}",
+        h.iter().map(|e| e.valid.unwrap().loss).collect::<Vec<_>>()
+    );
+    assert!(
+        h.len() < 40,
+        "random validation labels must stop the run early"
+    );
+    assert_eq!(
+        h.len() - 1,
+        best + 3,
+        "stops `patience` epochs after the best"
+    );
+    assert_eq!(t.state().early_stop.stopped_after, Some(h.len() - 1));
+    assert_eq!(t.state().early_stop.best_epoch, Some(best));
+    assert_eq!(t.returned_epoch(), Some(best));
+    assert!(t.finished());
+
+    // Every batch and epoch was reported, in order, with the pass size.
+    assert_eq!(rec.epochs, h);
+    assert_eq!(rec.batches.len(), 6 * h.len());
+    for (i, p) in rec.batches.iter().enumerate() {
+        assert_eq!((p.epoch, p.batches_done), (i / 6, i % 6 + 1));
+        assert_eq!(p.batches_per_pass, Some(6));
+        assert_eq!(p.samples, 16 * (i % 6 + 1));
+    }
+    let last_of_first = rec.batches[5];
+    assert!((last_of_first.loss - h[0].train.loss).abs() < 1e-9);
+    assert!((last_of_first.accuracy - h[0].train.accuracy).abs() < 1e-12);
+
+    // The returned weights are the best epoch's, not the last one's.
+    let last_loss = val_loss(&t.valid_model(), &val);
+    let kept = t.into_valid_model();
+    let kept_loss = val_loss(&kept, &val);
+    let want = h[best].valid.unwrap().loss;
+    assert!(
+        (kept_loss - want).abs() < 1e-5 * want,
+        "kept {kept_loss}, best epoch {want}"
+    );
+    assert!(
+        last_loss > kept_loss,
+        "last {last_loss} vs kept {kept_loss}"
+    );
+}
+
+#[test]
+fn early_stopped_run_resumed_after_a_kill_stops_and_restores_identically() {
+    let data = synthetic(96, 2, 3, 11);
+    let val = synthetic(64, 2, 3, 12).with_random_labels(13);
+    let device = cpu_device();
+    let dir = std::env::temp_dir().join(format!("aoba-early-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (ck_a, ck_b) = (dir.join("a.ckpt"), dir.join("b.ckpt"));
+    let _ = std::fs::remove_file(&ck_a);
+    let _ = std::fs::remove_file(&ck_b);
+    let new = |path| {
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), early_config(3), &device, path).unwrap()
+    };
+    let mut a = new(&ck_a);
+    a.fit(&mut data.source(16), Some(&mut val.source(32)))
+        .unwrap();
+    let best = a.returned_epoch().unwrap();
+    let stop = a.history().len() - 1;
+    assert!(stop > best);
+
+    // Killed one epoch before the stop: the checkpoint holds best weights that are not the
+    // current ones.
+    let mut b = new(&ck_b);
+    assert!(b
+        .fit(
+            &mut FailAt::new(data.source(16), stop, 1),
+            Some(&mut val.source(32))
+        )
+        .is_err());
+    drop(b);
+    let mut b = new(&ck_b);
+    assert_eq!(b.state().epochs_done, stop);
+    b.fit(&mut data.source(16), Some(&mut val.source(32)))
+        .unwrap();
+    assert_eq!(losses(a.history()), losses(b.history()));
+    assert_eq!(b.returned_epoch(), Some(best));
+    let x = data.batch();
+    let out = |m: OdeLstm| {
+        let (p, o, _) = x.to_tensors(&device);
+        m.forward_queries(p, o)
+            .into_data()
+            .try_into_vec::<f32>()
+            .unwrap()
+    };
+    assert_eq!(out(a.into_valid_model()), out(b.into_valid_model()));
+
+    // A finished run resumed does nothing more.
+    let mut c = new(&ck_b);
+    assert!(c.finished());
+    c.fit(&mut data.source(16), Some(&mut val.source(32)))
+        .unwrap();
+    assert_eq!(c.history().len(), stop + 1);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

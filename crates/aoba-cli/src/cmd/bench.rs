@@ -1,12 +1,15 @@
 //! `aoba bench`: benchmarks that print figures. `aoba bench trace` measures
-//! ray-tracing throughput (positions per second) on a scene.
+//! ray-tracing throughput (positions per second) on a scene, `aoba bench
+//! dataset` data-set generation, `aoba bench train` training samples per
+//! second and `aoba bench infer` single-user prediction latency.
 
 use crate::cmd::dataset::SourceArgs;
 use crate::common::load_scene;
 use anyhow::{bail, Result};
 use aoba_channel::{TraceConfig, Tracer, Vec3};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
-use clap::{Args, Subcommand};
+use aoba_predict::bench::{infer_latency, train_speed, BenchModel, Engine};
+use clap::{Args, Subcommand, ValueEnum};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use std::time::Instant;
@@ -55,6 +58,69 @@ enum BenchWhat {
         #[arg(long, default_value_t = 3)]
         repeats: usize,
     },
+    /// Training samples per second (forward, loss, backward, Adam step).
+    Train {
+        /// Model preset (all four when omitted).
+        #[arg(long, value_enum)]
+        model: Option<Preset>,
+        /// Batch size.
+        #[arg(long, default_value_t = 32)]
+        batch: usize,
+        /// Timed steps (the median is reported), after 2 warm-up steps.
+        #[arg(long, default_value_t = 15)]
+        steps: usize,
+    },
+    /// Latency of one user's prediction at the instants of a period.
+    Infer {
+        /// Model preset (all four when omitted).
+        #[arg(long, value_enum)]
+        model: Option<Preset>,
+        /// Inference engine.
+        #[arg(long, value_enum, default_value = "both")]
+        engine: EngineArg,
+        /// Query instants per prediction.
+        #[arg(long, default_value_t = 99)]
+        instants: usize,
+        /// Timed calls (the median is reported), after 2 warm-up calls.
+        #[arg(long, default_value_t = 50)]
+        runs: usize,
+    },
+}
+
+/// Model presets of `aoba bench train|infer`.
+#[derive(Clone, Copy, ValueEnum)]
+enum Preset {
+    /// ODE-LSTM on the S = 11 tracking beams.
+    Track,
+    /// ODE-LSTM on all Q = 64 beams.
+    Scan,
+    /// One-step LSTM on S = 11 beams.
+    LstmTrack,
+    /// One-step LSTM on Q = 64 beams.
+    LstmScan,
+}
+
+impl Preset {
+    fn models(p: Option<Preset>) -> Vec<BenchModel> {
+        match p {
+            None => BenchModel::ALL.to_vec(),
+            Some(Preset::Track) => vec![BenchModel::OdeTrack],
+            Some(Preset::Scan) => vec![BenchModel::OdeScan],
+            Some(Preset::LstmTrack) => vec![BenchModel::LstmTrack],
+            Some(Preset::LstmScan) => vec![BenchModel::LstmScan],
+        }
+    }
+}
+
+/// Engines of `aoba bench infer`.
+#[derive(Clone, Copy, ValueEnum)]
+enum EngineArg {
+    /// burn (flex CPU backend).
+    Burn,
+    /// The native frozen copy.
+    Native,
+    /// Both, one after the other.
+    Both,
 }
 
 /// Run `aoba bench`.
@@ -74,6 +140,63 @@ pub fn run(a: BenchArgs) -> Result<()> {
             speed,
             repeats,
         } => bench_dataset(&source, trajectories, speed, repeats.max(1)),
+        BenchWhat::Train {
+            model,
+            batch,
+            steps,
+        } => {
+            if batch == 0 {
+                bail!("--batch must be at least 1");
+            }
+            println!(
+                "aoba bench train: batch {batch}, 10 pilots x 9 queries, median of {steps} steps, {} threads",
+                rayon::current_num_threads()
+            );
+            let device = aoba_predict::cpu_device();
+            for m in Preset::models(model) {
+                let t = train_speed(m, batch, steps, &device);
+                println!(
+                    "train  {m:<22} {:>8.1} ms/step  {:>8.0} samples/s",
+                    t.seconds_per_step * 1e3,
+                    t.samples_per_second
+                );
+            }
+            Ok(())
+        }
+        BenchWhat::Infer {
+            model,
+            engine,
+            instants,
+            runs,
+        } => {
+            if instants == 0 {
+                bail!("--instants must be at least 1");
+            }
+            let engines = match engine {
+                EngineArg::Burn => vec![Engine::Burn],
+                EngineArg::Native => vec![Engine::Native],
+                EngineArg::Both => vec![Engine::Burn, Engine::Native],
+            };
+            println!(
+                "aoba bench infer: one user, 10 pilots, {instants} instants, median of {runs} calls"
+            );
+            let device = aoba_predict::cpu_device();
+            for m in Preset::models(model) {
+                for &e in &engines {
+                    let l =
+                        infer_latency(m, e, instants, runs, &device).map_err(anyhow::Error::msg)?;
+                    let tag = match e {
+                        Engine::Burn => "infer",
+                        Engine::Native => "infer-native",
+                    };
+                    println!(
+                        "{tag:<13} {m:<22} {:>8.3} ms / {instants} instants (median of {runs})",
+                        l.seconds * 1e3
+                    );
+                }
+            }
+            Ok(())
+        }
     }
 }
 

@@ -9,12 +9,12 @@ use aoba_dataset::npz::read_npz;
 use aoba_predict::bridge::{PilotView, ProtocolPredictor};
 use aoba_predict::files::read_model_kind;
 use aoba_predict::{
-    load_model_any, BeamPredictor as _, LstmBaseline, OdeLstm, SingleUserPredictor,
+    load_model_any, BeamPredictor as _, LstmBaseline, OdeLstm, SingleUserPredictor, UserPredictor,
 };
 use aoba_protocol::{
     AlignerConfig, BeamAligner, Metrics, SampleEnvironment, SampleGenie, SwitchingRule,
 };
-use clap::Args;
+use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `aoba predict`.
@@ -32,6 +32,18 @@ pub struct PredictArgs {
     /// Write the per-instant predictions here (CSV).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Inference engine: the native frozen copy (fast, CPU) or burn.
+    #[arg(long, value_enum, default_value = "native")]
+    engine: EngineArg,
+}
+
+/// Inference engine of `aoba predict`.
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub enum EngineArg {
+    /// The model frozen into plain arrays (same function, faster on one user).
+    Native,
+    /// The burn model on the CPU device.
+    Burn,
 }
 
 fn protocol_of(dir: &Path, beams: usize, q: usize) -> Result<(PilotView, AlignerConfig)> {
@@ -94,7 +106,11 @@ pub fn run(a: PredictArgs) -> Result<()> {
                     a.dataset.display()
                 );
             }
-            let mut pred = ProtocolPredictor::new(SingleUserPredictor::new(model, &device), view, 10, kind.clone());
+            let engine: Box<dyn UserPredictor> = match a.engine {
+                EngineArg::Native => Box::new(model.native().map_err(anyhow::Error::msg)?),
+                EngineArg::Burn => Box::new(SingleUserPredictor::new(model, &device)),
+            };
+            let mut pred = ProtocolPredictor::new(engine, view, 10, kind.clone());
             let mut metrics = Metrics::default();
             let mut rows = String::from("trajectory,period,mode,tau,predicted_beam,probability,best_beam,normalized_gain\n");
             for &i in &indices {

@@ -1,15 +1,17 @@
 //! `aoba train`: train one predictor (ODE-LSTM on tracking or all beams, or
-//! the one-step LSTM) on data sets generated on the fly, with a progress line
-//! per epoch, a checkpoint every epoch (`--resume` continues after a kill),
-//! and the training curve as CSV and PNG next to the model.
+//! the one-step LSTM) on data sets generated on the fly, with a progress bar
+//! (live loss) and a line per epoch, a checkpoint every epoch (`--resume`
+//! continues after a kill), early stopping, and the training curve as CSV and
+//! PNG next to the model.
 
 use crate::cmd::dataset::SourceArgs;
+use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_experiments::output::{write_atomic, write_csv};
 use aoba_experiments::plot::{line_chart, Chart, Series};
 use aoba_predict::bridge::{train_on_sets, PilotView};
-use aoba_predict::{EpochStats, LstmBaselineConfig, OdeLstmConfig, TrainConfig};
+use aoba_predict::{EarlyStopConfig, EpochStats, LstmBaselineConfig, OdeLstmConfig, TrainConfig};
 use aoba_protocol::{AlignerConfig, CandidateStrategy, SwitchingRule};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -76,6 +78,10 @@ pub struct TrainArgs {
     /// Batch size.
     #[arg(long, default_value_t = 32)]
     batch: usize,
+    /// Stop after this many epochs without a better validation loss and keep
+    /// the best epoch's weights (0: run all epochs, the authors' protocol).
+    #[arg(long, default_value_t = 10)]
+    early_stop: usize,
     /// Seed of the data sets and of the training run.
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -113,6 +119,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
         epochs: a.epochs,
         lr: a.lr,
         seed: a.seed,
+        early_stop: (a.early_stop > 0).then(|| EarlyStopConfig::new(a.early_stop)),
         ..TrainConfig::default()
     };
     let aligner = AlignerConfig {
@@ -135,37 +142,22 @@ pub fn run(a: TrainArgs) -> Result<()> {
     };
     let device = aoba_predict::cpu_device();
     let t0 = std::time::Instant::now();
-    let mut log = |e: &EpochStats| {
-        eprintln!(
-            "epoch {:>3}/{}: lr {:.1e}  train loss {:.4} acc {:.3}  val loss {:.4} acc {:.3}  ({:.1} s, {:.0} samples/s)",
-            e.epoch + 1,
-            a.epochs,
-            e.lr,
-            e.train.loss,
-            e.train.accuracy,
-            e.valid.map(|v| v.loss).unwrap_or(f64::NAN),
-            e.valid.map(|v| v.accuracy).unwrap_or(f64::NAN),
-            e.seconds,
-            e.train.samples as f64 / e.seconds.max(1e-9)
+    let mut log = TrainBar::new(a.epochs);
+    let trained = match a.model {
+        ModelKind::Lstm => train_on_sets(
+            &LstmBaselineConfig::scanning(),
+            &train,
+            &val,
+            view,
+            &aligner,
+            tc,
+            a.batch,
+            &a.out,
+            &device,
+            &mut log,
         )
-    };
-    let history = match a.model {
-        ModelKind::Lstm => {
-            train_on_sets(
-                &LstmBaselineConfig::scanning(),
-                &train,
-                &val,
-                view,
-                &aligner,
-                tc,
-                a.batch,
-                &a.out,
-                &device,
-                &mut log,
-            )
-            .map_err(anyhow::Error::msg)?
-            .history
-        }
+        .map_err(anyhow::Error::msg)?
+        .report(),
         ModelKind::Track | ModelKind::Scan => {
             let cfg = if a.model == ModelKind::Track {
                 OdeLstmConfig::tracking()
@@ -176,9 +168,19 @@ pub fn run(a: TrainArgs) -> Result<()> {
                 &cfg, &train, &val, view, &aligner, tc, a.batch, &a.out, &device, &mut log,
             )
             .map_err(anyhow::Error::msg)?
-            .history
+            .report()
         }
     };
+    let (history, kept_epoch) = trained;
+    if let Some(e) = kept_epoch {
+        if e + 1 < history.len() {
+            eprintln!(
+                "stopped after epoch {}; kept the weights of epoch {} (best validation loss)",
+                history.len(),
+                e + 1
+            );
+        }
+    }
     write_atomic(
         &a.out.join("protocol.json"),
         serde_json::to_string_pretty(

@@ -1,15 +1,15 @@
 //! A trained model as a predictor of the alignment protocol: the window of
 //! the last stages through the model, the beam at each query instant, mapped
-//! back to the global codebook through the last stage's view.
+//! back to the global codebook through the last stage's view. Any
+//! [`UserPredictor`] engine runs it (burn or the native copy).
 
 use super::view::PilotView;
-use crate::infer::SingleUserPredictor;
-use crate::predictor::BeamPredictor as Model;
+use crate::infer::UserPredictor;
 use aoba_protocol::{Genie, PredictionContext};
 
 /// A model inside the protocol.
-pub struct ProtocolPredictor<M: Model> {
-    inner: SingleUserPredictor<M>,
+pub struct ProtocolPredictor<P: UserPredictor> {
+    inner: P,
     view: PilotView,
     window: usize,
     name: String,
@@ -17,14 +17,9 @@ pub struct ProtocolPredictor<M: Model> {
     history: Vec<Vec<Vec<f32>>>,
 }
 
-impl<M: Model> ProtocolPredictor<M> {
+impl<P: UserPredictor> ProtocolPredictor<P> {
     /// Wrap `inner`; it sees the last `window` stages through `view`.
-    pub fn new(
-        inner: SingleUserPredictor<M>,
-        view: PilotView,
-        window: usize,
-        name: impl Into<String>,
-    ) -> Self {
+    pub fn new(inner: P, view: PilotView, window: usize, name: impl Into<String>) -> Self {
         Self {
             inner,
             view,
@@ -53,7 +48,7 @@ impl<M: Model> ProtocolPredictor<M> {
     }
 }
 
-impl<M: Model> aoba_protocol::BeamPredictor for ProtocolPredictor<M> {
+impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
     fn name(&self) -> String {
         self.name.clone()
     }

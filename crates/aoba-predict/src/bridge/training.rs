@@ -6,7 +6,7 @@ use super::samples::protocol_samples;
 use super::view::PilotView;
 use crate::files::{load_model, save_model};
 use crate::predictor::PredictorConfig;
-use crate::train::{EpochStats, TrainConfig, Trainer};
+use crate::train::{EpochStats, TrainConfig, TrainObserver, Trainer};
 use aoba_dataset::Dataset;
 use aoba_protocol::AlignerConfig;
 use burn::tensor::Device;
@@ -18,13 +18,23 @@ pub struct TrainedModel<M> {
     pub model: M,
     /// Per-epoch statistics (empty when reloaded from `dir`).
     pub history: Vec<EpochStats>,
+    /// Epoch (0-based) whose weights these are (`None` when reloaded).
+    pub epoch: Option<usize>,
     /// Whether it was loaded from an earlier run instead of trained.
     pub reused: bool,
+}
+
+impl<M> TrainedModel<M> {
+    /// The training curve and the epoch whose weights were kept.
+    pub fn report(self) -> (Vec<EpochStats>, Option<usize>) {
+        (self.history, self.epoch)
+    }
 }
 
 /// Train `config` on `train` (validated on `val`) as the protocol feeds it
 /// through `view`, saving the model in `dir`. A model already in `dir` with
 /// the same configuration is reused; a checkpoint in `dir` is resumed.
+/// Progress (every batch and epoch) goes to `observer`.
 #[allow(clippy::too_many_arguments)]
 pub fn train_on_sets<C: PredictorConfig>(
     config: &C,
@@ -36,13 +46,14 @@ pub fn train_on_sets<C: PredictorConfig>(
     batch_size: usize,
     dir: &Path,
     device: &Device,
-    on_epoch: &mut dyn FnMut(&EpochStats),
+    observer: &mut dyn TrainObserver,
 ) -> Result<TrainedModel<C::Model>, String> {
     if dir.join("weights.bpk").exists() {
         if let Ok(model) = load_model::<C::Model>(dir, config, device) {
             return Ok(TrainedModel {
                 model,
                 history: Vec::new(),
+                epoch: None,
                 reused: true,
             });
         }
@@ -55,14 +66,16 @@ pub fn train_on_sets<C: PredictorConfig>(
     let mut trainer = Trainer::<C::Model>::resume_or_new(config, train_config, device, &ckpt)
         .map_err(|e| e.to_string())?;
     trainer
-        .fit_with(&mut tr, Some(&mut va), on_epoch)
+        .fit_observed(&mut tr, Some(&mut va), observer)
         .map_err(|e| e.to_string())?;
     let history = trainer.history().to_vec();
+    let epoch = trainer.returned_epoch();
     let model = trainer.into_valid_model();
     save_model(&model, dir).map_err(|e| e.to_string())?;
     Ok(TrainedModel {
         model,
         history,
+        epoch,
         reused: false,
     })
 }

@@ -56,6 +56,16 @@ pub fn synthetic(n: usize, p: usize, k: usize, seed: u64) -> Synthetic {
 }
 
 impl Synthetic {
+    /// The same pilots with labels drawn at random: nothing to learn, so the loss on it
+    /// rises as a model fits the real task.
+    pub fn with_random_labels(mut self, seed: u64) -> Self {
+        let mut rng = SeedRng::new(seed);
+        for l in &mut self.labels {
+            *l = rng.below(BEAMS as u64) as i64;
+        }
+        self
+    }
+
     pub fn source(&self, batch: usize) -> InMemorySource {
         InMemorySource::new(
             self.pilots.clone(),
@@ -115,6 +125,10 @@ impl<S: BatchSource> BatchSource for FailAt<S> {
         }
         self.cur_batch += 1;
         self.inner.next_batch()
+    }
+
+    fn batches_per_pass(&self) -> Option<usize> {
+        self.inner.batches_per_pass()
     }
 }
 

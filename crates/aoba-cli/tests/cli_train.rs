@@ -1,0 +1,184 @@
+//! `aoba train`, `aoba predict` and `aoba bench train|infer` end to end on a
+//! tiny run: the files a model directory holds, resuming, refusing to
+//! overwrite, a beam-count mismatch, and the benchmark lines.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn aoba(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_aoba"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+fn ok(args: &[&str]) -> (String, String) {
+    let out = aoba(args);
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert!(out.status.success(), "args {args:?}: {se}");
+    (so, se)
+}
+
+fn fail(args: &[&str], needle: &str) {
+    let out = aoba(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "args {args:?}: {err}");
+    assert!(err.contains(needle), "expected `{needle}` in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("aoba-cli-train-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn train_resume_refuse_and_predict() {
+    let root = dir("run");
+    let model = root.join("model");
+    let tiny = [
+        "--model",
+        "track",
+        "--trajectories",
+        "24",
+        "--val-trajectories",
+        "8",
+        "--batch",
+        "8",
+        "--lr",
+        "1e-3",
+    ];
+    let mut args = vec!["train", "--epochs", "1", "--out", s(&model)];
+    args.extend(tiny);
+    let (_, err) = ok(&args);
+    assert!(err.contains("epoch   1/1"), "{err}");
+    for f in [
+        "config.json",
+        "weights.bpk",
+        "checkpoint.bin",
+        "protocol.json",
+        "curve.csv",
+        "curve.png",
+    ] {
+        assert!(model.join(f).exists(), "{f} missing");
+    }
+    let weights = std::fs::read(model.join("weights.bpk")).unwrap();
+
+    // A second run into the same directory is refused and changes nothing.
+    fail(&args, "already holds a model");
+    assert_eq!(std::fs::read(model.join("weights.bpk")).unwrap(), weights);
+
+    // --resume continues from the checkpoint to 2 epochs.
+    let mut more = vec!["train", "--epochs", "2", "--resume", "--out", s(&model)];
+    more.extend(tiny);
+    let (_, err) = ok(&more);
+    assert!(
+        err.contains("epoch   2/2") && !err.contains("epoch   1/2"),
+        "{err}"
+    );
+    let curve = std::fs::read_to_string(model.join("curve.csv")).unwrap();
+    assert_eq!(curve.lines().count(), 3, "{curve}");
+
+    // Predict on a small test set; the CSV has one row per query instant.
+    let test = root.join("test.npz");
+    ok(&[
+        "dataset",
+        "--kind",
+        "test",
+        "--trajectories",
+        "2",
+        "--out",
+        s(&test),
+    ]);
+    let csv = root.join("pred.csv");
+    let (out, _) = ok(&[
+        "predict",
+        "--model",
+        s(&model),
+        "--dataset",
+        s(&test),
+        "--out",
+        s(&csv),
+    ]);
+    assert!(out.contains("gain"), "{out}");
+    let rows = std::fs::read_to_string(&csv).unwrap();
+    assert!(rows.starts_with("trajectory,period,mode,tau,predicted_beam"));
+    let n = rows.lines().count() - 1;
+    assert!(n > 0 && n % (2 * 99) == 0, "{n} rows");
+
+    // The burn engine gives the same per-instant beams as the native one.
+    let csv_burn = root.join("pred-burn.csv");
+    ok(&[
+        "predict",
+        "--model",
+        s(&model),
+        "--dataset",
+        s(&test),
+        "--engine",
+        "burn",
+        "--out",
+        s(&csv_burn),
+    ]);
+    let beams = |p: &Path| -> Vec<String> {
+        std::fs::read_to_string(p)
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').nth(4).unwrap().to_string())
+            .collect()
+    };
+    let (a, b) = (beams(&csv), beams(&csv_burn));
+    let same = a.iter().zip(&b).filter(|(x, y)| x == y).count();
+    assert!(same + 2 >= a.len(), "{same} of {} rows agree", a.len());
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn corrupt_checkpoint_is_a_clear_error_and_is_kept() {
+    let root = dir("corrupt");
+    std::fs::create_dir_all(&root).unwrap();
+    let ck = root.join("checkpoint.bin");
+    std::fs::write(&ck, b"not a checkpoint").unwrap();
+    fail(
+        &[
+            "train",
+            "--trajectories",
+            "8",
+            "--val-trajectories",
+            "4",
+            "--epochs",
+            "1",
+            "--resume",
+            "--out",
+            s(&root),
+        ],
+        "not an aoba checkpoint",
+    );
+    assert_eq!(std::fs::read(&ck).unwrap(), b"not a checkpoint");
+    std::fs::remove_dir_all(&root).unwrap();
+}
+
+#[test]
+fn bench_train_and_infer_print_their_figures() {
+    let (out, _) = ok(&["bench", "train", "--model", "track", "--steps", "1"]);
+    let line = out.lines().find(|l| l.starts_with("train ")).unwrap();
+    assert!(
+        line.contains("ode-lstm tracking S=11") && line.ends_with("samples/s"),
+        "{out}"
+    );
+    let (out, _) = ok(&["bench", "infer", "--model", "track", "--runs", "3"]);
+    assert!(
+        out.lines()
+            .any(|l| l.starts_with("infer ") && l.contains("ms / 99 instants")),
+        "{out}"
+    );
+    assert!(out.lines().any(|l| l.starts_with("infer-native ")), "{out}");
+    fail(&["bench", "infer", "--instants", "0"], "--instants");
+}

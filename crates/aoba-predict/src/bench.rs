@@ -1,0 +1,229 @@
+//! Speed measurements of the predictors, behind `aoba bench train` and `aoba bench infer`:
+//! training samples per second (forward, loss, backward and Adam step on random batches)
+//! and the latency of one user's prediction at 99 instants after a 10-pilot window, with
+//! burn or with the native engine. Figures are medians over timed repetitions after two
+//! warm-up runs.
+
+use crate::batch::HostBatch;
+use crate::infer::{SingleUserPredictor, UserPredictor};
+use crate::loss::query_cross_entropy;
+use crate::predictor::{BeamPredictor, PredictorConfig};
+use crate::rng::SeedRng;
+use crate::train::init_seeded;
+use crate::{LstmBaselineConfig, OdeLstmConfig};
+use burn::optim::{AdamConfig, GradientsParams};
+use burn::tensor::Device;
+use std::fmt;
+use std::time::Instant;
+
+/// The presets that can be measured.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BenchModel {
+    /// ODE-LSTM on S = 11 tracking beams.
+    OdeTrack,
+    /// ODE-LSTM on Q = 64 beams.
+    OdeScan,
+    /// One-step LSTM on S = 11 beams.
+    LstmTrack,
+    /// One-step LSTM on Q = 64 beams.
+    LstmScan,
+}
+
+impl BenchModel {
+    /// All presets, in the order they are reported.
+    pub const ALL: [BenchModel; 4] = [
+        Self::OdeTrack,
+        Self::OdeScan,
+        Self::LstmTrack,
+        Self::LstmScan,
+    ];
+
+    /// Number of input beams.
+    pub fn beams(self) -> usize {
+        match self {
+            Self::OdeTrack | Self::LstmTrack => 11,
+            Self::OdeScan | Self::LstmScan => 64,
+        }
+    }
+}
+
+impl fmt::Display for BenchModel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::OdeTrack => "ode-lstm tracking S=11",
+            Self::OdeScan => "ode-lstm scanning Q=64",
+            Self::LstmTrack => "lstm tracking S=11",
+            Self::LstmScan => "lstm scanning Q=64",
+        })
+    }
+}
+
+/// Inference engine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Engine {
+    /// The burn model ([`SingleUserPredictor`]).
+    Burn,
+    /// The frozen native copy ([`crate::native::NativeModel`]).
+    Native,
+}
+
+/// Training speed of one preset.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainSpeed {
+    /// The preset.
+    pub model: BenchModel,
+    /// Batch size.
+    pub batch: usize,
+    /// Median wall-clock time of a step, seconds.
+    pub seconds_per_step: f64,
+    /// `batch / seconds_per_step`.
+    pub samples_per_second: f64,
+}
+
+/// Single-user latency of one preset.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InferLatency {
+    /// The preset.
+    pub model: BenchModel,
+    /// The engine.
+    pub engine: Engine,
+    /// Query instants per call.
+    pub instants: usize,
+    /// Median wall-clock time of a call, seconds.
+    pub seconds: f64,
+}
+
+/// A random batch: `b` samples of `p` pilots on `beams` beams (standard normal), `k`
+/// sorted offsets in `[0, 1)` per period, uniform labels.
+pub fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBatch {
+    let mut rng = SeedRng::new(seed);
+    let pilots = (0..b * 2 * p * beams)
+        .map(|_| rng.normal() as f32)
+        .collect();
+    let mut offsets = Vec::with_capacity(b * p * k);
+    for _ in 0..b * p {
+        let mut t: Vec<f32> = (0..k).map(|_| rng.next_f32()).collect();
+        t.sort_by(f32::total_cmp);
+        offsets.extend(t);
+    }
+    let labels = (0..b * p * k)
+        .map(|_| rng.below(beams as u64) as i64)
+        .collect();
+    HostBatch::new(pilots, [b, 2, p, beams], offsets, labels, k)
+        .expect("random batch is consistent")
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+/// Times `runs` calls of `f` after two warm-up calls; the median in seconds.
+fn timed(runs: usize, mut f: impl FnMut()) -> f64 {
+    let mut times = Vec::with_capacity(runs);
+    for r in 0..runs.max(1) + 2 {
+        let t0 = Instant::now();
+        f();
+        if r >= 2 {
+            times.push(t0.elapsed().as_secs_f64());
+        }
+    }
+    median(times)
+}
+
+fn train_config<C: PredictorConfig>(
+    cfg: &C,
+    model: BenchModel,
+    batch: usize,
+    steps: usize,
+    device: &Device,
+) -> TrainSpeed {
+    let device = device.clone().autodiff();
+    let mut net = Some(init_seeded(cfg, &device, 1));
+    let mut optim = AdamConfig::new().init();
+    let hb = random_batch(model.beams(), batch, 10, 9, 2);
+    let seconds = timed(steps, || {
+        let m = net.take().expect("model");
+        let (x, o, y) = hb.to_tensors(&device);
+        let loss = query_cross_entropy(m.forward_queries(x, o), y);
+        let _ = loss.clone().into_scalar::<f32>();
+        let grads = GradientsParams::from_grads(loss.backward(), &m);
+        net = Some(optim.step(1e-4, m, grads));
+    });
+    TrainSpeed {
+        model,
+        batch,
+        seconds_per_step: seconds,
+        samples_per_second: batch as f64 / seconds,
+    }
+}
+
+/// Training speed of `model` at `batch` samples (P = 10 pilots, K = 9 queries per period),
+/// median over `steps` timed steps, on `device` (made autodiff).
+pub fn train_speed(model: BenchModel, batch: usize, steps: usize, device: &Device) -> TrainSpeed {
+    match model {
+        BenchModel::OdeTrack => {
+            train_config(&OdeLstmConfig::tracking(), model, batch, steps, device)
+        }
+        BenchModel::OdeScan => {
+            train_config(&OdeLstmConfig::scanning(), model, batch, steps, device)
+        }
+        BenchModel::LstmTrack => {
+            train_config(&LstmBaselineConfig::tracking(), model, batch, steps, device)
+        }
+        BenchModel::LstmScan => {
+            train_config(&LstmBaselineConfig::scanning(), model, batch, steps, device)
+        }
+    }
+}
+
+fn engine_for<C: PredictorConfig>(
+    cfg: &C,
+    engine: Engine,
+    device: &Device,
+) -> Result<Box<dyn UserPredictor>, String> {
+    let net: C::Model = init_seeded(cfg, device, 1);
+    Ok(match engine {
+        Engine::Burn => Box::new(SingleUserPredictor::new(net, device)),
+        Engine::Native => Box::new(net.native()?),
+    })
+}
+
+/// Latency of one user's prediction at `instants` evenly spaced instants after a
+/// 10-pilot window, median over `runs` calls.
+pub fn infer_latency(
+    model: BenchModel,
+    engine: Engine,
+    instants: usize,
+    runs: usize,
+    device: &Device,
+) -> Result<InferLatency, String> {
+    let pred = match model {
+        BenchModel::OdeTrack => engine_for(&OdeLstmConfig::tracking(), engine, device)?,
+        BenchModel::OdeScan => engine_for(&OdeLstmConfig::scanning(), engine, device)?,
+        BenchModel::LstmTrack => engine_for(&LstmBaselineConfig::tracking(), engine, device)?,
+        BenchModel::LstmScan => engine_for(&LstmBaselineConfig::scanning(), engine, device)?,
+    };
+    let hb = random_batch(model.beams(), 1, 10, 1, 3);
+    let offsets: Vec<f32> = (1..=instants)
+        .map(|i| i as f32 / (instants + 1) as f32)
+        .collect();
+    let mut failure = None;
+    let seconds = timed(runs, || {
+        match pred.predict(&hb.pilots, 10, &offsets) {
+            Ok(p) => {
+                std::hint::black_box(p);
+            }
+            Err(e) => failure = Some(e),
+        };
+    });
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    Ok(InferLatency {
+        model,
+        engine,
+        instants,
+        seconds,
+    })
+}

@@ -1,0 +1,99 @@
+//! The native engine computes the same function as the burn model: same probabilities (to
+//! float rounding) and the same beams, for both models, every solver, trained BatchNorm
+//! statistics, with and without FMA; and it rejects bad requests like burn's.
+
+use aoba_predict::bench::random_batch;
+use aoba_predict::extractor::ExtractorConfig;
+use aoba_predict::*;
+
+/// A model after one short epoch on random data, so that the BatchNorm running statistics
+/// and the weights are not their initial values.
+fn trained<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
+    let hb = random_batch(beams, 48, 4, 3, seed);
+    let mut src =
+        InMemorySource::new(hb.pilots, hb.pilots_shape, hb.offsets, hb.labels, 3, 16).unwrap();
+    let tc = TrainConfig {
+        epochs: 1,
+        lr: 1e-2,
+        seed,
+        ..TrainConfig::default()
+    };
+    let mut t = Trainer::<C::Model>::new(cfg, tc, &cpu_device());
+    t.fit(&mut src, None).unwrap();
+    t.into_valid_model()
+}
+
+fn check<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) {
+    let device = cpu_device();
+    let model = trained(cfg, beams, seed);
+    let native = model.native().unwrap();
+    let burn = SingleUserPredictor::new(model, &device);
+    let offsets: Vec<f32> = (1..=99).map(|i| i as f32 / 100.0).collect();
+    for (engine, native) in [("fma", native.clone()), ("portable", native.portable())] {
+        for (user, pilots) in [3, 6, 10].into_iter().enumerate() {
+            let x = random_batch(beams, 1, pilots, 1, seed * 10 + user as u64);
+            let a = burn.predict(&x.pilots, pilots, &offsets).unwrap();
+            let b = native.predict(&x.pilots, pilots, &offsets).unwrap();
+            let mut worst = 0.0f32;
+            for (ra, rb) in a.probabilities.iter().zip(&b.probabilities) {
+                for (pa, pb) in ra.iter().zip(rb) {
+                    worst = worst.max((pa - pb).abs());
+                }
+            }
+            assert!(
+                worst < 2e-5,
+                "{cfg:?} ({engine}, {pilots} pilots): worst probability difference {worst}"
+            );
+            // Beams agree wherever the top two burn probabilities are not within rounding.
+            for (q, row) in a.probabilities.iter().enumerate() {
+                let mut s = row.clone();
+                s.sort_by(|x, y| y.total_cmp(x));
+                if s[0] - s[1] > 1e-4 {
+                    assert_eq!(a.beams[q], b.beams[q], "instant {q}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn native_matches_burn_for_the_presets() {
+    check(&OdeLstmConfig::tracking(), 11, 1);
+    check(&OdeLstmConfig::scanning(), 64, 2);
+    check(&LstmBaselineConfig::tracking(), 11, 3);
+    check(&LstmBaselineConfig::scanning(), 64, 4);
+}
+
+#[test]
+fn native_matches_burn_for_every_solver_and_without_norms() {
+    for (i, solver) in [OdeSolver::Euler, OdeSolver::Heun, OdeSolver::Rk4]
+        .into_iter()
+        .enumerate()
+    {
+        let cfg = OdeLstmConfig::new(ExtractorConfig::with_channels(11, vec![8, 16]), 16)
+            .with_solver(solver, 1 + i);
+        check(&cfg, 11, 10 + i as u64);
+    }
+    let mut ex = ExtractorConfig::with_channels(11, vec![8]);
+    ex.input_norm = false;
+    ex.conv_norm = false;
+    check(&OdeLstmConfig::new(ex, 12), 11, 20);
+}
+
+#[test]
+fn native_rejects_bad_requests() {
+    let device = cpu_device();
+    let native = init_seeded(&OdeLstmConfig::tracking(), &device, 1)
+        .native()
+        .unwrap();
+    let x = random_batch(11, 1, 3, 1, 1);
+    assert!(native.predict(&x.pilots, 3, &[0.5]).is_ok());
+    assert!(native.predict(&x.pilots[1..], 3, &[0.5]).is_err());
+    assert!(native.predict(&x.pilots, 3, &[]).is_err());
+    assert!(native.predict(&x.pilots, 0, &[0.5]).is_err());
+    assert!(native.predict(&x.pilots, 3, &[f32::NAN]).is_err());
+    let mut bad = x.pilots.clone();
+    bad[5] = f32::INFINITY;
+    let err = native.predict(&bad, 3, &[0.5]).unwrap_err();
+    assert!(err.contains("value 5"), "{err}");
+}
