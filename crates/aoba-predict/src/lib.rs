@@ -22,6 +22,7 @@ pub mod batch;
 pub mod bench;
 pub mod bridge;
 pub mod cell;
+pub mod dropout;
 pub mod extractor;
 pub mod files;
 pub mod infer;

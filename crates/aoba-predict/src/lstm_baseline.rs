@@ -100,7 +100,7 @@ impl LstmBaseline {
         let feats = self.extractor.forward(pilots);
         let (hidden, _) = self.lstm.forward_sequence(feats);
         self.head
-            .forward(self.dropout.forward(hidden))
+            .forward(crate::dropout::dropout(&self.dropout, hidden))
     }
 }
 
@@ -136,7 +136,7 @@ impl BeamPredictor for LstmBaseline {
         let (_, last) = self.lstm.forward_sequence(feats);
         let logits = self
             .head
-            .forward(self.dropout.forward(last.hidden)); // [b, n]
+            .forward(crate::dropout::dropout(&self.dropout, last.hidden)); // [b, n]
         logits.unsqueeze_dim::<3>(1).expand([b, k, n])
     }
 

@@ -150,7 +150,7 @@ impl OdeLstm {
         ); // [b*p, k, h]
         let logits = self
             .head
-            .forward(self.dropout.forward(states));
+            .forward(crate::dropout::dropout(&self.dropout, states));
         logits.reshape([b, p, k, n])
     }
 
@@ -194,7 +194,7 @@ impl BeamPredictor for OdeLstm {
     fn forward_last_period(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3> {
         let states = self.last_period_states(pilots, offsets);
         self.head
-            .forward(self.dropout.forward(states))
+            .forward(crate::dropout::dropout(&self.dropout, states))
     }
 
     fn native(&self) -> Result<crate::native::NativeModel, String> {
