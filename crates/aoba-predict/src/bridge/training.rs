@@ -16,11 +16,11 @@ use std::path::Path;
 pub struct TrainedModel<M> {
     /// The model, validation mode.
     pub model: M,
-    /// Per-epoch statistics (empty when reloaded from `dir`).
+    /// Per-epoch statistics (empty when reloaded from a model without checkpoint).
     pub history: Vec<EpochStats>,
     /// Epoch (0-based) whose weights these are (`None` when reloaded).
     pub epoch: Option<usize>,
-    /// Whether it was loaded from an earlier run instead of trained.
+    /// Whether it was loaded from an earlier, finished run instead of trained now.
     pub reused: bool,
 }
 
@@ -32,8 +32,10 @@ impl<M> TrainedModel<M> {
 }
 
 /// Train `config` on `train` (validated on `val`) as the protocol feeds it
-/// through `view`, saving the model in `dir`. A model already in `dir` with
-/// the same configuration is reused; a checkpoint in `dir` is resumed.
+/// through `view`, saving the model in `dir`. A checkpoint in `dir` is resumed
+/// (a finished one trains no further, so the model is reused with its
+/// history); a model without a checkpoint is reused if its configuration is
+/// the same.
 /// Progress (every batch and epoch) goes to `observer`.
 #[allow(clippy::too_many_arguments)]
 pub fn train_on_sets<C: PredictorConfig>(
@@ -48,7 +50,8 @@ pub fn train_on_sets<C: PredictorConfig>(
     device: &Device,
     observer: &mut dyn TrainObserver,
 ) -> Result<TrainedModel<C::Model>, String> {
-    if dir.join("weights.bpk").exists() {
+    let ckpt = dir.join("checkpoint.bin");
+    if !ckpt.exists() && dir.join("weights.bpk").exists() {
         if let Ok(model) = load_model::<C::Model>(dir, config, device) {
             return Ok(TrainedModel {
                 model,
@@ -58,16 +61,19 @@ pub fn train_on_sets<C: PredictorConfig>(
             });
         }
     }
-    let mut tr = protocol_samples(train, view, aligner, batch_size, train_config.seed)?;
-    let mut va = protocol_samples(val, view, aligner, batch_size, train_config.seed + 1)?
-        .with_shuffle(false);
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let ckpt = dir.join("checkpoint.bin");
+    let seed = train_config.seed;
     let mut trainer = Trainer::<C::Model>::resume_or_new(config, train_config, device, &ckpt)
         .map_err(|e| e.to_string())?;
-    trainer
-        .fit_observed(&mut tr, Some(&mut va), observer)
-        .map_err(|e| e.to_string())?;
+    let reused = trainer.finished();
+    if !reused {
+        let mut tr = protocol_samples(train, view, aligner, batch_size, seed)?;
+        let mut va =
+            protocol_samples(val, view, aligner, batch_size, seed + 1)?.with_shuffle(false);
+        trainer
+            .fit_observed(&mut tr, Some(&mut va), observer)
+            .map_err(|e| e.to_string())?;
+    }
     let history = trainer.history().to_vec();
     let epoch = trainer.returned_epoch();
     let model = trainer.into_valid_model();
@@ -76,6 +82,6 @@ pub fn train_on_sets<C: PredictorConfig>(
         model,
         history,
         epoch,
-        reused: false,
+        reused,
     })
 }
