@@ -112,7 +112,7 @@ fn train_resume_refuse_and_predict() {
     let rows = std::fs::read_to_string(&csv).unwrap();
     assert!(rows.starts_with("trajectory,period,mode,tau,predicted_beam"));
     let n = rows.lines().count() - 1;
-    assert!(n > 0 && n % (2 * 99) == 0, "{n} rows");
+    assert!(n > 0 && n.is_multiple_of(2 * 99), "{n} rows");
 
     // The burn engine gives the same per-instant beams as the native one.
     let csv_burn = root.join("pred-burn.csv");

@@ -1,9 +1,11 @@
 //! The native engine computes the same function as the burn model: same probabilities (to
 //! float rounding) and the same beams, for both models, every solver, trained BatchNorm
-//! statistics, with and without FMA; and it rejects bad requests like burn's.
+//! statistics, on every instruction-set path this CPU has; and it rejects bad requests
+//! like burn's.
 
 use aoba_predict::bench::random_batch;
 use aoba_predict::extractor::ExtractorConfig;
+use aoba_predict::native::Simd;
 use aoba_predict::*;
 
 /// A model after one short epoch on random data, so that the BatchNorm running statistics
@@ -29,7 +31,14 @@ fn check<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) {
     let native = model.native().unwrap();
     let burn = SingleUserPredictor::new(model, &device);
     let offsets: Vec<f32> = (1..=99).map(|i| i as f32 / 100.0).collect();
-    for (engine, native) in [("fma", native.clone()), ("portable", native.portable())] {
+    let mut engines = vec![("portable", native.clone().portable())];
+    for (name, simd) in [("avx2", Simd::Avx2), ("avx512", Simd::Avx512)] {
+        let mut n = native.clone();
+        if n.set_simd(simd) {
+            engines.push((name, n));
+        }
+    }
+    for (engine, native) in engines {
         for (user, pilots) in [3, 6, 10].into_iter().enumerate() {
             let x = random_batch(beams, 1, pilots, 1, seed * 10 + user as u64);
             let a = burn.predict(&x.pilots, pilots, &offsets).unwrap();

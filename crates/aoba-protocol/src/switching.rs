@@ -88,7 +88,7 @@ impl Switcher {
             SwitchingRule::None => Mode::Track,
             SwitchingRule::AlwaysScan => Mode::Scan,
             SwitchingRule::Periodic { every } => {
-                if *every > 0 && n % every == 0 {
+                if *every > 0 && n.is_multiple_of(*every) {
                     Mode::Scan
                 } else {
                     Mode::Track

@@ -31,50 +31,164 @@ impl Dense {
         }
     }
 
-    /// `y = x W + b`.
+    /// `y = x W + b` on instruction set `ISA` (see [`Dense::accumulate`]).
     #[inline(always)]
-    pub fn forward<const FMA: bool>(&self, x: &[f32], y: &mut [f32]) {
+    pub(crate) fn forward<const ISA: u8>(&self, x: &[f32], y: &mut [f32]) {
         y.copy_from_slice(&self.bias);
-        self.accumulate::<FMA>(x, y);
+        self.accumulate::<ISA>(x, y);
     }
 
-    /// `y += x W` (no bias). Four weight rows per pass over `y`, so that `y` is loaded
-    /// and stored a quarter as often as with one `axpy` per row.
+    /// `y += x W` (no bias) on instruction set `ISA`.
+    ///
+    /// With AVX-512 (AVX2), outputs are taken 32 (16) at a time and accumulated over
+    /// all inputs in four independent pairs of vector registers (inputs `i mod 4`), which
+    /// hides the FMA latency and touches `y` once. Leftover columns, and the portable
+    /// path, take four weight rows per pass over `y`.
+    ///
+    /// Crate-private: `ISA` must not exceed what the CPU has, which only
+    /// [`super::NativeModel`]'s dispatch guarantees.
     #[inline(always)]
-    pub fn accumulate<const FMA: bool>(&self, x: &[f32], y: &mut [f32]) {
+    pub(crate) fn accumulate<const ISA: u8>(&self, x: &[f32], y: &mut [f32]) {
         debug_assert_eq!(x.len(), self.inputs);
         debug_assert_eq!(y.len(), self.outputs);
         let n = self.outputs;
-        let mut blocks = self.weight.chunks_exact(4 * n);
-        let mut xs = x.chunks_exact(4);
-        for (w, x4) in (&mut blocks).zip(&mut xs) {
-            let (w0, rest) = w.split_at(n);
-            let (w1, rest) = rest.split_at(n);
-            let (w2, w3) = rest.split_at(n);
-            let (a, b, c, d) = (x4[0], x4[1], x4[2], x4[3]);
-            for ((((yj, &p), &q), &r), &t) in y.iter_mut().zip(w0).zip(w1).zip(w2).zip(w3) {
-                *yj = if FMA {
-                    t.mul_add(d, r.mul_add(c, q.mul_add(b, p.mul_add(a, *yj))))
-                } else {
-                    *yj + p * a + q * b + r * c + t * d
-                };
-            }
-        }
-        for (&xi, row) in xs
-            .remainder()
-            .iter()
-            .zip(blocks.remainder().chunks_exact(n))
-        {
-            axpy::<FMA>(xi, row, y);
+        // SAFETY: ISA is AVX512 or AVX2 only inside the forward pass compiled for, and
+        // dispatched to only on, a CPU with those features; the slices' lengths are checked
+        // by `Dense::new` and the debug assertions above.
+        let done = match ISA {
+            #[cfg(target_arch = "x86_64")]
+            AVX512 => unsafe { x86::accumulate_avx512(&self.weight, n, x, y) },
+            #[cfg(target_arch = "x86_64")]
+            AVX2 => unsafe { x86::accumulate_avx2(&self.weight, n, x, y) },
+            _ => 0,
+        };
+        if done < n {
+            accumulate_rows::<ISA>(&self.weight, n, done, x, &mut y[done..]);
         }
     }
 }
 
-/// `y += a x`.
+/// Instruction set: what the target guarantees, no FMA.
+pub(crate) const PORTABLE: u8 = 0;
+/// Instruction set: AVX2 and FMA.
+pub(crate) const AVX2: u8 = 1;
+/// Instruction set: AVX-512F (with AVX2 and FMA).
+pub(crate) const AVX512: u8 = 2;
+
+/// `y += x W[:, from..]` for a row-major `W` with `n` columns, four rows per pass.
 #[inline(always)]
-pub fn axpy<const FMA: bool>(a: f32, x: &[f32], y: &mut [f32]) {
+fn accumulate_rows<const ISA: u8>(w: &[f32], n: usize, from: usize, x: &[f32], y: &mut [f32]) {
+    let fma = ISA > PORTABLE;
+    let mut blocks = w.chunks_exact(4 * n);
+    let mut xs = x.chunks_exact(4);
+    for (wb, x4) in (&mut blocks).zip(&mut xs) {
+        let w0 = &wb[from..n];
+        let w1 = &wb[n + from..2 * n];
+        let w2 = &wb[2 * n + from..3 * n];
+        let w3 = &wb[3 * n + from..4 * n];
+        let (a, b, c, d) = (x4[0], x4[1], x4[2], x4[3]);
+        for ((((yj, &p), &q), &r), &t) in y.iter_mut().zip(w0).zip(w1).zip(w2).zip(w3) {
+            *yj = if fma {
+                t.mul_add(d, r.mul_add(c, q.mul_add(b, p.mul_add(a, *yj))))
+            } else {
+                *yj + p * a + q * b + r * c + t * d
+            };
+        }
+    }
+    for (&xi, row) in xs
+        .remainder()
+        .iter()
+        .zip(blocks.remainder().chunks_exact(n))
+    {
+        axpy(fma, xi, &row[from..], y);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    //! Column-blocked `y += x W` with explicit AVX-512 and AVX2 intrinsics.
+    use std::arch::x86_64::*;
+
+    /// Columns `0..n / 32 * 32` of `y += x W`; returns how many columns it did.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; `w.len() == x.len() * n`, `y.len() == n`.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn accumulate_avx512(w: &[f32], n: usize, x: &[f32], y: &mut [f32]) -> usize {
+        let m = x.len();
+        let blocked = n / 32 * 32;
+        let wp = w.as_ptr();
+        for j0 in (0..blocked).step_by(32) {
+            let mut a = [_mm512_setzero_ps(); 8];
+            let mut i = 0;
+            while i + 4 <= m {
+                for r in 0..4 {
+                    let xv = _mm512_set1_ps(*x.get_unchecked(i + r));
+                    let row = wp.add((i + r) * n + j0);
+                    a[2 * r] = _mm512_fmadd_ps(xv, _mm512_loadu_ps(row), a[2 * r]);
+                    a[2 * r + 1] = _mm512_fmadd_ps(xv, _mm512_loadu_ps(row.add(16)), a[2 * r + 1]);
+                }
+                i += 4;
+            }
+            while i < m {
+                let xv = _mm512_set1_ps(*x.get_unchecked(i));
+                let row = wp.add(i * n + j0);
+                a[0] = _mm512_fmadd_ps(xv, _mm512_loadu_ps(row), a[0]);
+                a[1] = _mm512_fmadd_ps(xv, _mm512_loadu_ps(row.add(16)), a[1]);
+                i += 1;
+            }
+            let lo = _mm512_add_ps(_mm512_add_ps(a[0], a[2]), _mm512_add_ps(a[4], a[6]));
+            let hi = _mm512_add_ps(_mm512_add_ps(a[1], a[3]), _mm512_add_ps(a[5], a[7]));
+            let yp = y.as_mut_ptr().add(j0);
+            _mm512_storeu_ps(yp, _mm512_add_ps(_mm512_loadu_ps(yp), lo));
+            _mm512_storeu_ps(yp.add(16), _mm512_add_ps(_mm512_loadu_ps(yp.add(16)), hi));
+        }
+        blocked
+    }
+
+    /// Columns `0..n / 16 * 16` of `y += x W`; returns how many columns it did.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA; `w.len() == x.len() * n`, `y.len() == n`.
+    #[target_feature(enable = "avx2,fma")]
+    pub(super) unsafe fn accumulate_avx2(w: &[f32], n: usize, x: &[f32], y: &mut [f32]) -> usize {
+        let m = x.len();
+        let blocked = n / 16 * 16;
+        let wp = w.as_ptr();
+        for j0 in (0..blocked).step_by(16) {
+            let mut a = [_mm256_setzero_ps(); 8];
+            let mut i = 0;
+            while i + 4 <= m {
+                for r in 0..4 {
+                    let xv = _mm256_set1_ps(*x.get_unchecked(i + r));
+                    let row = wp.add((i + r) * n + j0);
+                    a[2 * r] = _mm256_fmadd_ps(xv, _mm256_loadu_ps(row), a[2 * r]);
+                    a[2 * r + 1] = _mm256_fmadd_ps(xv, _mm256_loadu_ps(row.add(8)), a[2 * r + 1]);
+                }
+                i += 4;
+            }
+            while i < m {
+                let xv = _mm256_set1_ps(*x.get_unchecked(i));
+                let row = wp.add(i * n + j0);
+                a[0] = _mm256_fmadd_ps(xv, _mm256_loadu_ps(row), a[0]);
+                a[1] = _mm256_fmadd_ps(xv, _mm256_loadu_ps(row.add(8)), a[1]);
+                i += 1;
+            }
+            let lo = _mm256_add_ps(_mm256_add_ps(a[0], a[2]), _mm256_add_ps(a[4], a[6]));
+            let hi = _mm256_add_ps(_mm256_add_ps(a[1], a[3]), _mm256_add_ps(a[5], a[7]));
+            let yp = y.as_mut_ptr().add(j0);
+            _mm256_storeu_ps(yp, _mm256_add_ps(_mm256_loadu_ps(yp), lo));
+            _mm256_storeu_ps(yp.add(8), _mm256_add_ps(_mm256_loadu_ps(yp.add(8)), hi));
+        }
+        blocked
+    }
+}
+
+/// `y += a x` (fused multiply-adds when `fma`).
+#[inline(always)]
+pub fn axpy(fma: bool, a: f32, x: &[f32], y: &mut [f32]) {
     for (yj, &xj) in y.iter_mut().zip(x) {
-        *yj = if FMA {
+        *yj = if fma {
             a.mul_add(xj, *yj)
         } else {
             *yj + a * xj
@@ -154,17 +268,28 @@ mod tests {
 
     #[test]
     fn dense_matches_the_definition_with_and_without_fma() {
-        let (n_in, n_out) = (7, 9);
-        let w: Vec<f32> = (0..n_in * n_out).map(|i| (i as f32 * 0.37).sin()).collect();
-        let b: Vec<f32> = (0..n_out).map(|j| j as f32 * 0.1).collect();
-        let d = Dense::new(w.clone(), Some(b.clone()), n_in, n_out);
-        let x: Vec<f32> = (0..n_in).map(|i| i as f32 - 2.0).collect();
-        let (mut y1, mut y2) = (vec![0.0; n_out], vec![0.0; n_out]);
-        d.forward::<true>(&x, &mut y1);
-        d.forward::<false>(&x, &mut y2);
-        for j in 0..n_out {
-            let want: f32 = b[j] + (0..n_in).map(|i| x[i] * w[i * n_out + j]).sum::<f32>();
-            assert!((y1[j] - want).abs() < 1e-5 && (y2[j] - want).abs() < 1e-5);
+        // Sizes around the column blocks (16, 32) and the four row accumulators.
+        for (n_in, n_out) in [(7, 9), (8, 16), (13, 21), (1, 3), (5, 8), (6, 40), (9, 64)] {
+            let w: Vec<f32> = (0..n_in * n_out).map(|i| (i as f32 * 0.37).sin()).collect();
+            let b: Vec<f32> = (0..n_out).map(|j| j as f32 * 0.1).collect();
+            let d = Dense::new(w.clone(), Some(b.clone()), n_in, n_out);
+            let x: Vec<f32> = (0..n_in).map(|i| i as f32 - 2.0).collect();
+            let (mut y1, mut y2) = (vec![0.0; n_out], vec![0.0; n_out]);
+            d.forward::<PORTABLE>(&x, &mut y1);
+            match super::super::detect_simd() {
+                super::super::Simd::Avx512 => d.forward::<AVX512>(&x, &mut y2),
+                super::super::Simd::Avx2 => d.forward::<AVX2>(&x, &mut y2),
+                super::super::Simd::Portable => d.forward::<PORTABLE>(&x, &mut y2),
+            }
+            for j in 0..n_out {
+                let want: f32 = b[j] + (0..n_in).map(|i| x[i] * w[i * n_out + j]).sum::<f32>();
+                assert!(
+                    (y1[j] - want).abs() < 1e-5 && (y2[j] - want).abs() < 1e-5,
+                    "{n_in}x{n_out}, output {j}: {} {} vs {want}",
+                    y1[j],
+                    y2[j]
+                );
+            }
         }
     }
 }

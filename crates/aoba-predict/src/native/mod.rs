@@ -16,7 +16,7 @@ pub mod kernels;
 
 use crate::infer::{check_request, Prediction};
 use crate::ode::OdeSolver;
-use kernels::{sigmoid, softmax, tanh, tanh_all, Dense};
+use kernels::{sigmoid, softmax, tanh, tanh_all, Dense, AVX2, AVX512, PORTABLE};
 
 /// A convolution along the beam axis (kernel `(1, k)`), with the BatchNorm that follows it
 /// folded into its weights, as a dense layer over the flattened `[channel][tap]` patch.
@@ -141,13 +141,13 @@ impl NativeModel {
             Simd::Avx2 => return unsafe { self.forward_avx2(pilots, num_pilots, offsets) },
             Simd::Portable => {}
         }
-        self.forward::<false>(pilots, num_pilots, offsets)
+        self.forward::<PORTABLE>(pilots, num_pilots, offsets)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn forward_avx2(&self, pilots: &[f32], num_pilots: usize, offsets: &[f32]) -> Vec<f32> {
-        self.forward::<true>(pilots, num_pilots, offsets)
+        self.forward::<AVX2>(pilots, num_pilots, offsets)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -158,12 +158,12 @@ impl NativeModel {
         num_pilots: usize,
         offsets: &[f32],
     ) -> Vec<f32> {
-        self.forward::<true>(pilots, num_pilots, offsets)
+        self.forward::<AVX512>(pilots, num_pilots, offsets)
     }
 
     /// Probabilities `[K][beams]` at the offsets.
     #[inline(always)]
-    fn forward<const FMA: bool>(
+    fn forward<const ISA: u8>(
         &self,
         pilots: &[f32],
         num_pilots: usize,
@@ -176,10 +176,10 @@ impl NativeModel {
         let mut gates = vec![0.0f32; 4 * h];
         let mut feats = vec![0.0f32; self.lstm_input.inputs];
         for p in 0..num_pilots {
-            self.features::<FMA>(pilots, num_pilots, p, &mut feats);
-            self.lstm_input.forward::<FMA>(&feats, &mut gates);
+            self.features::<ISA>(pilots, num_pilots, p, &mut feats);
+            self.lstm_input.forward::<ISA>(&feats, &mut gates);
             if p > 0 {
-                self.lstm_recurrent.accumulate::<FMA>(&hidden, &mut gates);
+                self.lstm_recurrent.accumulate::<ISA>(&hidden, &mut gates);
             }
             for j in 0..h {
                 let i = sigmoid(gates[j]);
@@ -194,7 +194,7 @@ impl NativeModel {
         match &self.ode {
             None => {
                 let (first, rest) = out.split_at_mut(n);
-                self.head.forward::<FMA>(&hidden, first);
+                self.head.forward::<ISA>(&hidden, first);
                 softmax(first);
                 for row in rest.chunks_exact_mut(n) {
                     row.copy_from_slice(first);
@@ -212,9 +212,9 @@ impl NativeModel {
                         dt / ode.sub_steps as f32
                     };
                     for _ in 0..ode.sub_steps {
-                        ode.step::<FMA>(&mut hidden, step, &mut work);
+                        ode.step::<ISA>(&mut hidden, step, &mut work);
                     }
-                    self.head.forward::<FMA>(&hidden, row);
+                    self.head.forward::<ISA>(&hidden, row);
                     softmax(row);
                 }
             }
@@ -224,7 +224,7 @@ impl NativeModel {
 
     /// The extractor's feature vector of pilot `p`.
     #[inline(always)]
-    fn features<const FMA: bool>(
+    fn features<const ISA: u8>(
         &self,
         pilots: &[f32],
         num_pilots: usize,
@@ -244,7 +244,7 @@ impl NativeModel {
         }
         let mut width = n;
         for conv in &self.convs {
-            let (y, w) = conv.forward::<FMA>(&x, width);
+            let (y, w) = conv.forward::<ISA>(&x, width);
             x = y;
             width = w;
         }
@@ -264,7 +264,7 @@ impl NativeModel {
 impl NativeConv {
     /// Input `[width][in_channels]`; returns `[out_width][out_channels]` after ReLU.
     #[inline(always)]
-    fn forward<const FMA: bool>(&self, x: &[f32], width: usize) -> (Vec<f32>, usize) {
+    fn forward<const ISA: u8>(&self, x: &[f32], width: usize) -> (Vec<f32>, usize) {
         let (cin, k) = (self.in_channels, self.kernel);
         let out_w = (width + 2 * self.padding - k) / self.stride + 1;
         let cout = self.dense.outputs;
@@ -282,7 +282,7 @@ impl NativeConv {
                     patch[c * k + tap] = x[pos * cin + c];
                 }
             }
-            self.dense.forward::<FMA>(&patch, yj);
+            self.dense.forward::<ISA>(&patch, yj);
             for v in yj.iter_mut() {
                 *v = v.max(0.0);
             }
@@ -311,29 +311,29 @@ impl OdeWork {
 impl NativeOde {
     /// `out = f(s)`.
     #[inline(always)]
-    fn eval<const FMA: bool>(&self, s: &[f32], inner: &mut [f32], out: &mut [f32]) {
-        self.inner.forward::<FMA>(s, inner);
+    fn eval<const ISA: u8>(&self, s: &[f32], inner: &mut [f32], out: &mut [f32]) {
+        self.inner.forward::<ISA>(s, inner);
         tanh_all(inner);
-        self.outer.forward::<FMA>(inner, out);
+        self.outer.forward::<ISA>(inner, out);
     }
 
     /// One solver step of size `h`, in place.
     #[inline(always)]
-    fn step<const FMA: bool>(&self, s: &mut [f32], h: f32, w: &mut OdeWork) {
+    fn step<const ISA: u8>(&self, s: &mut [f32], h: f32, w: &mut OdeWork) {
         let [k1, k2, k3, k4] = &mut w.k;
         match self.solver {
             OdeSolver::Euler => {
-                self.eval::<FMA>(s, &mut w.inner, k1);
+                self.eval::<ISA>(s, &mut w.inner, k1);
                 for (x, &d) in s.iter_mut().zip(k1.iter()) {
                     *x += d * h;
                 }
             }
             OdeSolver::Heun => {
-                self.eval::<FMA>(s, &mut w.inner, k1);
+                self.eval::<ISA>(s, &mut w.inner, k1);
                 for ((p, &x), &d) in w.probe.iter_mut().zip(s.iter()).zip(k1.iter()) {
                     *p = x + d * h;
                 }
-                self.eval::<FMA>(&w.probe, &mut w.inner, k2);
+                self.eval::<ISA>(&w.probe, &mut w.inner, k2);
                 let half = h * 0.5;
                 for ((x, &a), &b) in s.iter_mut().zip(k1.iter()).zip(k2.iter()) {
                     *x += (a + b) * half;
@@ -341,19 +341,19 @@ impl NativeOde {
             }
             OdeSolver::Rk4 => {
                 let half = h * 0.5;
-                self.eval::<FMA>(s, &mut w.inner, k1);
+                self.eval::<ISA>(s, &mut w.inner, k1);
                 for ((p, &x), &d) in w.probe.iter_mut().zip(s.iter()).zip(k1.iter()) {
                     *p = x + d * half;
                 }
-                self.eval::<FMA>(&w.probe, &mut w.inner, k2);
+                self.eval::<ISA>(&w.probe, &mut w.inner, k2);
                 for ((p, &x), &d) in w.probe.iter_mut().zip(s.iter()).zip(k2.iter()) {
                     *p = x + d * half;
                 }
-                self.eval::<FMA>(&w.probe, &mut w.inner, k3);
+                self.eval::<ISA>(&w.probe, &mut w.inner, k3);
                 for ((p, &x), &d) in w.probe.iter_mut().zip(s.iter()).zip(k3.iter()) {
                     *p = x + d * h;
                 }
-                self.eval::<FMA>(&w.probe, &mut w.inner, k4);
+                self.eval::<ISA>(&w.probe, &mut w.inner, k4);
                 let sixth = h / 6.0;
                 for (j, x) in s.iter_mut().enumerate() {
                     *x += (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]) * sixth;
