@@ -7,8 +7,9 @@
 /// layout), so that the product is a sequence of contiguous `axpy`s over the outputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Dense {
-    /// Weights, `inputs * outputs` values, row `i` multiplies input `i`.
-    pub weight: Vec<f32>,
+    /// Weights, `inputs * outputs` values, row `i` multiplies input `i` (64-byte aligned,
+    /// so that rows of a multiple of 16 outputs start on a cache line).
+    pub weight: Aligned,
     /// Bias, `outputs` values (zeros for a layer without bias).
     pub bias: Vec<f32>,
     /// Number of inputs.
@@ -24,7 +25,7 @@ impl Dense {
         let bias = bias.unwrap_or_else(|| vec![0.0; outputs]);
         assert_eq!(bias.len(), outputs, "Dense: bias size");
         Self {
-            weight,
+            weight: Aligned::from_slice(&weight),
             bias,
             inputs,
             outputs,
@@ -184,6 +185,42 @@ mod x86 {
     }
 }
 
+/// `f32` values in 64-byte aligned storage (a vector register of AVX-512, a cache line):
+/// unaligned rows would make many vector loads straddle two cache lines.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Aligned {
+    blocks: Vec<Line>,
+    len: usize,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(64))]
+struct Line([f32; 16]);
+
+impl Aligned {
+    /// A copy of `values`.
+    pub fn from_slice(values: &[f32]) -> Self {
+        let mut blocks = vec![Line([0.0; 16]); values.len().div_ceil(16)];
+        for (b, chunk) in blocks.iter_mut().zip(values.chunks(16)) {
+            b.0[..chunk.len()].copy_from_slice(chunk);
+        }
+        Self {
+            blocks,
+            len: values.len(),
+        }
+    }
+}
+
+impl std::ops::Deref for Aligned {
+    type Target = [f32];
+
+    fn deref(&self) -> &[f32] {
+        // SAFETY: `Line` is `repr(C)` over `[f32; 16]` with no padding (64 bytes), so the
+        // blocks are `16 * blocks.len() >= len` contiguous, initialised `f32`s.
+        unsafe { std::slice::from_raw_parts(self.blocks.as_ptr().cast::<f32>(), self.len) }
+    }
+}
+
 /// `y += a x` (fused multiply-adds when `fma`).
 #[inline(always)]
 pub fn axpy(fma: bool, a: f32, x: &[f32], y: &mut [f32]) {
@@ -264,6 +301,15 @@ mod tests {
         assert!(worst < 1e-6, "worst |tanh - std| = {worst}");
         assert!(tanh(f32::NAN).is_nan());
         assert!((sigmoid(0.3) - 1.0 / (1.0 + (-0.3f32).exp())).abs() < 1e-7);
+    }
+
+    #[test]
+    fn aligned_storage_keeps_values_and_alignment() {
+        let v: Vec<f32> = (0..37).map(|i| i as f32).collect();
+        let a = Aligned::from_slice(&v);
+        assert_eq!(&a[..], &v[..]);
+        assert_eq!(a.as_ptr() as usize % 64, 0);
+        assert!(Aligned::from_slice(&[]).is_empty());
     }
 
     #[test]

@@ -174,10 +174,16 @@ impl NativeModel {
         let mut hidden = vec![0.0f32; h];
         let mut cell = vec![0.0f32; h];
         let mut gates = vec![0.0f32; 4 * h];
-        let mut feats = vec![0.0f32; self.lstm_input.inputs];
-        for p in 0..num_pilots {
-            self.features::<ISA>(pilots, num_pilots, p, &mut feats);
-            self.lstm_input.forward::<ISA>(&feats, &mut gates);
+        // Layer by layer over all pilots, so that each layer's weights are read from
+        // memory once and then stay in cache for the other pilots.
+        let feats = self.features::<ISA>(pilots, num_pilots);
+        let f = self.lstm_input.inputs;
+        let mut zx = vec![0.0f32; num_pilots * 4 * h];
+        for (x, z) in feats.chunks_exact(f).zip(zx.chunks_exact_mut(4 * h)) {
+            self.lstm_input.forward::<ISA>(x, z);
+        }
+        for (p, z) in zx.chunks_exact(4 * h).enumerate() {
+            gates.copy_from_slice(z);
             if p > 0 {
                 self.lstm_recurrent.accumulate::<ISA>(&hidden, &mut gates);
             }
@@ -222,42 +228,49 @@ impl NativeModel {
         out
     }
 
-    /// The extractor's feature vector of pilot `p`.
+    /// The extractor's feature vectors of all pilots, `[pilot][feature]`.
     #[inline(always)]
-    fn features<const ISA: u8>(
-        &self,
-        pilots: &[f32],
-        num_pilots: usize,
-        p: usize,
-        out: &mut [f32],
-    ) {
+    fn features<const ISA: u8>(&self, pilots: &[f32], num_pilots: usize) -> Vec<f32> {
         let n = self.num_beams;
         let channels = pilots.len() / (num_pilots * n);
-        // [beam][channel] of this pilot, normalised.
-        let mut x = vec![0.0f32; n * channels];
-        for c in 0..channels {
-            let row = &pilots[(c * num_pilots + p) * n..(c * num_pilots + p + 1) * n];
-            let (scale, shift) = self.input_norm.as_ref().map_or((1.0, 0.0), |s| s[c]);
-            for (w, &v) in row.iter().enumerate() {
-                x[w * channels + c] = v * scale + shift;
-            }
-        }
+        // Per pilot, [beam][channel], normalised.
+        let mut xs: Vec<Vec<f32>> = (0..num_pilots)
+            .map(|p| {
+                let mut x = vec![0.0f32; n * channels];
+                for c in 0..channels {
+                    let row = &pilots[(c * num_pilots + p) * n..][..n];
+                    let (scale, shift) = self.input_norm.as_ref().map_or((1.0, 0.0), |s| s[c]);
+                    for (w, &v) in row.iter().enumerate() {
+                        x[w * channels + c] = v * scale + shift;
+                    }
+                }
+                x
+            })
+            .collect();
         let mut width = n;
         for conv in &self.convs {
-            let (y, w) = conv.forward::<ISA>(&x, width);
-            x = y;
-            width = w;
+            let mut out_width = width;
+            for x in xs.iter_mut() {
+                let (y, w) = conv.forward::<ISA>(x, width);
+                *x = y;
+                out_width = w;
+            }
+            width = out_width;
         }
-        // Mean over the beam axis of [width][features].
-        out.fill(0.0);
-        for pos in x.chunks_exact(out.len()) {
-            for (o, &v) in out.iter_mut().zip(pos) {
-                *o += v;
+        // Mean over the beam axis of each pilot's [width][features].
+        let f = self.lstm_input.inputs;
+        let mut out = vec![0.0f32; num_pilots * f];
+        for (x, o) in xs.iter().zip(out.chunks_exact_mut(f)) {
+            for pos in x.chunks_exact(f) {
+                for (oj, &v) in o.iter_mut().zip(pos) {
+                    *oj += v;
+                }
+            }
+            for oj in o.iter_mut() {
+                *oj /= width as f32;
             }
         }
-        for o in out.iter_mut() {
-            *o /= width as f32;
-        }
+        out
     }
 }
 
