@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""PyTorch CPU twin of aoba-predict's `examples/bench.rs` (burn 0.22.1, flex backend).
+"""PyTorch CPU twin of `aoba bench train|infer` (crates/aoba-predict/src/bench.rs; burn 0.22.1, flex).
 
 Same architectures as `crates/aoba-predict/src/{extractor,cell,ode,model,lstm_baseline}.rs`:
 
