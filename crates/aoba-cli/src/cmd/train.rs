@@ -175,7 +175,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     if let Some(e) = kept_epoch {
         if e + 1 < history.len() {
             eprintln!(
-                "stopped after epoch {}; kept the weights of epoch {} (best validation loss)",
+                "{} epochs run; kept the weights of epoch {} (best validation loss)",
                 history.len(),
                 e + 1
             );
