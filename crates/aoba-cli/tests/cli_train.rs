@@ -182,3 +182,21 @@ fn bench_train_and_infer_print_their_figures() {
     assert!(out.lines().any(|l| l.starts_with("infer-native ")), "{out}");
     fail(&["bench", "infer", "--instants", "0"], "--instants");
 }
+
+#[test]
+fn unknown_or_unbuilt_device_is_a_clear_error() {
+    let out = dir("device");
+    fail(
+        &["train", "--device", "tpu", "--out", s(&out)],
+        "unknown device `tpu`",
+    );
+    #[cfg(not(feature = "wgpu"))]
+    fail(
+        &["reproduce", "--device", "wgpu", "--out", s(&out)],
+        "--features wgpu",
+    );
+    assert!(
+        !out.exists(),
+        "nothing is written before the device is known"
+    );
+}

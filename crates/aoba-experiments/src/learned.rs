@@ -136,14 +136,16 @@ fn note(name: &str, history: &[EpochStats], reused: bool, seconds: f64) -> Strin
     }
 }
 
-/// Train (or reuse from `dir`) every model of `plan`.
+/// Train (or reuse from `dir`) every model of `plan` on `device` (evaluation then runs
+/// on the native CPU engine).
 pub fn train_models(
     setting: &Setting,
     plan: &TrainPlan,
     dir: &Path,
+    device: &Device,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<TrainedModels> {
-    let device = aoba_predict::cpu_device();
+    let device = device.clone();
     log(&format!(
         "training sets: {} + {} validation trajectories of 1 s, speeds {:?} mixed",
         plan.train_trajectories, plan.val_trajectories, plan.speeds_mps

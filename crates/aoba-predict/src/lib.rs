@@ -61,6 +61,24 @@ pub fn cpu_device() -> burn::tensor::Device {
     burn::tensor::Device::flex()
 }
 
+/// The training device called `name`: `cpu` (burn's flex backend) or `wgpu` (burn's wgpu
+/// backend, only in builds with the `wgpu` cargo feature; the error says how to get one).
+pub fn device_named(name: &str) -> Result<burn::tensor::Device, String> {
+    match name {
+        "cpu" | "flex" => Ok(cpu_device()),
+        #[cfg(feature = "wgpu")]
+        "wgpu" => Ok(wgpu_device()),
+        #[cfg(not(feature = "wgpu"))]
+        "wgpu" => Err("this build has no wgpu backend: rebuild with \
+             `cargo build --release -p aoba-cli --features wgpu` \
+             (or `cargo run --release -p aoba-cli --features wgpu -- ...`)"
+            .into()),
+        other => Err(format!(
+            "unknown device `{other}` (expected `cpu` or `wgpu`)"
+        )),
+    }
+}
+
 /// burn's wgpu device (default adapter). Only with the `wgpu` cargo feature.
 #[cfg(feature = "wgpu")]
 pub fn wgpu_device() -> burn::tensor::Device {

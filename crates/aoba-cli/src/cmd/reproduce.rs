@@ -31,10 +31,14 @@ pub struct ReproduceArgs {
     /// Override the number of training epochs.
     #[arg(long)]
     epochs: Option<usize>,
+    /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
+    #[arg(long, default_value = "cpu")]
+    device: String,
 }
 
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
+    let device = aoba_predict::device_named(&a.device).map_err(anyhow::Error::msg)?;
     let mut cfg = if a.full {
         ReproduceConfig::full()
     } else {
@@ -66,7 +70,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             plan.epochs = e;
             plan.scan_epochs = e;
         }
-        let models = train_models(&setting, &plan, &a.out.join("models"), &log)?;
+        let models = train_models(&setting, &plan, &a.out.join("models"), &device, &log)?;
         reproduce(&setting, &models, &cfg, &a.out, &log)?
     };
     log(&format!(

@@ -91,6 +91,9 @@ pub struct TrainArgs {
     /// Continue from the checkpoint in --out.
     #[arg(long)]
     resume: bool,
+    /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
+    #[arg(long, default_value = "cpu")]
+    device: String,
 }
 
 /// Run `aoba train`.
@@ -102,6 +105,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
             a.out.display()
         );
     }
+    let device = aoba_predict::device_named(&a.device).map_err(anyhow::Error::msg)?;
     let (source, grid) = a.source.build()?;
     let make = |kind, n, salt| -> Result<_> {
         let mut spec = DatasetSpec::new(kind, a.speed[0], a.seed * 7919 + salt);
@@ -140,7 +144,6 @@ pub fn run(a: TrainArgs) -> Result<()> {
             beams: train.spec.beams,
         },
     };
-    let device = aoba_predict::cpu_device();
     let t0 = std::time::Instant::now();
     let mut log = TrainBar::new(a.epochs);
     let trained = match a.model {
