@@ -145,7 +145,6 @@ pub fn train_models(
     device: &Device,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<TrainedModels> {
-    let device = device.clone();
     log(&format!(
         "training sets: {} + {} validation trajectories of 1 s, speeds {:?} mixed",
         plan.train_trajectories, plan.val_trajectories, plan.speeds_mps
@@ -203,7 +202,7 @@ pub fn train_models(
             job,
             sets,
             plan,
-            &device,
+            device,
             log,
             &mut out.notes,
         )?;
@@ -235,7 +234,7 @@ pub fn train_models(
             job,
             sets,
             plan,
-            &device,
+            device,
             log,
             &mut out.notes,
         )?);
@@ -247,7 +246,7 @@ pub fn train_models(
             job,
             sets,
             plan,
-            &device,
+            device,
             log,
             &mut out.notes,
         )?);
