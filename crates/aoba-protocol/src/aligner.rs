@@ -10,7 +10,7 @@
 use crate::candidates::{candidate_set, CandidateStrategy, Direction};
 use crate::predictor::{BeamPredictor, PredictionContext};
 use crate::stage::{Environment, Genie, Mode, Stage};
-use crate::switching::{GainSource, Switcher, SwitchingRule};
+use crate::switching::{GainSource, PeriodObservation, Switcher, SwitchingRule};
 use serde::{Deserialize, Serialize};
 
 /// Where the candidate centre comes from.
@@ -263,6 +263,16 @@ impl<'a> BeamAligner<'a> {
                 _ => f64::NAN,
             };
             switcher.record(switching_gain);
+            if let SwitchingRule::Triggered { .. } = cfg.switching {
+                let st = stages.last().expect("pushed");
+                let i = st.strongest_index();
+                let p = env.data_power(n, k, beams[k]);
+                switcher.observe(PeriodObservation {
+                    mode,
+                    power_ratio: p / stage_power.max(1e-300),
+                    on_edge: i == 0 || i + 1 == st.probed.len(),
+                });
+            }
             periods.push(PeriodRecord {
                 mode,
                 probed: stages.last().expect("pushed").probed.clone(),

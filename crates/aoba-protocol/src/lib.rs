@@ -23,4 +23,4 @@ pub use env::{SampleEnvironment, SampleGenie};
 pub use metrics::Metrics;
 pub use predictor::{BeamPredictor, PredictionContext};
 pub use stage::{Environment, Genie, Mode, Stage};
-pub use switching::{GainSource, Switcher, SwitchingRule};
+pub use switching::{GainSource, PeriodObservation, Switcher, SwitchingRule};

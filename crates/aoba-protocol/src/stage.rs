@@ -46,6 +46,32 @@ impl Stage {
         }
         best
     }
+    /// The fractional global beam of the power peak of the stage, from the strongest
+    /// probed beam `q` and the stronger of its probed codebook neighbours: with `Q = M`
+    /// DFT beams one path gives `|y_q| ~ |sinc(d)|` and `|y_(q+1)| ~ |sinc(d - 1)|` at
+    /// an offset `d` of the path from beam `q`, so `d = |y_(q+1)| / (|y_q| + |y_(q+1)|)`
+    /// (mirrored towards `q - 1`). Without a probed neighbour, the beam itself.
+    pub fn fractional_peak(&self) -> f32 {
+        let i = self.strongest_index();
+        let b = self.probed[i];
+        let mag_of = |beam: usize| {
+            self.probed
+                .iter()
+                .position(|&x| x == beam)
+                .map(|j| self.pilots[j].norm())
+        };
+        let c = self.pilots[i].norm();
+        let l = b.checked_sub(1).and_then(mag_of).unwrap_or(0.0);
+        let r = mag_of(b + 1).unwrap_or(0.0);
+        let off = if r >= l && c + r > 0.0 {
+            r / (c + r)
+        } else if c + l > 0.0 {
+            -l / (c + l)
+        } else {
+            0.0
+        };
+        b as f32 + off
+    }
     /// Power of the strongest received pilot.
     pub fn strongest_power(&self) -> f64 {
         self.pilots[self.strongest_index()].norm_sqr() as f64

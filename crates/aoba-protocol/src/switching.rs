@@ -1,7 +1,10 @@
 //! Mode switching: when to fall back from tracking to a full scan. None,
-//! periodic (a scan every `every` periods) and adaptive (scan when the gain at
+//! periodic (a scan every `every` periods), adaptive (scan when the gain at
 //! the last instant of the latest period falls below the running mean G0 of
-//! that value), with the gain either measured (realisable) or the genie's.
+//! that value), with the gain either measured (realisable) or the genie's, and
+//! triggered (realisable: scan when the measured power on the data beam drops
+//! by a margin, when the strongest probed beam sits on the candidate window's
+//! edge, or after a longest run of tracking periods).
 
 use crate::stage::Mode;
 use serde::{Deserialize, Serialize};
@@ -36,6 +39,19 @@ pub enum SwitchingRule {
         /// Where the gain comes from.
         gain: GainSource,
     },
+    /// Scan when the latest period shows the link slipping, from measurements only:
+    /// the power measured on the data beam at its last instant fell more than
+    /// `drop_db` below the strongest pilot of its stage, or (with `edge`) its
+    /// strongest probed beam was the first or last of the candidate window; and in
+    /// any case after `max_track` tracking periods in a row.
+    Triggered {
+        /// Power-drop margin (dB).
+        drop_db: f64,
+        /// Also scan when the strongest tracking pilot is on the window's edge.
+        edge: bool,
+        /// Longest run of tracking periods (0: no limit).
+        max_track: usize,
+    },
 }
 
 impl std::fmt::Display for SwitchingRule {
@@ -50,14 +66,42 @@ impl std::fmt::Display for SwitchingRule {
             Self::Adaptive {
                 gain: GainSource::Genie,
             } => write!(f, "adaptive(genie)"),
+            Self::Triggered {
+                drop_db,
+                edge,
+                max_track,
+            } => write!(
+                f,
+                "triggered(drop {drop_db} dB{}{})",
+                if *edge { ", edge" } else { "" },
+                if *max_track > 0 {
+                    format!(", at most {max_track} tracking")
+                } else {
+                    String::new()
+                }
+            ),
         }
     }
+}
+
+/// What the base station saw in one period, for the triggered rule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PeriodObservation {
+    /// Mode of the period's stage.
+    pub mode: Mode,
+    /// Measured power on the data beam at the last instant over the stage's
+    /// strongest pilot power.
+    pub power_ratio: f64,
+    /// The strongest probed beam was the first or last candidate (tracking only).
+    pub on_edge: bool,
 }
 
 /// The state a rule needs across periods.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Switcher {
     history: Vec<f64>,
+    last: Option<PeriodObservation>,
+    tracking_run: usize,
 }
 
 impl Switcher {
@@ -71,6 +115,15 @@ impl Switcher {
         if gain.is_finite() {
             self.history.push(gain);
         }
+    }
+
+    /// Record what the latest period showed (the triggered rule's input).
+    pub fn observe(&mut self, o: PeriodObservation) {
+        self.tracking_run = match o.mode {
+            Mode::Scan => 0,
+            Mode::Track => self.tracking_run + 1,
+        };
+        self.last = Some(o);
     }
 
     /// Threshold G0: the mean of the recorded gains (`None` before any).
@@ -99,6 +152,21 @@ impl Switcher {
                 (Some(&g), Some(g0)) if g < g0 * (1.0 - 1e-9) => Mode::Scan,
                 _ => Mode::Track,
             },
+            SwitchingRule::Triggered {
+                drop_db,
+                edge,
+                max_track,
+            } => {
+                let slipped = self.last.is_some_and(|o| {
+                    o.power_ratio < 10f64.powf(-drop_db / 10.0)
+                        || (*edge && o.mode == Mode::Track && o.on_edge)
+                });
+                if slipped || (*max_track > 0 && self.tracking_run >= *max_track) {
+                    Mode::Scan
+                } else {
+                    Mode::Track
+                }
+            }
         }
     }
 }
@@ -119,6 +187,45 @@ mod tests {
         );
         assert_eq!(s.decide(&SwitchingRule::None, 5), Track);
         assert_eq!(s.decide(&SwitchingRule::AlwaysScan, 5), Scan);
+    }
+
+    #[test]
+    fn triggered_scans_on_a_drop_an_edge_or_a_long_run() {
+        let rule = SwitchingRule::Triggered {
+            drop_db: 3.0,
+            edge: true,
+            max_track: 3,
+        };
+        let obs = |mode, db: f64, on_edge| PeriodObservation {
+            mode,
+            power_ratio: 10f64.powf(db / 10.0),
+            on_edge,
+        };
+        let mut s = Switcher::new();
+        assert_eq!(s.decide(&rule, 0), Mode::Scan);
+        s.observe(obs(Mode::Scan, -0.5, true)); // a scan's edge does not count
+        assert_eq!(s.decide(&rule, 1), Mode::Track);
+        s.observe(obs(Mode::Track, -2.9, false));
+        assert_eq!(
+            s.decide(&rule, 2),
+            Mode::Track,
+            "2.9 dB is inside the margin"
+        );
+        s.observe(obs(Mode::Track, -3.1, false));
+        assert_eq!(s.decide(&rule, 3), Mode::Scan, "3.1 dB drop");
+        s.observe(obs(Mode::Scan, 0.0, false));
+        s.observe(obs(Mode::Track, 0.0, true));
+        assert_eq!(s.decide(&rule, 5), Mode::Scan, "edge hit");
+        let no_edge = SwitchingRule::Triggered {
+            drop_db: 3.0,
+            edge: false,
+            max_track: 3,
+        };
+        assert_eq!(s.decide(&no_edge, 5), Mode::Track);
+        s.observe(obs(Mode::Track, 0.0, false));
+        assert_eq!(s.decide(&no_edge, 6), Mode::Track, "two tracking periods");
+        s.observe(obs(Mode::Track, 0.0, false));
+        assert_eq!(s.decide(&no_edge, 7), Mode::Scan, "three tracking periods");
     }
 
     #[test]

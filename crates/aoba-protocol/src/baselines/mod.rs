@@ -1,13 +1,16 @@
 //! Baseline predictors run through the same protocol: hold-last-beam (also
 //! "scan every period, no prediction" when paired with always-scan), the
-//! oracle, the EKF tracker and ARIMA.
+//! oracle (and the window oracle, the ceiling of a tracking design), the EKF
+//! tracker, the constant-velocity drift tracker and ARIMA.
 
 pub mod arima;
+pub mod drift;
 pub mod ekf;
 pub mod hold;
 pub mod oracle;
 
 pub use arima::ArimaPredictor;
+pub use drift::DriftTracker;
 pub use ekf::EkfPredictor;
 pub use hold::HoldLastBeam;
-pub use oracle::Oracle;
+pub use oracle::{Oracle, WindowOracle};
