@@ -93,11 +93,23 @@ pub struct InferLatency {
     pub seconds: f64,
 }
 
-/// A random batch: `b` samples of `p` pilots on `beams` beams (standard normal), `k`
-/// sorted offsets in `[0, 1)` per period, uniform labels.
+/// A random batch: `b` samples of `p` pilots on `beams` beams (standard normal, real and
+/// imaginary part), `k` sorted offsets in `[0, 1)` per period, uniform labels.
 pub fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBatch {
+    random_batch_channels(2, beams, b, p, k, seed)
+}
+
+/// [`random_batch`] with `channels` input channels per beam.
+pub fn random_batch_channels(
+    channels: usize,
+    beams: usize,
+    b: usize,
+    p: usize,
+    k: usize,
+    seed: u64,
+) -> HostBatch {
     let mut rng = SeedRng::new(seed);
-    let pilots = (0..b * 2 * p * beams)
+    let pilots = (0..b * channels * p * beams)
         .map(|_| rng.normal() as f32)
         .collect();
     let mut offsets = Vec::with_capacity(b * p * k);
@@ -109,7 +121,7 @@ pub fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> Ho
     let labels = (0..b * p * k)
         .map(|_| rng.below(beams as u64) as i64)
         .collect();
-    HostBatch::new(pilots, [b, 2, p, beams], offsets, labels, k)
+    HostBatch::new(pilots, [b, channels, p, beams], offsets, labels, k)
         .expect("random batch is consistent")
 }
 

@@ -9,6 +9,10 @@
 //! Tracking (S = 11 beams): channels 2 -> 32 -> 64 (beam width 11 -> 4 -> 2).
 //! Scanning (Q = 64 beams): channels 2 -> 64 -> 256 -> 256 (beam width 64 -> 22 -> 8 -> 3).
 //!
+//! The mean over the beam axis throws away where along the axis the peak is.
+//! [`Pooling::Flatten`] keeps it: the last conv layer's `[channels, width]` map is
+//! flattened and projected by a dense layer with ReLU to the feature vector.
+//!
 //! BatchNorm in burn 0.22 uses batch statistics (and updates its running mean/variance)
 //! only when the input lives on an autodiff device *and* the layer's training flag is on;
 //! after `Module::valid()` (or on a plain device) it uses the running statistics.
@@ -17,10 +21,24 @@
 
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
-use burn::nn::{BatchNorm, BatchNormConfig, PaddingConfig2d};
+use burn::nn::{BatchNorm, BatchNormConfig, Linear, LinearConfig, PaddingConfig2d};
 use burn::tensor::activation::relu;
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
+
+/// How the conv layers' output becomes one feature vector per pilot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Pooling {
+    /// Mean over the beam axis (the authors'): features = last conv channels.
+    #[default]
+    Mean,
+    /// Flatten `[channels, width]` and project: Linear -> ReLU to `features`.
+    Flatten {
+        /// Size of the feature vector.
+        features: usize,
+    },
+}
 
 /// Configuration of the [`FeatureExtractor`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -45,6 +63,9 @@ pub struct ExtractorConfig {
     pub bn_epsilon: f64,
     /// BatchNorm momentum of the running statistics.
     pub bn_momentum: f64,
+    /// Pooling over the beam axis (absent in older files: the mean).
+    #[serde(default)]
+    pub pooling: Pooling,
 }
 
 impl ExtractorConfig {
@@ -72,13 +93,27 @@ impl ExtractorConfig {
             conv_norm: true,
             bn_epsilon: 1e-5,
             bn_momentum: 0.1,
+            pooling: Pooling::Mean,
         }
     }
 
-    /// Size of the per-pilot feature vector (the last conv's channels, or the input
-    /// channels when there is no conv layer).
+    /// Channels and beam width of the last conv layer's output (the input's when
+    /// there is no conv layer).
+    pub fn conv_output(&self) -> (usize, usize) {
+        (
+            *self.conv_channels.last().unwrap_or(&self.in_channels),
+            *self.widths().last().unwrap_or(&self.num_beams),
+        )
+    }
+
+    /// Size of the per-pilot feature vector: with [`Pooling::Mean`] the last conv's
+    /// channels (or the input channels when there is no conv layer); with
+    /// [`Pooling::Flatten`] its `features`.
     pub fn feature_size(&self) -> usize {
-        *self.conv_channels.last().unwrap_or(&self.in_channels)
+        match self.pooling {
+            Pooling::Mean => self.conv_output().0,
+            Pooling::Flatten { features } => features,
+        }
     }
 
     /// Beam-axis width after each conv layer.
@@ -100,6 +135,18 @@ impl ExtractorConfig {
         }
         if self.kernel == 0 || self.stride == 0 {
             return Err("kernel and stride must be > 0".into());
+        }
+        if self.pooling == (Pooling::Flatten { features: 0 }) {
+            return Err("pooling.features must be > 0".into());
+        }
+        if !(self.bn_epsilon.is_finite() && self.bn_epsilon > 0.0) {
+            return Err(format!("bn_epsilon must be > 0, got {}", self.bn_epsilon));
+        }
+        if !(0.0..=1.0).contains(&self.bn_momentum) {
+            return Err(format!(
+                "bn_momentum must be in [0, 1], got {}",
+                self.bn_momentum
+            ));
         }
         let mut w = self.num_beams;
         for (i, &c) in self.conv_channels.iter().enumerate() {
@@ -142,16 +189,23 @@ impl ExtractorConfig {
             }
             c_in = c_out;
         }
+        let (c, w) = self.conv_output();
         FeatureExtractor {
             input_norm: self.input_norm.then(|| bn(self.in_channels)),
             convs,
             norms,
+            project: match self.pooling {
+                Pooling::Mean => None,
+                Pooling::Flatten { features } => {
+                    Some(LinearConfig::new(c * w, features).init(device))
+                }
+            },
             num_beams: self.num_beams,
         }
     }
 }
 
-/// Input normalisation + conv layers + mean over the beam axis.
+/// Input normalisation + conv layers + pooling over the beam axis.
 #[derive(Module, Debug)]
 pub struct FeatureExtractor {
     /// BatchNorm on the raw input, if enabled.
@@ -160,6 +214,9 @@ pub struct FeatureExtractor {
     pub convs: Vec<Conv2d>,
     /// BatchNorm after each conv layer (empty when disabled).
     pub norms: Vec<BatchNorm>,
+    /// Projection of the flattened `[channels, width]` map ([`Pooling::Flatten`]);
+    /// `None`: mean over the beam axis.
+    pub project: Option<Linear>,
     /// Expected number of beams in the input.
     pub num_beams: usize,
 }
@@ -184,8 +241,18 @@ impl FeatureExtractor {
             }
             x = relu(x);
         }
-        // [B, C, P, W] -> mean over W -> [B, C, P] -> [B, P, C]
-        let x: Tensor<3> = x.mean_dim(3).squeeze_dim(3);
-        x.swap_dims(1, 2)
+        match &self.project {
+            // [B, C, P, W] -> mean over W -> [B, C, P] -> [B, P, C]
+            None => {
+                let x: Tensor<3> = x.mean_dim(3).squeeze_dim(3);
+                x.swap_dims(1, 2)
+            }
+            // [B, C, P, W] -> [B, P, C, W] -> [B, P, C * W] -> Linear -> ReLU
+            Some(project) => {
+                let [b, c, p, w] = x.dims();
+                let x: Tensor<3> = x.swap_dims(1, 2).reshape([b, p, c * w]);
+                relu(project.forward(x))
+            }
+        }
     }
 }

@@ -93,10 +93,11 @@ impl<M: BeamPredictor> SingleUserPredictor<M> {
         offsets: &[f32],
     ) -> Result<Prediction, String> {
         let n = self.model.num_beams();
-        check_request(n, pilots, num_pilots, offsets)?;
+        let c = self.model.in_channels();
+        check_request(n, c, pilots, num_pilots, offsets)?;
         let k = offsets.len();
         let x = Tensor::<4>::from_data(
-            TensorData::new(pilots.to_vec(), [1, 2, num_pilots, n]),
+            TensorData::new(pilots.to_vec(), [1, c, num_pilots, n]),
             &self.device,
         );
         let o = Tensor::<2>::from_data(TensorData::new(offsets.to_vec(), [1, k]), &self.device);
@@ -169,10 +170,11 @@ pub trait UserPredictor: Send {
     ) -> Result<Prediction, String>;
 }
 
-/// Checks a single-user request: a window of `num_pilots >= 1` pilots on `beams` beams,
-/// all finite, and at least one finite offset.
+/// Checks a single-user request: a window of `num_pilots >= 1` pilots on `beams` beams
+/// with `channels` input channels, all finite, and at least one finite offset.
 pub fn check_request(
     beams: usize,
+    channels: usize,
     pilots: &[f32],
     num_pilots: usize,
     offsets: &[f32],
@@ -180,9 +182,9 @@ pub fn check_request(
     if num_pilots == 0 || offsets.is_empty() {
         return Err("need at least one pilot and one offset".into());
     }
-    if pilots.len() != 2 * num_pilots * beams {
+    if pilots.len() != channels * num_pilots * beams {
         return Err(format!(
-            "pilots: {} values, expected 2 x {num_pilots} pilots x {beams} beams",
+            "pilots: {} values, expected {channels} channels x {num_pilots} pilots x {beams} beams",
             pilots.len()
         ));
     }

@@ -21,6 +21,7 @@ pub mod act;
 pub mod batch;
 pub mod bench;
 pub mod bridge;
+pub mod bump;
 pub mod cell;
 pub mod dropout;
 pub mod extractor;
@@ -38,7 +39,7 @@ pub mod train;
 
 pub use batch::{BatchError, BatchSource, HostBatch, InMemorySource};
 pub use cell::{LstmCell, LstmCellConfig, LstmState};
-pub use extractor::{ExtractorConfig, FeatureExtractor};
+pub use extractor::{ExtractorConfig, FeatureExtractor, Pooling};
 pub use files::{load_model, load_model_any, save_model, FieldDiff, ModelFileError};
 pub use infer::{Prediction, SingleUserPredictor, UserPredictor};
 pub use lstm_baseline::{LstmBaseline, LstmBaselineConfig};

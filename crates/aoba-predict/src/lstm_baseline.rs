@@ -116,6 +116,10 @@ impl BeamPredictor for LstmBaseline {
         self.config.extractor.num_beams
     }
 
+    fn in_channels(&self) -> usize {
+        self.config.extractor.in_channels
+    }
+
     /// The per-period logits repeated over the `K` queries of each period.
     fn forward_queries(&self, pilots: Tensor<4>, offsets: Tensor<3>) -> Tensor<4> {
         let [b, p, k] = offsets.dims();

@@ -4,16 +4,22 @@
 //! neural ODE carries the hidden state from the pilot instant (offset 0) through that
 //! period's query offsets (chained intervals) -> dropout -> Linear to S (or Q) logits.
 //!
+//! With `pilot_skip`, a dense layer from each pilot's input channels to the logits is
+//! added to every query of that pilot's period: the strongest-beam prior of the last
+//! measurement (with a phase-free input it can express "hold the strongest pilot"
+//! exactly), which the ODE's head then corrects as the period goes on.
+//!
 //! Periods are independent in continuous time: each period's ODE restarts from the LSTM
 //! hidden state after its pilot, and the ODE-evolved state is never fed back into the LSTM.
 //! That makes all periods of a batch one ODE problem of `batch * P` rows, integrated together.
 
+use crate::bump::{BumpHead, PilotChannels};
 use crate::cell::{LstmCell, LstmCellConfig};
-use crate::extractor::{ExtractorConfig, FeatureExtractor};
+use crate::extractor::{ExtractorConfig, FeatureExtractor, Pooling};
 use crate::ode::{integrate_queries, OdeFunc, OdeFuncConfig, OdeSolver};
 use crate::predictor::{BeamPredictor, PredictorConfig};
 use burn::module::Module;
-use burn::nn::{Dropout, DropoutConfig, Linear, LinearConfig};
+use burn::nn::{Dropout, DropoutConfig, Initializer, Linear, LinearConfig};
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
 
@@ -32,6 +38,14 @@ pub struct OdeLstmConfig {
     pub sub_steps: usize,
     /// Dropout probability before the output layer.
     pub dropout: f64,
+    /// Add a dense map from each pilot's input to its period's logits (absent in
+    /// older files: no skip, the authors' model).
+    #[serde(default)]
+    pub pilot_skip: bool,
+    /// Add the bump head's physical prior ([`crate::bump`]; needs the physics input
+    /// encoding, 5 channels). Absent in older files: no bump.
+    #[serde(default)]
+    pub bump_head: bool,
 }
 
 impl OdeLstmConfig {
@@ -47,6 +61,36 @@ impl OdeLstmConfig {
         Self::new(ExtractorConfig::scanning(64), 256)
     }
 
+    /// Refined tracking preset: the 5-channel physics input, CNN 5 -> 32 -> 64 with
+    /// stride 1 (the beam axis keeps its 11 positions), flattened and projected to 64
+    /// features, hidden 64, Euler x 3, dropout 0.3, the pilot skip and the bump head.
+    pub fn tracking_refined() -> Self {
+        let mut e = ExtractorConfig::with_channels(11, vec![32, 64]);
+        e.in_channels = 5;
+        e.stride = 1;
+        e.pooling = Pooling::Flatten { features: 64 };
+        Self {
+            pilot_skip: true,
+            bump_head: true,
+            ..Self::new(e, 64)
+        }
+    }
+
+    /// Refined scanning preset: the 5-channel physics input, CNN 5 -> 64 -> 64 with
+    /// stride 2 (beam width 64 -> 32 -> 16), flattened and projected to 256 features,
+    /// hidden 256, Euler x 3, dropout 0.3, the pilot skip and the bump head.
+    pub fn scanning_refined() -> Self {
+        let mut e = ExtractorConfig::with_channels(64, vec![64, 64]);
+        e.in_channels = 5;
+        e.stride = 2;
+        e.pooling = Pooling::Flatten { features: 256 };
+        Self {
+            pilot_skip: true,
+            bump_head: true,
+            ..Self::new(e, 256)
+        }
+    }
+
     /// Defaults (ODE width = hidden, Euler, 3 sub-steps, dropout 0.3) around an extractor.
     pub fn new(extractor: ExtractorConfig, hidden_size: usize) -> Self {
         Self {
@@ -56,6 +100,8 @@ impl OdeLstmConfig {
             solver: OdeSolver::Euler,
             sub_steps: 3,
             dropout: 0.3,
+            pilot_skip: false,
+            bump_head: false,
         }
     }
 
@@ -90,7 +136,27 @@ impl PredictorConfig for OdeLstmConfig {
             }
             .init(device),
             dropout: DropoutConfig::new(self.dropout).init(),
-            head: LinearConfig::new(self.hidden_size, self.extractor.num_beams).init(device),
+            // With the bump head the model starts as its physical prior: the learned
+            // head's (and skip's) logits start at zero and only add what training finds.
+            head: if self.bump_head {
+                LinearConfig::new(self.hidden_size, self.extractor.num_beams)
+                    .with_initializer(Initializer::Zeros)
+                    .init(device)
+            } else {
+                LinearConfig::new(self.hidden_size, self.extractor.num_beams).init(device)
+            },
+            bump: self
+                .bump_head
+                .then(|| BumpHead::new(self.hidden_size, device)),
+            skip: self.pilot_skip.then(|| {
+                let e = &self.extractor;
+                let skip = LinearConfig::new(e.in_channels * e.num_beams, e.num_beams);
+                if self.bump_head {
+                    skip.with_initializer(Initializer::Zeros).init(device)
+                } else {
+                    skip.init(device)
+                }
+            }),
             config: self.clone(),
         }
     }
@@ -102,6 +168,12 @@ impl PredictorConfig for OdeLstmConfig {
         }
         if self.sub_steps == 0 {
             return Err("sub_steps must be > 0".into());
+        }
+        if self.bump_head && self.extractor.in_channels <= crate::bump::DRIFT_CHANNEL {
+            return Err(format!(
+                "bump_head needs the physics encoding (5 input channels), got {}",
+                self.extractor.in_channels
+            ));
         }
         if !(0.0..1.0).contains(&self.dropout) {
             return Err(format!("dropout must be in [0, 1), got {}", self.dropout));
@@ -123,6 +195,10 @@ pub struct OdeLstm {
     pub dropout: Dropout,
     /// Output layer, hidden -> beams.
     pub head: Linear,
+    /// Dense map from a pilot's input `[channels * beams]` to its period's logits.
+    pub skip: Option<Linear>,
+    /// The physical prior on the logits ([`crate::bump`]).
+    pub bump: Option<BumpHead>,
     /// The configuration it was built from.
     #[module(skip)]
     pub config: OdeLstmConfig,
@@ -140,18 +216,39 @@ impl OdeLstm {
         );
         let h = self.config.hidden_size;
         let n = self.config.extractor.num_beams;
+        let prior = self.pilot_prior(pilots.clone()); // [b, p, n]
+        let bump_input = self
+            .bump
+            .as_ref()
+            .map(|_| PilotChannels::of(pilots.clone()));
         let hidden = self.hidden_after_pilots(pilots); // [b, p, h]
         let states = integrate_queries(
             &self.ode,
             self.config.solver,
             self.config.sub_steps,
             hidden.reshape([b * p, h]),
-            offsets.reshape([b * p, k]),
+            offsets.clone().reshape([b * p, k]),
         ); // [b*p, k, h]
         let logits = self
             .head
-            .forward(crate::dropout::dropout(&self.dropout, states));
-        logits.reshape([b, p, k, n])
+            .forward(crate::dropout::dropout(&self.dropout, states.clone()));
+        let logits = match (&self.bump, bump_input) {
+            (Some(bump), Some(c)) => logits + bump.logits(c, offsets.reshape([b * p, k]), states),
+            _ => logits,
+        };
+        let logits: Tensor<4> = logits.reshape([b, p, k, n]);
+        match prior {
+            Some(prior) => logits + prior.unsqueeze_dim::<4>(2).expand([b, p, k, n]),
+            None => logits,
+        }
+    }
+
+    /// The skip's logits `[batch, P, beams]` of each pilot, if the model has one.
+    fn pilot_prior(&self, pilots: Tensor<4>) -> Option<Tensor<3>> {
+        let skip = self.skip.as_ref()?;
+        let [b, c, p, n] = pilots.dims();
+        let x: Tensor<3> = pilots.swap_dims(1, 2).reshape([b, p, c * n]);
+        Some(skip.forward(x))
     }
 
     /// LSTM hidden state after each pilot, `[batch, P, hidden]`.
@@ -187,14 +284,34 @@ impl BeamPredictor for OdeLstm {
         self.config.extractor.num_beams
     }
 
+    fn in_channels(&self) -> usize {
+        self.config.extractor.in_channels
+    }
+
     fn forward_queries(&self, pilots: Tensor<4>, offsets: Tensor<3>) -> Tensor<4> {
         self.forward(pilots, offsets)
     }
 
     fn forward_last_period(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3> {
-        let states = self.last_period_states(pilots, offsets);
-        self.head
-            .forward(crate::dropout::dropout(&self.dropout, states))
+        let [_, _, p, _] = pilots.dims();
+        let last = pilots.clone().narrow(2, p - 1, 1);
+        let prior = self.pilot_prior(last.clone());
+        let states = self.last_period_states(pilots, offsets.clone());
+        let logits = self
+            .head
+            .forward(crate::dropout::dropout(&self.dropout, states.clone()));
+        let logits = match &self.bump {
+            Some(bump) => logits + bump.logits(PilotChannels::of(last), offsets, states),
+            None => logits,
+        };
+        match prior {
+            // [b, 1, n] broadcast over the K queries of [b, K, n].
+            Some(prior) => {
+                let dims = logits.dims();
+                logits + prior.expand(dims)
+            }
+            None => logits,
+        }
     }
 
     fn native(&self) -> Result<crate::native::NativeModel, String> {

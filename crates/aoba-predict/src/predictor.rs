@@ -36,6 +36,10 @@ pub trait BeamPredictor: Module + Clone + Debug + Send + 'static {
     /// Number of output classes (probed beams), S or Q.
     fn num_beams(&self) -> usize;
 
+    /// Input channels per beam (2 for real/imaginary parts, 3 for the phase-free
+    /// encoding).
+    fn in_channels(&self) -> usize;
+
     /// Logits `[batch, P, K, beams]` for pilots `[batch, 2, P, beams]` and query offsets
     /// `[batch, P, K]` (fractions of the period, each period's pilot at offset 0).
     fn forward_queries(&self, pilots: Tensor<4>, offsets: Tensor<3>) -> Tensor<4>;

@@ -3,7 +3,7 @@
 //! statistics, on every instruction-set path this CPU has; and it rejects bad requests
 //! like burn's.
 
-use aoba_predict::bench::random_batch;
+use aoba_predict::bench::{random_batch, random_batch_channels};
 use aoba_predict::extractor::ExtractorConfig;
 use aoba_predict::native::Simd;
 use aoba_predict::*;
@@ -11,7 +11,8 @@ use aoba_predict::*;
 /// A model after one short epoch on random data, so that the BatchNorm running statistics
 /// and the weights are not their initial values.
 fn trained<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
-    let hb = random_batch(beams, 48, 4, 3, seed);
+    let c = channels_of(cfg);
+    let hb = random_batch_channels(c, beams, 48, 4, 3, seed);
     let mut src =
         InMemorySource::new(hb.pilots, hb.pilots_shape, hb.offsets, hb.labels, 3, 16).unwrap();
     let tc = TrainConfig {
@@ -25,7 +26,34 @@ fn trained<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
     t.into_valid_model()
 }
 
+/// Input channels of a configuration (read back from its serialised extractor).
+fn channels_of<C: PredictorConfig>(cfg: &C) -> usize {
+    let v = serde_json::to_value(cfg).unwrap();
+    v["extractor"]["in_channels"].as_u64().unwrap() as usize
+}
+
+/// Random pilots `[channels, P, beams]` shaped like real inputs: with the physics
+/// encoding (5 channels) the position channel is the beam index over `beams - 1`,
+/// the peak a value in [0, 1] per pilot and the drift a small one.
+fn user_pilots(c: usize, beams: usize, pilots: usize, seed: u64) -> Vec<f32> {
+    let mut x = random_batch_channels(c, beams, 1, pilots, 1, seed).pilots;
+    if c == 5 {
+        for p in 0..pilots {
+            let row = |ch: usize| (ch * pilots + p) * beams..(ch * pilots + p + 1) * beams;
+            let peak = x[row(3).start].abs().min(3.0) / 3.0;
+            let drift = 0.1 * x[row(4).start];
+            for (w, v) in x[row(2)].iter_mut().enumerate() {
+                *v = w as f32 / (beams - 1) as f32;
+            }
+            x[row(3)].fill(peak);
+            x[row(4)].fill(drift);
+        }
+    }
+    x
+}
+
 fn check<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) {
+    let c = channels_of(cfg);
     let device = cpu_device();
     let model = trained(cfg, beams, seed);
     let native = model.native().unwrap();
@@ -40,9 +68,9 @@ fn check<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) {
     }
     for (engine, native) in engines {
         for (user, pilots) in [3, 6, 10].into_iter().enumerate() {
-            let x = random_batch(beams, 1, pilots, 1, seed * 10 + user as u64);
-            let a = burn.predict(&x.pilots, pilots, &offsets).unwrap();
-            let b = native.predict(&x.pilots, pilots, &offsets).unwrap();
+            let x = user_pilots(c, beams, pilots, seed * 10 + user as u64);
+            let a = burn.predict(&x, pilots, &offsets).unwrap();
+            let b = native.predict(&x, pilots, &offsets).unwrap();
             let mut worst = 0.0f32;
             for (ra, rb) in a.probabilities.iter().zip(&b.probabilities) {
                 for (pa, pb) in ra.iter().zip(rb) {
@@ -71,6 +99,29 @@ fn native_matches_burn_for_the_presets() {
     check(&OdeLstmConfig::scanning(), 64, 2);
     check(&LstmBaselineConfig::tracking(), 11, 3);
     check(&LstmBaselineConfig::scanning(), 64, 4);
+}
+
+#[test]
+fn native_matches_burn_for_the_refined_presets_and_each_refinement() {
+    check(&OdeLstmConfig::tracking_refined(), 11, 5);
+    check(&OdeLstmConfig::scanning_refined(), 64, 6);
+    // Each change alone: the position-keeping extractor, the skip.
+    let mut keep = OdeLstmConfig::tracking();
+    keep.extractor = OdeLstmConfig::tracking_refined().extractor;
+    keep.extractor.in_channels = 2;
+    check(&keep, 11, 7);
+    let skip = OdeLstmConfig {
+        pilot_skip: true,
+        ..OdeLstmConfig::tracking()
+    };
+    check(&skip, 11, 8);
+    // The bump head alone on the authors' extractor (physics input, 5 channels).
+    let mut bump = OdeLstmConfig {
+        bump_head: true,
+        ..OdeLstmConfig::tracking()
+    };
+    bump.extractor.in_channels = 5;
+    check(&bump, 11, 9);
 }
 
 #[test]

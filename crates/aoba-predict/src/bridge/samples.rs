@@ -26,7 +26,7 @@ impl BeamPredictor for Recorder {
     }
 }
 
-/// Samples `[n, 2, P, beams]` pilots, `[n, P, K]` offsets and labels of every
+/// Samples `[n, channels, P, beams]` pilots, `[n, P, K]` offsets and labels of every
 /// trajectory of `set`, the stages chosen by `aligner` (for a tracking view,
 /// trajectories alternate between its rule and tracking only, so the model
 /// sees scans at varied places). `batch_size` sets the source's batches.
@@ -69,7 +69,7 @@ pub fn protocol_samples(
             let mut labels = Vec::with_capacity(periods * k);
             for (p, st) in rec.0.iter().enumerate() {
                 let prev = if p == 0 { None } else { Some(&rec.0[p - 1]) };
-                let (beams, _, _) = view.of(st, prev, q).expect("checked by window");
+                let (beams, _) = view.of(st, prev, q).expect("checked by window");
                 for i in 1..=k {
                     offsets.push(s.tau[s.at(p, i)] as f32);
                     let best = s.best_beam[s.at(p, i)] as usize;
@@ -80,7 +80,8 @@ pub fn protocol_samples(
         })
         .collect::<Result<_, _>>()?;
     let count = rows.len();
-    let mut pilots = Vec::with_capacity(count * 2 * periods * n);
+    let c = view.channels();
+    let mut pilots = Vec::with_capacity(count * c * periods * n);
     let mut offsets = Vec::with_capacity(count * periods * k);
     let mut labels = Vec::with_capacity(count * periods * k);
     for (p, o, l) in rows {
@@ -90,7 +91,7 @@ pub fn protocol_samples(
     }
     InMemorySource::new(
         pilots,
-        [count, 2, periods, n],
+        [count, c, periods, n],
         offsets,
         labels,
         k,

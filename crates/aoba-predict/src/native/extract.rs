@@ -2,8 +2,8 @@
 //! and folding each BatchNorm's running statistics into an affine map or a convolution.
 
 use super::kernels::Dense;
-use super::{detect_simd, NativeConv, NativeModel, NativeOde};
-use crate::extractor::FeatureExtractor;
+use super::{detect_simd, NativeBump, NativeConv, NativeModel, NativeOde};
+use crate::extractor::{ExtractorConfig, FeatureExtractor};
 use crate::lstm_baseline::LstmBaseline;
 use crate::model::OdeLstm;
 use burn::nn::conv::Conv2d;
@@ -84,7 +84,31 @@ fn conv(c: &Conv2d, norm: Option<&BatchNorm>) -> Result<NativeConv, String> {
 /// Per-channel `(scale, shift)` pairs of a folded BatchNorm.
 type Affine = Vec<(f32, f32)>;
 
-fn extractor(e: &FeatureExtractor) -> Result<(Option<Affine>, Vec<NativeConv>), String> {
+/// The flattening projection with its input rows reordered from burn's `[channel][width]`
+/// to the native `[width][channel]` layout.
+fn projection(l: &Linear, channels: usize, width: usize) -> Result<Dense, String> {
+    let d = dense(l)?;
+    if d.inputs != channels * width {
+        return Err(format!(
+            "projection takes {} inputs, the conv map has {channels} x {width}",
+            d.inputs
+        ));
+    }
+    let cols = d.outputs;
+    let mut weight = vec![0.0f32; d.inputs * cols];
+    for c in 0..channels {
+        for w in 0..width {
+            let from = (c * width + w) * cols;
+            let to = (w * channels + c) * cols;
+            weight[to..to + cols].copy_from_slice(&d.weight[from..from + cols]);
+        }
+    }
+    Ok(Dense::new(weight, Some(d.bias.clone()), d.inputs, cols))
+}
+
+type Extracted = (Option<Affine>, Vec<NativeConv>, Option<Dense>);
+
+fn extractor(e: &FeatureExtractor, cfg: &ExtractorConfig) -> Result<Extracted, String> {
     let input_norm = match &e.input_norm {
         Some(bn) => Some(batch_norm(bn)?),
         None => None,
@@ -95,7 +119,12 @@ fn extractor(e: &FeatureExtractor) -> Result<(Option<Affine>, Vec<NativeConv>), 
         .enumerate()
         .map(|(i, c)| conv(c, e.norms.get(i)))
         .collect::<Result<_, _>>()?;
-    Ok((input_norm, convs))
+    let (channels, width) = cfg.conv_output();
+    let project = match &e.project {
+        Some(l) => Some(projection(l, channels, width)?),
+        None => None,
+    };
+    Ok((input_norm, convs, project))
 }
 
 /// The LSTM cell's fused gate projection split into its input and recurrent parts.
@@ -113,12 +142,13 @@ fn lstm(l: &crate::cell::LstmCell) -> Result<(Dense, Dense), String> {
 impl NativeModel {
     /// Freezes an ODE-LSTM (its running statistics and weights as they are now).
     pub fn from_ode_lstm(m: &OdeLstm) -> Result<Self, String> {
-        let (input_norm, convs) = extractor(&m.extractor)?;
+        let (input_norm, convs, project) = extractor(&m.extractor, &m.config.extractor)?;
         let (lstm_input, lstm_recurrent) = lstm(&m.lstm)?;
         Ok(Self {
             num_beams: m.config.extractor.num_beams,
             input_norm,
             convs,
+            project,
             lstm_input,
             lstm_recurrent,
             ode: Some(NativeOde {
@@ -128,22 +158,40 @@ impl NativeModel {
                 sub_steps: m.config.sub_steps,
             }),
             head: dense(&m.head)?,
+            skip: match &m.skip {
+                Some(l) => Some(dense(l)?),
+                None => None,
+            },
+            bump: match &m.bump {
+                Some(b) => Some(NativeBump {
+                    shift: dense(&b.shift)?,
+                    kappa: host(b.log_kappa.val())?[0].exp(),
+                    alpha: host(b.log_alpha.val())?[0].exp(),
+                    gamma: host(b.gamma.val())?[0],
+                }),
+                None => None,
+            },
+            in_channels: m.config.extractor.in_channels,
             simd: detect_simd(),
         })
     }
 
     /// Freezes a one-step LSTM baseline.
     pub fn from_lstm_baseline(m: &LstmBaseline) -> Result<Self, String> {
-        let (input_norm, convs) = extractor(&m.extractor)?;
+        let (input_norm, convs, project) = extractor(&m.extractor, &m.config.extractor)?;
         let (lstm_input, lstm_recurrent) = lstm(&m.lstm)?;
         Ok(Self {
             num_beams: m.config.extractor.num_beams,
             input_norm,
             convs,
+            project,
             lstm_input,
             lstm_recurrent,
             ode: None,
             head: dense(&m.head)?,
+            skip: None,
+            bump: None,
+            in_channels: m.config.extractor.in_channels,
             simd: detect_simd(),
         })
     }

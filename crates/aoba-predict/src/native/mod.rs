@@ -34,6 +34,19 @@ pub struct NativeConv {
     pub padding: usize,
 }
 
+/// The bump head of [`crate::bump`], frozen.
+#[derive(Clone, Debug, PartialEq)]
+pub struct NativeBump {
+    /// ODE state to displacement.
+    pub shift: Dense,
+    /// `exp(log_kappa)`.
+    pub kappa: f32,
+    /// `exp(log_alpha)`.
+    pub alpha: f32,
+    /// Weight of the constant-velocity term.
+    pub gamma: f32,
+}
+
 /// The neural ODE part: `f(s) = outer(tanh(inner(s)))`, its solver and sub-steps.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NativeOde {
@@ -56,6 +69,13 @@ pub struct NativeModel {
     pub input_norm: Option<Vec<(f32, f32)>>,
     /// Convolutions (BatchNorm folded), each followed by ReLU.
     pub convs: Vec<NativeConv>,
+    /// Projection of the flattened last conv map `[width][channel]` (then ReLU);
+    /// `None`: mean over the beam axis.
+    pub project: Option<Dense>,
+    /// Dense map from the last pilot's raw input `[channel][beam]` to the logits.
+    pub skip: Option<Dense>,
+    /// The bump head ([`crate::bump`]).
+    pub bump: Option<NativeBump>,
     /// LSTM input projection `[features][4 hidden]` with the gate bias.
     pub lstm_input: Dense,
     /// LSTM recurrent projection `[hidden][4 hidden]` (zero bias).
@@ -64,6 +84,7 @@ pub struct NativeModel {
     pub ode: Option<NativeOde>,
     /// Output layer, hidden to beams.
     pub head: Dense,
+    in_channels: usize,
     simd: Simd,
 }
 
@@ -82,6 +103,11 @@ impl NativeModel {
     /// Number of probed beams the model expects.
     pub fn num_beams(&self) -> usize {
         self.num_beams
+    }
+
+    /// Input channels per beam.
+    pub fn in_channels(&self) -> usize {
+        self.in_channels
     }
 
     /// Hidden (LSTM and ODE state) size.
@@ -120,7 +146,13 @@ impl NativeModel {
         num_pilots: usize,
         offsets: &[f32],
     ) -> Result<Prediction, String> {
-        check_request(self.num_beams, pilots, num_pilots, offsets)?;
+        check_request(
+            self.num_beams,
+            self.in_channels(),
+            pilots,
+            num_pilots,
+            offsets,
+        )?;
         let probs = self.probabilities(pilots, num_pilots, offsets);
         if probs.iter().any(|p| !p.is_finite()) {
             return Err("the model produced non-finite probabilities".into());
@@ -197,11 +229,40 @@ impl NativeModel {
             }
         }
         let mut out = vec![0.0f32; offsets.len() * n];
+        // The skip's logits of the last pilot, added to every query's head output.
+        let mut prior = vec![0.0f32; n];
+        let last = num_pilots - 1;
+        if let Some(skip) = &self.skip {
+            let c = self.in_channels;
+            let mut x = vec![0.0f32; c * n];
+            for (ci, xc) in x.chunks_exact_mut(n).enumerate() {
+                xc.copy_from_slice(&pilots[(ci * num_pilots + last) * n..][..n]);
+            }
+            skip.forward::<ISA>(&x, &mut prior);
+        }
+        let channel = |c: usize| &pilots[(c * num_pilots + last) * n..][..n];
+        let head = |hidden: &[f32], t: f32, row: &mut [f32]| {
+            self.head.forward::<ISA>(hidden, row);
+            for (r, &b) in row.iter_mut().zip(&prior) {
+                *r += b;
+            }
+            if let Some(b) = &self.bump {
+                use crate::bump::{DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL};
+                let mut delta = [0.0f32];
+                b.shift.forward::<ISA>(hidden, &mut delta);
+                let velocity = channel(DRIFT_CHANNEL)[0] * (b.gamma / DRIFT_GAIN);
+                let centre = channel(PEAK_CHANNEL)[0] + t * velocity + delta[0];
+                for (r, &pos) in row.iter_mut().zip(channel(POSITION_CHANNEL)) {
+                    let d = pos - centre;
+                    *r -= b.alpha * (1.0 + b.kappa * d * d).ln();
+                }
+            }
+            softmax(row);
+        };
         match &self.ode {
             None => {
                 let (first, rest) = out.split_at_mut(n);
-                self.head.forward::<ISA>(&hidden, first);
-                softmax(first);
+                head(&hidden, 0.0, first);
                 for row in rest.chunks_exact_mut(n) {
                     row.copy_from_slice(first);
                 }
@@ -220,8 +281,7 @@ impl NativeModel {
                     for _ in 0..ode.sub_steps {
                         ode.step::<ISA>(&mut hidden, step, &mut work);
                     }
-                    self.head.forward::<ISA>(&hidden, row);
-                    softmax(row);
+                    head(&hidden, t, row);
                 }
             }
         }
@@ -257,9 +317,19 @@ impl NativeModel {
             }
             width = out_width;
         }
-        // Mean over the beam axis of each pilot's [width][features].
         let f = self.lstm_input.inputs;
         let mut out = vec![0.0f32; num_pilots * f];
+        if let Some(project) = &self.project {
+            // Each pilot's flattened [width][channel] map through the projection, ReLU.
+            for (x, o) in xs.iter().zip(out.chunks_exact_mut(f)) {
+                project.forward::<ISA>(x, o);
+                for v in o.iter_mut() {
+                    *v = v.max(0.0);
+                }
+            }
+            return out;
+        }
+        // Mean over the beam axis of each pilot's [width][features].
         for (x, o) in xs.iter().zip(out.chunks_exact_mut(f)) {
             for pos in x.chunks_exact(f) {
                 for (oj, &v) in o.iter_mut().zip(pos) {

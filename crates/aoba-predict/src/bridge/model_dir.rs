@@ -1,0 +1,231 @@
+//! A model folder as a whole: `config.json` and `weights.bpk` (the model, see
+//! [`crate::files`]) and `protocol.json` ([`ProtocolFile`]: how the model sees
+//! the stages and the protocol it was trained for). Every path that trains a
+//! model ([`train_recipe`]) writes all three; [`ModelDir::load`] reads them back
+//! and fails with a clear message when one is missing.
+
+use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
+use super::training::{train_on_sets, TrainedModel};
+use super::view::PilotView;
+use super::ProtocolPredictor;
+use crate::files::{load_model_any, read_model_kind, write_atomic, ModelFileError};
+use crate::infer::{SingleUserPredictor, UserPredictor};
+use crate::lstm_baseline::LstmBaseline;
+use crate::model::OdeLstm;
+use crate::native::NativeModel;
+use crate::predictor::BeamPredictor;
+use crate::train::{TrainConfig, TrainObserver};
+use aoba_dataset::Dataset;
+use aoba_protocol::AlignerConfig;
+use burn::tensor::Device;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// File name of the protocol description inside a model directory.
+pub const PROTOCOL_FILE: &str = "protocol.json";
+
+/// `protocol.json`: what the model sees and the protocol it was trained for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProtocolFile {
+    /// The recipe the model was built from (absent in files of older versions).
+    #[serde(default)]
+    pub recipe: Option<ModelRecipe>,
+    /// The beams and encoding the model takes of each stage.
+    pub view: PilotView,
+    /// The protocol it was trained under (and is evaluated under by default).
+    pub aligner: AlignerConfig,
+    /// Speeds of its training set (m/s).
+    pub speeds_mps: Vec<f64>,
+}
+
+impl ProtocolFile {
+    /// The protocol file of a model built from `recipe` and trained at `speeds_mps`.
+    pub fn of(recipe: &ModelRecipe, speeds_mps: &[f64]) -> Self {
+        Self {
+            recipe: Some(recipe.clone()),
+            view: recipe.view(),
+            aligner: recipe.aligner(),
+            speeds_mps: speeds_mps.to_vec(),
+        }
+    }
+
+    /// Writes `dir/protocol.json` atomically.
+    pub fn write(&self, dir: &Path) -> Result<(), ModelFileError> {
+        let json = serde_json::to_vec_pretty(self).expect("protocol serialises");
+        write_atomic(&dir.join(PROTOCOL_FILE), &json)
+    }
+
+    /// Reads `dir/protocol.json`; a missing file is an error that says how to make one.
+    pub fn read(dir: &Path) -> Result<Self, ModelFileError> {
+        let path = dir.join(PROTOCOL_FILE);
+        let text = std::fs::read(&path).map_err(|source| match source.kind() {
+            std::io::ErrorKind::NotFound => ModelFileError::Json {
+                path: path.clone(),
+                message: "missing: this model folder has no protocol description; \
+                          retrain it with `aoba train` (or `aoba reproduce`), which writes \
+                          protocol.json next to the weights"
+                    .into(),
+            },
+            _ => ModelFileError::Io {
+                path: path.clone(),
+                source,
+            },
+        })?;
+        serde_json::from_slice(&text).map_err(|e| ModelFileError::Json {
+            path,
+            message: e.to_string(),
+        })
+    }
+}
+
+/// A trained model of either kind.
+#[derive(Debug, Clone)]
+pub enum AnyModel {
+    /// An ODE-LSTM.
+    OdeLstm(Box<OdeLstm>),
+    /// A one-step LSTM.
+    Lstm(Box<LstmBaseline>),
+}
+
+impl AnyModel {
+    /// Number of beams the model takes and predicts over.
+    pub fn num_beams(&self) -> usize {
+        match self {
+            Self::OdeLstm(m) => m.num_beams(),
+            Self::Lstm(m) => m.num_beams(),
+        }
+    }
+
+    /// The frozen native copy.
+    pub fn native(&self) -> Result<NativeModel, String> {
+        match self {
+            Self::OdeLstm(m) => m.native(),
+            Self::Lstm(m) => m.native(),
+        }
+    }
+
+    /// The burn model as a single-user predictor on `device`.
+    pub fn burn_predictor(self, device: &Device) -> Box<dyn UserPredictor> {
+        match self {
+            Self::OdeLstm(m) => Box::new(SingleUserPredictor::new(*m, device)),
+            Self::Lstm(m) => Box::new(SingleUserPredictor::new(*m, device)),
+        }
+    }
+
+    /// The model kind written in `config.json`.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Self::OdeLstm(_) => OdeLstm::KIND,
+            Self::Lstm(_) => LstmBaseline::KIND,
+        }
+    }
+}
+
+/// A model folder read back: the model and its protocol file.
+#[derive(Debug, Clone)]
+pub struct ModelDir {
+    /// The model.
+    pub model: AnyModel,
+    /// Its `protocol.json`.
+    pub protocol: ProtocolFile,
+}
+
+impl ModelDir {
+    /// Loads `dir`: `config.json` (whichever kind it holds), `weights.bpk` and
+    /// `protocol.json`, and checks that the view fits the model.
+    pub fn load(dir: &Path, device: &Device) -> Result<Self, ModelFileError> {
+        let protocol = ProtocolFile::read(dir)?;
+        let model = match read_model_kind(dir)?.as_str() {
+            k if k == OdeLstm::KIND => AnyModel::OdeLstm(Box::new(load_model_any(dir, device)?)),
+            k if k == LstmBaseline::KIND => AnyModel::Lstm(Box::new(load_model_any(dir, device)?)),
+            other => {
+                return Err(ModelFileError::KindMismatch {
+                    expected: format!("{} or {}", OdeLstm::KIND, LstmBaseline::KIND),
+                    found: other.into(),
+                })
+            }
+        };
+        if protocol.view.beams() != model.num_beams() {
+            return Err(ModelFileError::Json {
+                path: dir.join(PROTOCOL_FILE),
+                message: format!(
+                    "view.beams = {} but the model in config.json takes {} beams",
+                    protocol.view.beams(),
+                    model.num_beams()
+                ),
+            });
+        }
+        Ok(Self { model, protocol })
+    }
+}
+
+/// A model inside the protocol, from any engine, seeing the last [`WINDOW`] stages.
+pub fn protocol_predictor<P: UserPredictor>(
+    engine: P,
+    view: PilotView,
+    name: impl Into<String>,
+) -> ProtocolPredictor<P> {
+    ProtocolPredictor::new(engine, view, WINDOW, name)
+}
+
+/// Trains (or resumes, or reuses) the model of `recipe` on `train` (validated on
+/// `val`) in `dir`, and writes the whole model folder, `protocol.json` included.
+#[allow(clippy::too_many_arguments)]
+pub fn train_recipe(
+    recipe: &ModelRecipe,
+    train: &Dataset,
+    val: &Dataset,
+    train_config: TrainConfig,
+    batch_size: usize,
+    dir: &Path,
+    device: &Device,
+    observer: &mut dyn TrainObserver,
+) -> Result<TrainedModel<AnyModel>, String> {
+    let (view, aligner) = (recipe.view(), recipe.aligner());
+    let out = match recipe.config() {
+        ModelConfig::OdeLstm(c) => {
+            let m = train_on_sets(
+                &c,
+                train,
+                val,
+                view,
+                &aligner,
+                train_config,
+                batch_size,
+                dir,
+                device,
+                observer,
+            )?;
+            TrainedModel {
+                model: AnyModel::OdeLstm(Box::new(m.model)),
+                history: m.history,
+                epoch: m.epoch,
+                reused: m.reused,
+            }
+        }
+        ModelConfig::Lstm(c) => {
+            let m = train_on_sets(
+                &c,
+                train,
+                val,
+                view,
+                &aligner,
+                train_config,
+                batch_size,
+                dir,
+                device,
+                observer,
+            )?;
+            TrainedModel {
+                model: AnyModel::Lstm(Box::new(m.model)),
+                history: m.history,
+                epoch: m.epoch,
+                reused: m.reused,
+            }
+        }
+    };
+    ProtocolFile::of(recipe, &train.spec.speeds_mps)
+        .write(dir)
+        .map_err(|e| e.to_string())?;
+    Ok(out)
+}
