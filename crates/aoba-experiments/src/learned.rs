@@ -7,13 +7,12 @@ use crate::methods::Factory;
 use crate::reproduce::{LearnedModels, Setting};
 use anyhow::{anyhow, Result};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
-use aoba_predict::bridge::{train_on_sets, PilotView, ProtocolPredictor};
-use aoba_predict::burn::tensor::Device;
-use aoba_predict::PredictorConfig;
-use aoba_predict::{
-    BeamPredictor as _, EpochStats, LstmBaselineConfig, OdeLstmConfig, OnEpoch, TrainConfig,
+use aoba_predict::bridge::{
+    protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements,
 };
-use aoba_protocol::{AlignerConfig, CandidateStrategy, SwitchingRule};
+use aoba_predict::burn::tensor::Device;
+use aoba_predict::{EpochStats, OnEpoch, TrainConfig};
+use aoba_protocol::CandidateStrategy;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -40,8 +39,14 @@ pub struct TrainPlan {
     pub strategies: Vec<CandidateStrategy>,
     /// Train the all-beam ODE-LSTM.
     pub scanning: bool,
-    /// Train the one-step LSTM baseline.
+    /// Train the one-step LSTM baseline (all beams).
     pub lstm: bool,
+    /// Train the one-step LSTM on the tracking beams (the same-overhead baseline).
+    #[serde(default)]
+    pub lstm_track: bool,
+    /// Design of the ODE-LSTMs.
+    #[serde(default = "refined")]
+    pub refinements: Refinements,
     /// Tracking beams S.
     pub tracking_beams: usize,
     /// Seed.
@@ -66,6 +71,8 @@ impl TrainPlan {
             ],
             scanning: true,
             lstm: true,
+            lstm_track: true,
+            refinements: Refinements::of(Preset::Refined),
             tracking_beams: 11,
             seed,
         }
@@ -84,11 +91,16 @@ impl TrainPlan {
     }
 }
 
+fn refined() -> Refinements {
+    Refinements::of(Preset::Refined)
+}
+
 /// The trained models.
 pub struct TrainedModels {
     tracking: BTreeMap<String, Factory>,
     scanning: Option<Factory>,
     lstm: Option<Factory>,
+    lstm_track: Option<Factory>,
     notes: Vec<String>,
 }
 
@@ -101,6 +113,9 @@ impl LearnedModels for TrainedModels {
     }
     fn lstm(&self) -> Option<Factory> {
         self.lstm.clone()
+    }
+    fn lstm_tracking(&self) -> Option<Factory> {
+        self.lstm_track.clone()
     }
     fn describe(&self) -> Vec<String> {
         self.notes.clone()
@@ -163,43 +178,37 @@ pub fn train_models(
         seed: plan.seed,
         ..TrainConfig::default()
     };
-    let s = plan.tracking_beams;
     let mut out = TrainedModels {
         tracking: BTreeMap::new(),
         scanning: None,
         lstm: None,
+        lstm_track: None,
         notes: vec![format!(
-            "trained on {} trajectories (speeds {:?} mixed, one model for all speeds), {} epochs (all-beam models {}), lr {}, batch {}",
-            plan.train_trajectories, plan.speeds_mps, plan.epochs, plan.scan_epochs, plan.lr, plan.batch_size
+            "trained on {} trajectories (speeds {:?} mixed, one model for all speeds), {} epochs (all-beam models {}), lr {}, batch {}; ODE-LSTM design `{}`",
+            plan.train_trajectories, plan.speeds_mps, plan.epochs, plan.scan_epochs, plan.lr, plan.batch_size, plan.refinements
         )],
     };
     let sets = (&train, &val);
+    // The one-step LSTMs do not depend on the ODE-LSTM design; the ODE-LSTMs live in
+    // a folder per design, so that designs never overwrite each other's models.
+    let ode_dir = dir.join(plan.refinements.slug());
+    let recipe = |kind| ModelRecipe {
+        refinements: plan.refinements,
+        tracking_beams: plan.tracking_beams,
+        codebook_beams: train.spec.beams,
+        ..ModelRecipe::new(kind, Preset::Paper)
+    };
     for &st in &plan.strategies {
-        let aligner = AlignerConfig {
-            strategy: st,
-            tracking_beams: s,
-            switching: SwitchingRule::Periodic { every: 4 },
-            ..AlignerConfig::default()
-        };
-        let view = PilotView::Tracking {
-            beams: s,
-            strategy: st,
-        };
+        let r = recipe(ModelKind::Track).with_strategy(st);
         let sub = format!(
             "ode_lstm_track_{}",
             st.to_string().replace(['(', ')', '='], "_")
         );
-        let job = Job {
-            name: format!("ODE-LSTM tracking ({st})"),
-            label: "ODE-LSTM",
-            view,
-            aligner: &aligner,
-            train_config: tc.clone(),
-            dir: dir.join(sub),
-        };
         let f = train_one(
-            &OdeLstmConfig::tracking(),
-            job,
+            &r,
+            "ODE-LSTM",
+            &ode_dir.join(sub),
+            tc.clone(),
             sets,
             plan,
             device,
@@ -208,30 +217,32 @@ pub fn train_models(
         )?;
         out.tracking.insert(st.to_string(), f);
     }
+    let uneven = CandidateStrategy::Uneven { j0: 2 };
+    if plan.lstm_track {
+        let r = recipe(ModelKind::LstmTrack).with_strategy(uneven);
+        out.lstm_track = Some(train_one(
+            &r,
+            "LSTM",
+            &dir.join("lstm_track"),
+            tc.clone(),
+            sets,
+            plan,
+            device,
+            log,
+            &mut out.notes,
+        )?);
+    }
     let tc = TrainConfig {
         epochs: plan.scan_epochs,
         ..tc
     };
-    let scan_view = PilotView::Scanning {
-        beams: train.spec.beams,
-    };
-    let scan_aligner = AlignerConfig {
-        switching: SwitchingRule::AlwaysScan,
-        ..AlignerConfig::default()
-    };
-    let scan_job = |name: &str, label: &'static str, sub: &str| Job {
-        name: name.to_string(),
-        label,
-        view: scan_view,
-        aligner: &scan_aligner,
-        train_config: tc.clone(),
-        dir: dir.join(sub),
-    };
     if plan.scanning {
-        let job = scan_job("ODE-LSTM scanning (all beams)", "ODE-LSTM", "ode_lstm_scan");
+        let r = recipe(ModelKind::Scan);
         out.scanning = Some(train_one(
-            &OdeLstmConfig::scanning(),
-            job,
+            &r,
+            "ODE-LSTM",
+            &ode_dir.join("ode_lstm_scan"),
+            tc.clone(),
             sets,
             plan,
             device,
@@ -240,10 +251,12 @@ pub fn train_models(
         )?);
     }
     if plan.lstm {
-        let job = scan_job("one-step LSTM (all beams)", "LSTM", "lstm_scan");
+        let r = recipe(ModelKind::Lstm);
         out.lstm = Some(train_one(
-            &LstmBaselineConfig::scanning(),
-            job,
+            &r,
+            "LSTM",
+            &dir.join("lstm_scan"),
+            tc,
             sets,
             plan,
             device,
@@ -254,30 +267,20 @@ pub fn train_models(
     Ok(out)
 }
 
-/// One model to train: what it is called, what it sees, where it lives.
-struct Job<'a> {
-    name: String,
-    label: &'static str,
-    view: PilotView,
-    aligner: &'a AlignerConfig,
-    train_config: TrainConfig,
-    dir: std::path::PathBuf,
-}
-
 /// Train (or reuse) one model, note how it went, and return its factory.
-fn train_one<C: PredictorConfig>(
-    config: &C,
-    job: Job,
+#[allow(clippy::too_many_arguments)]
+fn train_one(
+    recipe: &ModelRecipe,
+    label: &'static str,
+    dir: &Path,
+    train_config: TrainConfig,
     (train, val): (&Dataset, &Dataset),
     plan: &TrainPlan,
     device: &Device,
     log: &(dyn Fn(&str) + Sync),
     notes: &mut Vec<String>,
-) -> Result<Factory>
-where
-    C::Model: Sync,
-{
-    let name = job.name;
+) -> Result<Factory> {
+    let name = recipe.describe();
     log(&format!("training {name}"));
     let t0 = std::time::Instant::now();
     let mut on_epoch = OnEpoch(|e: &EpochStats| {
@@ -289,15 +292,13 @@ where
             e.seconds
         ))
     });
-    let m = train_on_sets(
-        config,
+    let m = train_recipe(
+        recipe,
         train,
         val,
-        job.view,
-        job.aligner,
-        job.train_config,
+        train_config,
         plan.batch_size,
-        &job.dir,
+        dir,
         device,
         &mut on_epoch,
     )
@@ -311,8 +312,8 @@ where
     // Evaluation runs one user at a time: the native engine computes the same
     // function as the burn model, several times faster (aoba-predict tests/native.rs).
     let native = m.model.native().map_err(|e| anyhow!("{name}: {e}"))?;
-    let (view, label) = (job.view, job.label);
+    let view = recipe.view();
     Ok(Arc::new(move || {
-        Box::new(ProtocolPredictor::new(native.clone(), view, 10, label))
+        Box::new(protocol_predictor(native.clone(), view, label))
     }))
 }

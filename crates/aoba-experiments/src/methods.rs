@@ -3,7 +3,7 @@
 
 use aoba_channel::{Codebook, Ula};
 use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
-use aoba_protocol::baselines::{ArimaPredictor, HoldLastBeam, Oracle};
+use aoba_protocol::baselines::{ArimaPredictor, DriftTracker, HoldLastBeam, Oracle, WindowOracle};
 use aoba_protocol::{AlignerConfig, BeamPredictor, SwitchingRule};
 use std::sync::Arc;
 
@@ -69,6 +69,16 @@ pub fn oracle() -> Method {
     )
 }
 
+/// The window oracle (genie): the truly best beam among those probed, with the given
+/// protocol (with `genie_candidates`, the ceiling of a tracking design).
+pub fn window_oracle(aligner: AlignerConfig) -> Method {
+    Method::new(
+        "window oracle (genie, track)",
+        Arc::new(|| Box::new(WindowOracle)),
+        aligner,
+    )
+}
+
 /// The EKF tracker with the given protocol.
 pub fn ekf(codebook: Codebook, ula: Ula, period_s: f64, aligner: AlignerConfig) -> Method {
     let cfg = EkfConfig {
@@ -78,6 +88,15 @@ pub fn ekf(codebook: Codebook, ula: Ula, period_s: f64, aligner: AlignerConfig) 
     Method::new(
         "EKF",
         Arc::new(move || Box::new(EkfPredictor::new(codebook.clone(), ula, cfg))),
+        aligner,
+    )
+}
+
+/// The constant-velocity drift tracker with the given protocol.
+pub fn drift(aligner: AlignerConfig) -> Method {
+    Method::new(
+        "constant-velocity drift",
+        Arc::new(|| Box::new(DriftTracker)),
         aligner,
     )
 }

@@ -73,6 +73,10 @@ pub trait LearnedModels: Sync {
     fn scanning(&self) -> Option<Factory>;
     /// One-step LSTM baseline (full scanning).
     fn lstm(&self) -> Option<Factory>;
+    /// One-step LSTM on the S tracking beams (uneven), the same-overhead baseline.
+    fn lstm_tracking(&self) -> Option<Factory> {
+        None
+    }
     /// One line per model: what it is and how it was trained.
     fn describe(&self) -> Vec<String>;
 }
@@ -254,8 +258,42 @@ pub fn reproduce(
         one_s.push(Method::new("LSTM (scan every T)", f, scan.clone()));
     }
     one_s.push(named(methods::arima(scan.clone()), "ARIMA (scan every T)"));
-    one_s.push(methods::ekf(cb.clone(), ula, 0.1, scan.clone()));
+    one_s.push(named(
+        methods::ekf(cb.clone(), ula, 0.1, scan.clone()),
+        "EKF (scan every T)",
+    ));
     one_s.push(methods::scan_every_period());
+    one_s.push(named(
+        methods::drift(scan.clone()),
+        "constant-velocity drift (scan every T)",
+    ));
+    // The same overhead as AOBA: the same measured candidate windows (uneven) and no
+    // scan after the first (FACTS §6, the authors' `few_beam` baselines).
+    if let Some(f) = models.lstm_tracking() {
+        one_s.push(Method::new("LSTM (track, uneven)", f, track.clone()));
+    }
+    one_s.push(named(
+        methods::ekf(cb.clone(), ula, 0.1, track.clone()),
+        "EKF (track, uneven)",
+    ));
+    one_s.push(named(
+        methods::arima(track.clone()),
+        "ARIMA (track, uneven)",
+    ));
+    one_s.push(named(
+        methods::hold_last_beam(track.clone()),
+        "hold (track, uneven)",
+    ));
+    one_s.push(named(
+        methods::drift(track.clone()),
+        "constant-velocity drift (track, uneven)",
+    ));
+    // The ceiling of the tracking design: windows centred on the true best beam,
+    // the best beam inside the window at every instant.
+    one_s.push(methods::window_oracle(AlignerConfig {
+        genie_candidates: true,
+        ..track.clone()
+    }));
 
     let mut per_tau: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     let mut by_speed: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
@@ -309,6 +347,9 @@ pub fn reproduce(
     };
     rules.push(with("track only", SwitchingRule::None));
     rules.push(with("periodic", periodic));
+    for (name, rule) in triggered_rules() {
+        rules.push(with(&name, rule));
+    }
     rules.push(with(
         "adaptive (measured gain)",
         SwitchingRule::Adaptive {
@@ -435,6 +476,56 @@ pub fn reproduce(
         gain,
         &to_series(&long_by_speed),
     )?);
+    // Gain against overhead: one point per speed, a series per rule (realisable rows).
+    let frontier: Vec<Series> = long_by_speed
+        .iter()
+        .filter(|(name, _)| !run.results.iter().any(|r| &r.method == *name && r.genie))
+        .filter_map(|(name, gains)| {
+            let ov = overhead.get(name)?;
+            let mut points: Vec<(f64, f64)> =
+                ov.iter().zip(gains).map(|(o, g)| (o.1, g.1)).collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            Some(Series {
+                label: name.clone(),
+                points,
+            })
+        })
+        .collect();
+    line_chart(
+        &figs.join("fig6c_gain_vs_overhead"),
+        &Chart {
+            title: "Fig. 6c: mean normalised gain vs training overhead, 4 s (a point per speed)",
+            x_label: "training overhead",
+            y_label: gain,
+            y_range: (0.0, 1.02),
+            series: &frontier,
+        },
+    )?;
+    // Long format: each series has its own x values.
+    let rows: Vec<Vec<String>> = long_by_speed
+        .iter()
+        .flat_map(|(name, gains)| {
+            let ov = overhead.get(name).cloned().unwrap_or_default();
+            gains
+                .iter()
+                .zip(ov)
+                .map(|(g, o)| {
+                    vec![
+                        format!("\"{name}\""),
+                        format!("{}", g.0),
+                        format!("{:.6}", o.1),
+                        format!("{:.6}", g.1),
+                    ]
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    write_csv(
+        &figs.join("fig6c_gain_vs_overhead.csv"),
+        &["method", "speed_mps", "overhead", "gain"],
+        &rows,
+    )?;
+    figures.push("fig6c_gain_vs_overhead");
     let sov = to_series(&overhead);
     write_series_csv(&out.join("table2_overhead.csv"), "speed_mps", &sov)?;
 
@@ -458,6 +549,25 @@ pub fn reproduce(
         results: run.results,
         report,
     })
+}
+
+/// The realisable triggered rules `reproduce` compares (gain against overhead).
+pub fn triggered_rules() -> Vec<(String, SwitchingRule)> {
+    let mut out = Vec::new();
+    for (drop_db, edge, max_track) in [
+        (3.0, true, 0),
+        (3.0, true, 7),
+        (6.0, true, 7),
+        (3.0, false, 7),
+    ] {
+        let rule = SwitchingRule::Triggered {
+            drop_db,
+            edge,
+            max_track,
+        };
+        out.push((format!("{rule}"), rule));
+    }
+    out
 }
 
 /// Mean normalised gain of each period (averaged over its instants and the trajectories).

@@ -5,24 +5,33 @@
 
 use crate::common::write_atomic;
 use anyhow::{bail, Context, Result};
+use aoba_channel::{Codebook, Ula};
 use aoba_dataset::npz::read_npz;
-use aoba_predict::bridge::{PilotView, ProtocolPredictor};
-use aoba_predict::files::read_model_kind;
-use aoba_predict::{
-    load_model_any, BeamPredictor as _, LstmBaseline, OdeLstm, SingleUserPredictor, UserPredictor,
-};
+use aoba_predict::bridge::{protocol_predictor, ModelDir, PilotView, ProtocolPredictor};
+use aoba_predict::UserPredictor;
+use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
+use aoba_protocol::baselines::{ArimaPredictor, DriftTracker, HoldLastBeam, WindowOracle};
 use aoba_protocol::{
-    AlignerConfig, BeamAligner, Metrics, SampleEnvironment, SampleGenie, SwitchingRule,
+    AlignerConfig, BeamAligner, BeamPredictor, Metrics, SampleEnvironment, SampleGenie,
+    SwitchingRule,
 };
 use clap::{Args, ValueEnum};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `aoba predict`.
 #[derive(Args)]
 pub struct PredictArgs {
     /// Model directory written by `aoba train`.
-    #[arg(long)]
-    model: PathBuf,
+    #[arg(
+        long,
+        required_unless_present = "baseline",
+        conflicts_with = "baseline"
+    )]
+    model: Option<PathBuf>,
+    /// Run a classical baseline instead of a model, under the default protocol
+    /// (uneven candidates, a scan every 4 periods; see --scan-every).
+    #[arg(long, value_enum)]
+    baseline: Option<BaselineArg>,
     /// Data set (.npz from `aoba dataset`).
     #[arg(long)]
     dataset: PathBuf,
@@ -32,9 +41,50 @@ pub struct PredictArgs {
     /// Write the per-instant predictions here (CSV).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Override the switching rule of the model's protocol: a full scan every N
+    /// periods (1: every period; 0: only the first, then tracking).
+    #[arg(long)]
+    scan_every: Option<usize>,
     /// Inference engine: the native frozen copy (fast, CPU) or burn.
     #[arg(long, value_enum, default_value = "native")]
     engine: EngineArg,
+}
+
+/// A baseline of `aoba predict --baseline`.
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub enum BaselineArg {
+    /// Hold the strongest probed beam of the last stage.
+    Hold,
+    /// The EKF angle tracker on the probed beams.
+    Ekf,
+    /// ARIMA on the series of strongest probed beams.
+    Arima,
+    /// The fractional power peak carried along at the measured drift.
+    Drift,
+    /// The truly best probed beam (genie; with genie-centred windows it is the
+    /// ceiling of the tracking design).
+    WindowOracle,
+}
+
+/// What runs through the protocol: a model (with its probabilities) or a baseline.
+enum Runner {
+    Model(ProtocolPredictor<Box<dyn UserPredictor>>),
+    Baseline(Box<dyn BeamPredictor>),
+}
+
+impl Runner {
+    fn predictor(&mut self) -> &mut dyn BeamPredictor {
+        match self {
+            Self::Model(p) => p,
+            Self::Baseline(b) => b.as_mut(),
+        }
+    }
+    fn probabilities(&self) -> Vec<Vec<f32>> {
+        match self {
+            Self::Model(p) => p.chosen_probabilities(),
+            Self::Baseline(_) => Vec::new(),
+        }
+    }
 }
 
 /// Inference engine of `aoba predict`.
@@ -46,45 +96,10 @@ pub enum EngineArg {
     Burn,
 }
 
-fn protocol_of(dir: &Path, beams: usize, q: usize) -> Result<(PilotView, AlignerConfig)> {
-    let p = dir.join("protocol.json");
-    if let Ok(text) = std::fs::read_to_string(&p) {
-        let v: serde_json::Value =
-            serde_json::from_str(&text).with_context(|| format!("{}", p.display()))?;
-        let view = serde_json::from_value(v["view"].clone())
-            .with_context(|| format!("{}: view", p.display()))?;
-        let aligner = serde_json::from_value(v["aligner"].clone())
-            .with_context(|| format!("{}: aligner", p.display()))?;
-        return Ok((view, aligner));
-    }
-    Ok(if beams == q {
-        (
-            PilotView::Scanning { beams },
-            AlignerConfig {
-                switching: SwitchingRule::AlwaysScan,
-                ..AlignerConfig::default()
-            },
-        )
-    } else {
-        (
-            PilotView::Tracking {
-                beams,
-                strategy: AlignerConfig::default().strategy,
-            },
-            AlignerConfig {
-                tracking_beams: beams,
-                ..AlignerConfig::default()
-            },
-        )
-    })
-}
-
 /// Run `aoba predict`.
 pub fn run(a: PredictArgs) -> Result<()> {
     let set = read_npz(&a.dataset)?;
     let device = aoba_predict::cpu_device();
-    let kind =
-        read_model_kind(&a.model).map_err(|e| anyhow::anyhow!("{}: {e}", a.model.display()))?;
     let q = set.spec.beams;
     let indices: Vec<usize> = match a.trajectory {
         Some(i) if i >= set.samples.len() => bail!(
@@ -94,53 +109,72 @@ pub fn run(a: PredictArgs) -> Result<()> {
         Some(i) => vec![i],
         None => (0..set.samples.len()).collect(),
     };
-    macro_rules! run_with {
-        ($model:expr) => {{
-            let model = $model.map_err(|e| anyhow::anyhow!("{}: {e}", a.model.display()))?;
-            let beams = model.num_beams();
-            let (view, aligner) = protocol_of(&a.model, beams, q)?;
-            if view.beams() != beams || (matches!(view, PilotView::Scanning { .. }) && beams != q) {
-                bail!(
-                    "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
-                    a.model.display(),
-                    a.dataset.display()
+    let (mut runner, mut aligner) = match (&a.model, a.baseline) {
+        (Some(model), _) => {
+            let (runner, aligner) = model_runner(model, &a, q, &device)?;
+            (runner, aligner)
+        }
+        (None, Some(b)) => {
+            let spec = &set.spec;
+            let cb = Codebook::dft(spec.codebook, spec.beams, spec.elements)?;
+            let ula = Ula {
+                elements: spec.elements,
+                spacing_wavelengths: spec.spacing_wavelengths,
+            };
+            let mut aligner = AlignerConfig::default();
+            let p: Box<dyn BeamPredictor> = match b {
+                BaselineArg::Hold => Box::new(HoldLastBeam),
+                BaselineArg::Ekf => Box::new(EkfPredictor::new(
+                    cb,
+                    ula,
+                    EkfConfig {
+                        period_s: spec.period_s,
+                        ..EkfConfig::default()
+                    },
+                )),
+                BaselineArg::Arima => Box::new(ArimaPredictor::default()),
+                BaselineArg::Drift => Box::new(DriftTracker),
+                BaselineArg::WindowOracle => {
+                    aligner.genie_candidates = true;
+                    Box::new(WindowOracle)
+                }
+            };
+            (Runner::Baseline(p), aligner)
+        }
+        (None, None) => bail!("pass --model DIR or --baseline NAME"),
+    };
+    match a.scan_every {
+        None => {}
+        Some(0) => aligner.switching = SwitchingRule::None,
+        Some(1) => aligner.switching = SwitchingRule::AlwaysScan,
+        Some(every) => aligner.switching = SwitchingRule::Periodic { every },
+    }
+    let mut metrics = Metrics::default();
+    let mut rows = String::from(
+        "trajectory,period,mode,tau,predicted_beam,probability,best_beam,normalized_gain\n",
+    );
+    for &i in &indices {
+        let s = &set.samples[i];
+        let mut env = SampleEnvironment::new(s, 0);
+        let genie = SampleGenie(s);
+        let needs = aligner.needs_genie() || runner.predictor().needs_genie();
+        let g: Option<&dyn aoba_protocol::Genie> = if needs { Some(&genie) } else { None };
+        let run = BeamAligner::new(aligner.clone(), runner.predictor()).run(&mut env, g)?;
+        metrics.add(&run, &genie);
+        let probs = runner.probabilities();
+        for (n, p) in run.periods.iter().enumerate() {
+            for (k, (&b, tau)) in p.beams.iter().zip(&p.taus).enumerate() {
+                use aoba_protocol::Genie;
+                rows += &format!(
+                    "{i},{n},{:?},{tau:.4},{b},{:.4},{},{:.5}\n",
+                    p.mode,
+                    probs.get(n).and_then(|r| r.get(k)).copied().unwrap_or(0.0),
+                    genie.best_beam(n, Some(k)),
+                    genie.normalized_gain(n, k, b)
                 );
             }
-            let engine: Box<dyn UserPredictor> = match a.engine {
-                EngineArg::Native => Box::new(model.native().map_err(anyhow::Error::msg)?),
-                EngineArg::Burn => Box::new(SingleUserPredictor::new(model, &device)),
-            };
-            let mut pred = ProtocolPredictor::new(engine, view, 10, kind.clone());
-            let mut metrics = Metrics::default();
-            let mut rows = String::from("trajectory,period,mode,tau,predicted_beam,probability,best_beam,normalized_gain\n");
-            for &i in &indices {
-                let s = &set.samples[i];
-                let mut env = SampleEnvironment::new(s, 0);
-                let genie = SampleGenie(s);
-                let run = BeamAligner::new(aligner.clone(), &mut pred).run(&mut env, None)?;
-                metrics.add(&run, &genie);
-                let probs = pred.chosen_probabilities();
-                for (n, p) in run.periods.iter().enumerate() {
-                    for (k, (&b, tau)) in p.beams.iter().zip(&p.taus).enumerate() {
-                        use aoba_protocol::Genie;
-                        rows += &format!(
-                            "{i},{n},{:?},{tau:.4},{b},{:.4},{},{:.5}\n",
-                            p.mode,
-                            probs.get(n).and_then(|r| r.get(k)).copied().unwrap_or(0.0),
-                            genie.best_beam(n, Some(k)),
-                            genie.normalized_gain(n, k, b)
-                        );
-                    }
-                }
-            }
-            (metrics, rows)
-        }};
+        }
     }
-    let (metrics, rows) = match kind.as_str() {
-        "ode_lstm" => run_with!(load_model_any::<OdeLstm>(&a.model, &device)),
-        "lstm_baseline" => run_with!(load_model_any::<LstmBaseline>(&a.model, &device)),
-        other => bail!("{}: unknown model kind `{other}`", a.model.display()),
-    };
     if let Some(out) = &a.out {
         write_atomic(out, rows.as_bytes())?;
     }
@@ -152,4 +186,47 @@ pub fn run(a: PredictArgs) -> Result<()> {
         metrics.overhead()
     );
     Ok(())
+}
+
+/// The model of `dir` inside the protocol, and the protocol it was trained for.
+fn model_runner(
+    dir: &std::path::Path,
+    a: &PredictArgs,
+    q: usize,
+    device: &aoba_predict::burn::tensor::Device,
+) -> Result<(Runner, AlignerConfig)> {
+    let loaded = ModelDir::load(dir, device)
+        .with_context(|| format!("loading the model in {}", dir.display()))?;
+    let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
+    let beams = loaded.model.num_beams();
+    if matches!(view, PilotView::Scanning { .. }) && beams != q {
+        bail!(
+            "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
+            dir.display(),
+            a.dataset.display()
+        );
+    }
+    if beams > q {
+        bail!(
+            "{}: the model takes {beams} beams per pilot, more than the codebook of {} (Q = {q})",
+            dir.display(),
+            a.dataset.display()
+        );
+    }
+    if matches!(view, PilotView::Scanning { .. })
+        && !matches!(a.scan_every.map(|e| e == 1), Some(true) | None)
+    {
+        eprintln!(
+            "note: an all-beam model predicts only after scans; tracking periods hold the strongest probed beam"
+        );
+    }
+    let kind = loaded.model.kind();
+    let engine: Box<dyn UserPredictor> = match a.engine {
+        EngineArg::Native => Box::new(loaded.model.native().map_err(anyhow::Error::msg)?),
+        EngineArg::Burn => loaded.model.burn_predictor(device),
+    };
+    Ok((
+        Runner::Model(protocol_predictor(engine, view, kind)),
+        aligner,
+    ))
 }

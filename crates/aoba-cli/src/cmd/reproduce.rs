@@ -2,6 +2,7 @@
 //! default, `--full` for the paper's scale), written into `--out DIR`.
 
 use crate::cmd::dataset::SourceArgs;
+use crate::cmd::train::DesignArgs;
 use anyhow::Result;
 use aoba_experiments::learned::{train_models, TrainPlan};
 use aoba_experiments::reproduce::{reproduce, NoModels, ReproduceConfig, Setting};
@@ -34,6 +35,8 @@ pub struct ReproduceArgs {
     /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
+    #[command(flatten)]
+    design: DesignArgs,
 }
 
 /// Run `aoba reproduce`.
@@ -66,6 +69,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         } else {
             TrainPlan::quick(a.seed)
         };
+        plan.refinements = a.design.refinements();
         if let Some(e) = a.epochs {
             plan.epochs = e;
             plan.scan_epochs = e;

@@ -8,23 +8,118 @@ use crate::cmd::dataset::SourceArgs;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
-use aoba_experiments::output::{write_atomic, write_csv};
+use aoba_experiments::output::write_csv;
 use aoba_experiments::plot::{line_chart, Chart, Series};
-use aoba_predict::bridge::{train_on_sets, PilotView};
-use aoba_predict::{EarlyStopConfig, EpochStats, LstmBaselineConfig, OdeLstmConfig, TrainConfig};
-use aoba_protocol::{AlignerConfig, CandidateStrategy, SwitchingRule};
+use aoba_predict::bridge::{
+    train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements,
+};
+use aoba_predict::{EarlyStopConfig, EpochStats, TrainConfig};
+use aoba_protocol::CandidateStrategy;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
 /// Which model.
 #[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum ModelKind {
+pub enum ModelArg {
     /// ODE-LSTM on the S tracking beams.
     Track,
     /// ODE-LSTM on all Q beams.
     Scan,
     /// One-step LSTM on all Q beams.
     Lstm,
+    /// One-step LSTM on the S tracking beams (the same-overhead baseline).
+    LstmTrack,
+}
+
+impl From<ModelArg> for ModelKind {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Track => ModelKind::Track,
+            ModelArg::Scan => ModelKind::Scan,
+            ModelArg::Lstm => ModelKind::Lstm,
+            ModelArg::LstmTrack => ModelKind::LstmTrack,
+        }
+    }
+}
+
+/// ODE-LSTM design on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum PresetArg {
+    /// The authors' model (FACTS §4).
+    Paper,
+    /// Physics input, position-keeping CNN, pilot skip, bump head.
+    Refined,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Paper => Preset::Paper,
+            PresetArg::Refined => Preset::Refined,
+        }
+    }
+}
+
+/// Input encoding on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum EncodingArg {
+    /// Real and imaginary parts (the authors').
+    ReIm,
+    /// Phase-free: magnitude, dB below the strongest pilot, beam position.
+    Power,
+    /// Phase-free plus the fractional power peak and its drift per stage.
+    Physics,
+}
+
+impl From<EncodingArg> for PilotEncoding {
+    fn from(e: EncodingArg) -> Self {
+        match e {
+            EncodingArg::ReIm => PilotEncoding::ReIm,
+            EncodingArg::Power => PilotEncoding::Power,
+            EncodingArg::Physics => PilotEncoding::Physics,
+        }
+    }
+}
+
+/// The ODE-LSTM design options shared by `aoba train` and `aoba reproduce`.
+#[derive(Args, Clone)]
+pub struct DesignArgs {
+    /// ODE-LSTM design: `refined` (default) or the authors' `paper` model.
+    #[arg(long, value_enum, default_value = "refined")]
+    pub preset: PresetArg,
+    /// Override the preset's input encoding (ablation).
+    #[arg(long, value_enum)]
+    pub encoding: Option<EncodingArg>,
+    /// Override whether the extractor keeps the beam position (ablation).
+    #[arg(long)]
+    pub keep_position: Option<bool>,
+    /// Override whether the last pilot's input skips to the logits (ablation).
+    #[arg(long)]
+    pub pilot_skip: Option<bool>,
+    /// Override whether the bump head adds its physical prior (ablation; needs
+    /// `--encoding physics`).
+    #[arg(long)]
+    pub bump_head: Option<bool>,
+}
+
+impl DesignArgs {
+    /// The refinements these options select.
+    pub fn refinements(&self) -> Refinements {
+        let mut r = Refinements::of(self.preset.into());
+        if let Some(e) = self.encoding {
+            r.encoding = e.into();
+        }
+        if let Some(k) = self.keep_position {
+            r.keep_position = k;
+        }
+        if let Some(s) = self.pilot_skip {
+            r.pilot_skip = s;
+        }
+        if let Some(b) = self.bump_head {
+            r.bump_head = b;
+        }
+        r
+    }
 }
 
 /// Candidate strategy on the command line.
@@ -55,7 +150,9 @@ pub struct TrainArgs {
     source: SourceArgs,
     /// Model to train.
     #[arg(long, value_enum, default_value = "track")]
-    model: ModelKind,
+    model: ModelArg,
+    #[command(flatten)]
+    design: DesignArgs,
     /// Candidate strategy (tracking model).
     #[arg(long, value_enum, default_value = "uneven")]
     strategy: Strategy,
@@ -126,54 +223,21 @@ pub fn run(a: TrainArgs) -> Result<()> {
         early_stop: (a.early_stop > 0).then(|| EarlyStopConfig::new(a.early_stop)),
         ..TrainConfig::default()
     };
-    let aligner = AlignerConfig {
-        strategy: a.strategy.into(),
-        switching: if a.model == ModelKind::Track {
-            SwitchingRule::Periodic { every: 4 }
-        } else {
-            SwitchingRule::AlwaysScan
-        },
-        ..AlignerConfig::default()
-    };
-    let view = match a.model {
-        ModelKind::Track => PilotView::Tracking {
-            beams: aligner.tracking_beams,
-            strategy: aligner.strategy,
-        },
-        _ => PilotView::Scanning {
-            beams: train.spec.beams,
-        },
-    };
+    let recipe = ModelRecipe {
+        refinements: a.design.refinements(),
+        tracking_beams: 11,
+        codebook_beams: train.spec.beams,
+        ..ModelRecipe::new(a.model.into(), Preset::Paper)
+    }
+    .with_strategy(a.strategy.into());
+    eprintln!("training {}", recipe.describe());
     let t0 = std::time::Instant::now();
     let mut log = TrainBar::new(a.epochs);
-    let trained = match a.model {
-        ModelKind::Lstm => train_on_sets(
-            &LstmBaselineConfig::scanning(),
-            &train,
-            &val,
-            view,
-            &aligner,
-            tc,
-            a.batch,
-            &a.out,
-            &device,
-            &mut log,
-        )
-        .map_err(anyhow::Error::msg)?
-        .report(),
-        ModelKind::Track | ModelKind::Scan => {
-            let cfg = if a.model == ModelKind::Track {
-                OdeLstmConfig::tracking()
-            } else {
-                OdeLstmConfig::scanning()
-            };
-            train_on_sets(
-                &cfg, &train, &val, view, &aligner, tc, a.batch, &a.out, &device, &mut log,
-            )
-            .map_err(anyhow::Error::msg)?
-            .report()
-        }
-    };
+    let trained = train_recipe(
+        &recipe, &train, &val, tc, a.batch, &a.out, &device, &mut log,
+    )
+    .map_err(anyhow::Error::msg)?
+    .report();
     let (history, kept_epoch) = trained;
     if let Some(e) = kept_epoch {
         if e + 1 < history.len() {
@@ -184,13 +248,6 @@ pub fn run(a: TrainArgs) -> Result<()> {
             );
         }
     }
-    write_atomic(
-        &a.out.join("protocol.json"),
-        serde_json::to_string_pretty(
-            &serde_json::json!({ "view": view, "aligner": aligner, "speeds_mps": a.speed }),
-        )?
-        .as_bytes(),
-    )?;
     let rows: Vec<Vec<String>> = history
         .iter()
         .map(|e| {
