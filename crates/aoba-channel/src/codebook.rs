@@ -42,6 +42,13 @@ impl std::fmt::Display for CodebookKind {
     }
 }
 
+/// Most beams of a codebook.
+pub const MAX_BEAMS: usize = 65_535;
+/// Most antennas of an array.
+pub const MAX_ELEMENTS: usize = 65_535;
+/// Most weights (beams x elements) of a codebook: 256 MiB of complex numbers.
+pub const MAX_WEIGHTS: usize = 1 << 24;
+
 /// A codebook of Q beams for an M-element array, stored row-major `[Q][M]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Codebook {
@@ -62,6 +69,27 @@ impl Codebook {
                 "elements",
                 elements,
                 "must be positive",
+            ));
+        }
+        if beams > MAX_BEAMS {
+            return Err(ChannelError::param(
+                "beams",
+                beams,
+                format!("at most {MAX_BEAMS}"),
+            ));
+        }
+        if elements > MAX_ELEMENTS {
+            return Err(ChannelError::param(
+                "elements",
+                elements,
+                format!("at most {MAX_ELEMENTS}"),
+            ));
+        }
+        if beams * elements > MAX_WEIGHTS {
+            return Err(ChannelError::param(
+                "beams x elements",
+                format!("{beams} x {elements}"),
+                format!("at most {MAX_WEIGHTS} weights"),
             ));
         }
         let norm = 1.0 / (elements as f64).sqrt();

@@ -11,12 +11,15 @@
 use crate::channel::PathGain;
 use crate::error::{ChannelError, Result};
 use crate::geometry::Vec3;
+use crate::limits::{show, COORDINATE, MAX_DEEPMIMO_PATHS, MAX_DEEPMIMO_USERS, POWER_OFFSET};
+use crate::nearest::NearestIndex;
+use crate::npz::NpzFile;
 use crate::source::PathSource;
 use ndarray::ArrayD;
-use ndarray_npy::NpzReader;
 use num_complex::Complex64;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// How `aod_el` is measured.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -58,13 +61,38 @@ impl Default for DeepMimoSelection {
     }
 }
 
+impl DeepMimoSelection {
+    /// Check the numbers: `max_paths` in 1..=1000, `power_offset_db` finite
+    /// and within [`POWER_OFFSET`].
+    pub fn validate(&self) -> Result<()> {
+        if !(1..=1000).contains(&self.max_paths) {
+            return Err(ChannelError::param(
+                "max_paths",
+                self.max_paths,
+                "must be in 1..=1000",
+            ));
+        }
+        if !POWER_OFFSET.contains(self.power_offset_db) {
+            return Err(ChannelError::param(
+                "power_offset_db",
+                show(self.power_offset_db),
+                format!("must lie in {POWER_OFFSET}"),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// An imported DeepMIMO v4 scenario.
 pub struct DeepMimoScenario {
     folder: PathBuf,
     rx_pos: Vec<Vec3>,
     paths: Vec<Vec<PathGain>>,
-    cell: f64,
-    buckets: HashMap<(i64, i64), Vec<u32>>,
+    index: NearestIndex,
+    /// The user the first lookup mapped to (`usize::MAX`: none yet).
+    first_user: AtomicUsize,
+    /// Whether lookups have mapped to more than one user.
+    several_users: AtomicBool,
 }
 
 fn err(path: &Path, message: impl Into<String>) -> ChannelError {
@@ -103,21 +131,15 @@ fn read_matrix(
         }
         return Ok(None);
     };
-    let f = std::fs::File::open(&path).map_err(|source| ChannelError::Io {
-        path: path.clone(),
-        source,
-    })?;
-    let mut z = NpzReader::new(f).map_err(|e| err(&path, format!("not an npz file: {e}")))?;
-    let names = z.names().map_err(|e| err(&path, e.to_string()))?;
+    let mut z = NpzFile::open(&path)?;
+    let names = z.names();
     let key = names
         .iter()
-        .find(|n| n.trim_end_matches(".npy") == name)
+        .find(|n| n.as_str() == name)
         .or(names.first())
         .cloned()
         .ok_or_else(|| err(&path, "empty npz file"))?;
-    let a: ArrayD<f64> = z
-        .by_name(&key)
-        .map_err(|e| err(&path, format!("array `{key}`: {e} (expected float64)")))?;
+    let a: ArrayD<f64> = z.read(&key)?;
     Ok(Some((path, a)))
 }
 
@@ -130,7 +152,9 @@ impl DeepMimoScenario {
                 "not a folder (expected a DeepMIMO v4 scenario folder)",
             ));
         }
-        let (rx_path, rx) = read_matrix(folder, "rx_pos", sel, true)?.expect("required");
+        sel.validate()?;
+        let (rx_path, rx) = read_matrix(folder, "rx_pos", sel, true)?
+            .ok_or_else(|| err(folder, "no rx_pos matrix"))?;
         if rx.ndim() != 2 || rx.shape()[1] != 3 {
             return Err(err(
                 &rx_path,
@@ -138,6 +162,15 @@ impl DeepMimoScenario {
             ));
         }
         let n = rx.shape()[0];
+        if n == 0 {
+            return Err(err(&rx_path, "rx_pos holds no users (shape [0, 3])"));
+        }
+        if n > MAX_DEEPMIMO_USERS {
+            return Err(err(
+                &rx_path,
+                format!("rx_pos holds {n} users, more than the {MAX_DEEPMIMO_USERS} supported"),
+            ));
+        }
         let mut mats = HashMap::new();
         let mut width = None;
         for name in ["power", "phase", "aod_az", "aod_el", "delay", "inter"] {
@@ -156,6 +189,15 @@ impl DeepMimoScenario {
                     ),
                 ));
             }
+            if a.shape()[1] > MAX_DEEPMIMO_PATHS {
+                return Err(err(
+                    &p,
+                    format!(
+                        "`{name}` holds {} paths per user, more than the {MAX_DEEPMIMO_PATHS} supported",
+                        a.shape()[1]
+                    ),
+                ));
+            }
             width = Some(a.shape()[1]);
             mats.insert(name, (p, a));
         }
@@ -164,8 +206,19 @@ impl DeepMimoScenario {
         let mut paths = Vec::with_capacity(n);
         for u in 0..n {
             let pos = Vec3::new(rx[[u, 0]], rx[[u, 1]], rx[[u, 2]]);
-            if !pos.is_finite() {
-                return Err(err(&rx_path, format!("rx_pos[{u}] is not finite")));
+            if let Some(v) = pos
+                .to_array()
+                .into_iter()
+                .find(|v| !COORDINATE.contains(*v))
+            {
+                return Err(err(
+                    &rx_path,
+                    format!(
+                        "rx_pos[{u}] = {:?}: {}",
+                        pos.to_array(),
+                        COORDINATE.check(v).unwrap_err()
+                    ),
+                ));
             }
             rx_pos.push(pos);
             let mut list = Vec::new();
@@ -203,30 +256,14 @@ impl DeepMimoScenario {
             list.truncate(sel.max_paths);
             paths.push(list);
         }
-        // Bucket users on a 2-D grid for nearest-user lookups.
-        let (mut lo, mut hi) = (
-            Vec3::new(f64::INFINITY, f64::INFINITY, 0.0),
-            Vec3::new(f64::NEG_INFINITY, f64::NEG_INFINITY, 0.0),
-        );
-        for p in &rx_pos {
-            lo = Vec3::new(lo.x.min(p.x), lo.y.min(p.y), 0.0);
-            hi = Vec3::new(hi.x.max(p.x), hi.y.max(p.y), 0.0);
-        }
-        let area = ((hi.x - lo.x) * (hi.y - lo.y)).max(1e-6);
-        let cell = (area / n.max(1) as f64).sqrt().max(1e-3) * 2.0;
-        let mut buckets: HashMap<(i64, i64), Vec<u32>> = HashMap::new();
-        for (u, p) in rx_pos.iter().enumerate() {
-            buckets
-                .entry(((p.x / cell).floor() as i64, (p.y / cell).floor() as i64))
-                .or_default()
-                .push(u as u32);
-        }
+        let index = NearestIndex::new(&rx_pos).expect("one or more finite users");
         Ok(Self {
             folder: folder.to_path_buf(),
             rx_pos,
             paths,
-            cell,
-            buckets,
+            index,
+            first_user: AtomicUsize::new(usize::MAX),
+            several_users: AtomicBool::new(false),
         })
     }
 
@@ -243,42 +280,31 @@ impl DeepMimoScenario {
         &self.paths[u]
     }
 
-    /// Index of the user nearest to `p` in the horizontal plane.
+    /// Index of the user nearest to `p` in the horizontal plane (the lowest
+    /// index among equally near ones).
     pub fn nearest_user(&self, p: Vec3) -> usize {
-        let (cx, cy) = (
-            (p.x / self.cell).floor() as i64,
-            (p.y / self.cell).floor() as i64,
-        );
-        let mut best = (f64::INFINITY, 0usize);
-        for ring in 0i64.. {
-            for dx in -ring..=ring {
-                for dy in -ring..=ring {
-                    if dx.abs() != ring && dy.abs() != ring {
-                        continue;
-                    }
-                    for &u in self
-                        .buckets
-                        .get(&(cx + dx, cy + dy))
-                        .map(Vec::as_slice)
-                        .unwrap_or(&[])
-                    {
-                        let q = self.rx_pos[u as usize];
-                        let d = (q.x - p.x).powi(2) + (q.y - p.y).powi(2);
-                        if d < best.0 || (d == best.0 && (u as usize) < best.1) {
-                            best = (d, u as usize);
-                        }
-                    }
-                }
+        self.index.nearest(p)
+    }
+
+    /// Remember which user a lookup mapped to, for [`PathSource::warnings`].
+    fn note_user(&self, u: usize) {
+        let first = self.first_user.load(Ordering::Relaxed);
+        let first = if first == usize::MAX {
+            match self.first_user.compare_exchange(
+                usize::MAX,
+                u,
+                Ordering::Relaxed,
+                Ordering::Relaxed,
+            ) {
+                Ok(_) => u,
+                Err(prev) => prev,
             }
-            // Every user outside this ring is at least `ring * cell` away.
-            if best.0.is_finite() && best.0.sqrt() <= ring as f64 * self.cell {
-                break;
-            }
-            if ring > 1_000_000 {
-                break;
-            }
+        } else {
+            first
+        };
+        if first != u && !self.several_users.load(Ordering::Relaxed) {
+            self.several_users.store(true, Ordering::Relaxed);
         }
-        best.1
     }
 }
 
@@ -292,7 +318,31 @@ impl PathSource for DeepMimoScenario {
                 reason: "not a finite number".into(),
             });
         }
-        Ok(self.paths[self.nearest_user(p)].clone())
+        let u = self.nearest_user(p);
+        self.note_user(u);
+        Ok(self.paths[u].clone())
+    }
+    fn warnings(&self) -> Vec<String> {
+        let first = self.first_user.load(Ordering::Relaxed);
+        if first == usize::MAX || self.several_users.load(Ordering::Relaxed) {
+            return Vec::new();
+        }
+        if self.users() == 1 {
+            return vec![format!(
+                "the DeepMIMO scenario {} has a single user: every position took its paths",
+                self.folder.display()
+            )];
+        }
+        let q = self.rx_pos[first];
+        vec![format!(
+            "every position took the paths of one DeepMIMO user ({first} at x {}, y {} of {} users): \
+             the trajectories probably lie outside the scenario's users; check that the scene's \
+             user grid matches {}",
+            q.x,
+            q.y,
+            self.users(),
+            self.folder.display()
+        )]
     }
     fn describe(&self) -> String {
         format!(

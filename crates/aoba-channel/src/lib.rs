@@ -30,12 +30,16 @@ pub mod codebook;
 pub mod deepmimo;
 pub mod error;
 pub mod geometry;
+pub mod limits;
 pub mod material;
+pub mod nearest;
+pub mod npz;
 pub mod pilots;
 pub mod positions;
 pub mod raytrace;
 pub mod report;
 pub mod scene;
+mod scene_check;
 pub mod source;
 
 pub use array::Ula;

@@ -6,6 +6,7 @@
 //! noise-free part equals `h^T f_q` and the noise variance is `N / P_tx`.
 
 use crate::error::{ChannelError, Result};
+use crate::limits::{show, Limit};
 use num_complex::Complex64;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -51,6 +52,15 @@ impl LinkBudget {
     }
 }
 
+/// Bandwidth of the link budget (Hz).
+pub const BANDWIDTH: Limit = Limit::above(0.0, 1e12, "Hz");
+/// Transmit power of the link budget (dBm).
+pub const POWER_DBM: Limit = Limit::closed(-200.0, 200.0, "dBm");
+/// Noise figure of the link budget (dB).
+pub const NOISE_FIGURE: Limit = Limit::closed(-50.0, 100.0, "dB");
+/// SNR of the best beam (dB).
+pub const SNR: Limit = Limit::closed(-200.0, 300.0, "dB");
+
 /// How the pilot noise is set.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -74,29 +84,27 @@ impl Default for NoiseModel {
 }
 
 impl NoiseModel {
-    /// Check ranges.
+    /// Check ranges: every number finite and within the bounds below.
     pub fn validate(&self) -> Result<()> {
+        let check = |name: &str, v: f64, limit: Limit| {
+            if limit.contains(v) {
+                Ok(())
+            } else {
+                Err(ChannelError::param(
+                    name,
+                    show(v),
+                    format!("must lie in {limit}"),
+                ))
+            }
+        };
         match self {
             Self::LinkBudget(lb) => {
-                if !(lb.bandwidth_hz.is_finite() && lb.bandwidth_hz > 0.0) {
-                    return Err(ChannelError::param(
-                        "bandwidth_hz",
-                        lb.bandwidth_hz,
-                        "must be positive",
-                    ));
-                }
-                if !lb.tx_power_dbm.is_finite() || !lb.noise_figure_db.is_finite() {
-                    return Err(ChannelError::param(
-                        "link budget",
-                        format!("{lb:?}"),
-                        "powers must be finite",
-                    ));
-                }
+                check("bandwidth_hz", lb.bandwidth_hz, BANDWIDTH)?;
+                check("tx_power_dbm", lb.tx_power_dbm, POWER_DBM)?;
+                check("noise_figure_db", lb.noise_figure_db, NOISE_FIGURE)?;
             }
-            Self::Snr { snr_db } if !snr_db.is_finite() => {
-                return Err(ChannelError::param("snr_db", snr_db, "must be finite"));
-            }
-            _ => {}
+            Self::Snr { snr_db } => check("snr_db", *snr_db, SNR)?,
+            Self::Noiseless => {}
         }
         Ok(())
     }

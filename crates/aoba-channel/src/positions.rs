@@ -1,8 +1,13 @@
 //! Reading receiver positions from CSV (`x,y,z` per line, optional header,
 //! `#` comments) and from `x,y,z` strings, with errors naming file and line.
+//! Every coordinate must be finite and within [`COORDINATE`]; the `_in`
+//! variants also check each position against a scene
+//! ([`Scene::check_position`]), naming the line at fault.
 
 use crate::error::{ChannelError, Result};
 use crate::geometry::Vec3;
+use crate::limits::COORDINATE;
+use crate::scene::Scene;
 use std::path::Path;
 
 /// Parse one `x,y,z` triple; `origin` names the source in errors.
@@ -26,12 +31,38 @@ pub fn parse_position(text: &str, origin: &str) -> Result<Vec3> {
         if !v[i].is_finite() {
             return Err(bad(format!("`{p}` is not finite")));
         }
+        if let Err(m) = COORDINATE.check(v[i]) {
+            return Err(bad(format!("coordinate {}: {m}", ["x", "y", "z"][i])));
+        }
     }
     Ok(Vec3::from(v))
 }
 
+/// [`parse_position`], then [`Scene::check_position`] against `scene`.
+pub fn parse_position_in(text: &str, origin: &str, scene: &Scene) -> Result<Vec3> {
+    let p = parse_position(text, origin)?;
+    scene.check_position(p).map_err(|e| ChannelError::Format {
+        path: origin.to_string(),
+        message: format!("`{}`: {e}", text.trim()),
+    })?;
+    Ok(p)
+}
+
 /// Parse positions CSV text.
 pub fn parse_positions_csv(text: &str, origin: &str) -> Result<Vec<Vec3>> {
+    parse_csv(text, origin, |l, o| parse_position(l, o))
+}
+
+/// Parse positions CSV text, checking each position against `scene`.
+pub fn parse_positions_csv_in(text: &str, origin: &str, scene: &Scene) -> Result<Vec<Vec3>> {
+    parse_csv(text, origin, |l, o| parse_position_in(l, o, scene))
+}
+
+fn parse_csv(
+    text: &str,
+    origin: &str,
+    parse: impl Fn(&str, &str) -> Result<Vec3>,
+) -> Result<Vec<Vec3>> {
     let mut out = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let l = line.trim();
@@ -41,7 +72,7 @@ pub fn parse_positions_csv(text: &str, origin: &str) -> Result<Vec<Vec3>> {
         if out.is_empty() && l.to_ascii_lowercase().replace(' ', "") == "x,y,z" {
             continue;
         }
-        out.push(parse_position(l, &format!("{origin}:{}", i + 1))?);
+        out.push(parse(l, &format!("{origin}:{}", i + 1))?);
     }
     if out.is_empty() {
         return Err(ChannelError::Format {
@@ -52,13 +83,21 @@ pub fn parse_positions_csv(text: &str, origin: &str) -> Result<Vec<Vec3>> {
     Ok(out)
 }
 
-/// Read a positions CSV file.
-pub fn read_positions_csv(path: &Path) -> Result<Vec<Vec3>> {
-    let text = std::fs::read_to_string(path).map_err(|source| ChannelError::Io {
+fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| ChannelError::Io {
         path: path.to_path_buf(),
         source,
-    })?;
-    parse_positions_csv(&text, &path.display().to_string())
+    })
+}
+
+/// Read a positions CSV file.
+pub fn read_positions_csv(path: &Path) -> Result<Vec<Vec3>> {
+    parse_positions_csv(&read_text(path)?, &path.display().to_string())
+}
+
+/// Read a positions CSV file, checking each position against `scene`.
+pub fn read_positions_csv_in(path: &Path, scene: &Scene) -> Result<Vec<Vec3>> {
+    parse_positions_csv_in(&read_text(path)?, &path.display().to_string(), scene)
 }
 
 #[cfg(test)]
@@ -78,5 +117,34 @@ mod tests {
             .to_string();
         assert!(e.contains("`abc` is not a number"), "{e}");
         assert!(parse_positions_csv("\n", "f.csv").is_err());
+    }
+
+    #[test]
+    fn huge_or_far_positions_are_errors_naming_the_line() {
+        // Regression: `--at 1e300,1e300,1e300` traced to an infinite delay.
+        let e = parse_position("1e300,1e300,1e300", "--at")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--at") && e.contains("1e300"), "{e}");
+        assert!(e.contains("allowed range"), "{e}");
+        let scene = Scene::preset("o1").unwrap();
+        let e = parse_positions_csv_in("250,400,2\n5e5,400,2\n", "f.csv", &scene)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("f.csv:2") && e.contains("outside the scene"),
+            "{e}"
+        );
+        let e = parse_positions_csv_in("250,400,2\n200,320,2\n", "f.csv", &scene)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("f.csv:2") && e.contains("inside building `S1`"),
+            "{e}"
+        );
+        assert_eq!(
+            parse_positions_csv_in("250,400,2\n", "f.csv", &scene).unwrap(),
+            vec![Vec3::new(250.0, 400.0, 2.0)]
+        );
     }
 }

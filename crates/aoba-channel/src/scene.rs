@@ -4,6 +4,7 @@
 
 use crate::error::{ChannelError, Result};
 use crate::geometry::{Aabb, Vec3};
+use crate::limits::MAX_DISTANCE_OUTSIDE_SCENE_M;
 use crate::material::Material;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -167,7 +168,8 @@ impl Scene {
             let span = e
                 .span()
                 .map(|s| {
-                    let line = text[..s.start.min(text.len())].lines().count().max(1);
+                    let before = text.get(..s.start.min(text.len())).unwrap_or(text);
+                    let line = before.lines().count().max(1);
                     format!("line {line}")
                 })
                 .unwrap_or_else(|| "toml".to_string());
@@ -180,81 +182,6 @@ impl Scene {
     /// The scene as TOML (the same schema `from_toml_str` reads).
     pub fn to_toml_string(&self) -> String {
         toml::to_string_pretty(self).expect("scene serialises")
-    }
-
-    /// Check every field; the first problem is returned, naming the field.
-    pub fn validate(&self, origin: &str) -> Result<()> {
-        let err = |f: String, m: &str| Err(ChannelError::scene(origin, f, m));
-        let range_ok = |r: [f64; 2]| r[0].is_finite() && r[1].is_finite() && r[0] < r[1];
-        if !range_ok(self.ground.x) || !range_ok(self.ground.y) || !self.ground.z.is_finite() {
-            return err(
-                "ground".into(),
-                "x and y must be finite [min, max] with min < max",
-            );
-        }
-        for (i, m) in self.materials.iter().enumerate() {
-            if ![m.a, m.b, m.c, m.d].iter().all(|v| v.is_finite()) || m.a <= 0.0 || m.c < 0.0 {
-                return err(
-                    format!("materials[{i}] ({})", m.name),
-                    "a must be > 0, c >= 0, all finite",
-                );
-            }
-        }
-        let has_material = |name: &str| self.material(name).is_some();
-        if !has_material(&self.ground.material) {
-            return err(
-                "ground.material".into(),
-                &format!("unknown material `{}`", self.ground.material),
-            );
-        }
-        let mut names = std::collections::HashSet::new();
-        for (i, b) in self.buildings.iter().enumerate() {
-            let f = format!("buildings[{i}] ({})", b.name);
-            if !range_ok(b.x) || !range_ok(b.y) {
-                return err(f, "x and y must be finite [min, max] with min < max");
-            }
-            if !(b.height.is_finite() && b.height > 0.0) {
-                return err(format!("{f}.height"), "must be a positive number");
-            }
-            if !has_material(&b.material) {
-                return err(
-                    format!("{f}.material"),
-                    &format!("unknown material `{}`", b.material),
-                );
-            }
-            if !names.insert(b.name.as_str()) {
-                return err(f, "duplicate building name");
-            }
-        }
-        let mut ids = std::collections::HashSet::new();
-        for (i, bs) in self.base_stations.iter().enumerate() {
-            let f = format!("base_stations[{i}] (id {})", bs.id);
-            if !ids.insert(bs.id) {
-                return err(f, "duplicate id");
-            }
-            let p = Vec3::from(bs.position);
-            if !p.is_finite() || p.z <= self.ground.z {
-                return err(
-                    format!("{f}.position"),
-                    "must be finite and above the ground",
-                );
-            }
-            if let Some(b) = self.building_containing(p) {
-                return err(
-                    format!("{f}.position"),
-                    &format!("lies inside building `{}`", b.name),
-                );
-            }
-        }
-        if let Some(g) = &self.user_grid {
-            if g.rows == 0 || g.columns == 0 || !(g.spacing > 0.0) || !g.height.is_finite() {
-                return err(
-                    "user_grid".into(),
-                    "rows, columns and spacing must be positive",
-                );
-            }
-        }
-        Ok(())
     }
 
     /// A material by name: the scene's own first, then the built-in ones.
@@ -274,12 +201,15 @@ impl Scene {
             .ok_or_else(|| ChannelError::UnknownBaseStation {
                 id,
                 scene: self.name.clone(),
-                available: self
-                    .base_stations
-                    .iter()
-                    .map(|b| b.id.to_string())
-                    .collect::<Vec<_>>()
-                    .join(", "),
+                available: if self.base_stations.is_empty() {
+                    "no base stations".to_string()
+                } else {
+                    self.base_stations
+                        .iter()
+                        .map(|b| b.id.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                },
             })
     }
 
@@ -299,7 +229,8 @@ impl Scene {
     }
 
     /// Check that `p` is a usable receiver position: finite, above the
-    /// ground, not inside a building.
+    /// ground, at most [`MAX_DISTANCE_OUTSIDE_SCENE_M`] outside the scene's
+    /// bounding box, not inside a building.
     pub fn check_position(&self, p: Vec3) -> Result<()> {
         let bad = |reason: &str| ChannelError::InvalidPosition {
             x: p.x,
@@ -312,6 +243,15 @@ impl Scene {
         }
         if p.z <= self.ground.z {
             return Err(bad("at or below the ground"));
+        }
+        let bb = self.bounds();
+        let m = MAX_DISTANCE_OUTSIDE_SCENE_M;
+        let out = |v: f64, lo: f64, hi: f64| v < lo - m || v > hi + m;
+        if out(p.x, bb.min.x, bb.max.x) || out(p.y, bb.min.y, bb.max.y) || p.z > bb.max.z + m {
+            return Err(bad(&format!(
+                "more than {m} m outside the scene (x {}..{}, y {}..{}, z up to {} m)",
+                bb.min.x, bb.max.x, bb.min.y, bb.max.y, bb.max.z
+            )));
         }
         if let Some(b) = self.building_containing(p) {
             return Err(ChannelError::InsideBuilding {

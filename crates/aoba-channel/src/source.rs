@@ -12,6 +12,11 @@ pub trait PathSource: Send + Sync {
     fn paths_at(&self, p: Vec3) -> Result<Vec<PathGain>>;
     /// A one-line description for logs and data-set metadata.
     fn describe(&self) -> String;
+    /// Notices about the lookups made so far that a user should see, e.g.
+    /// that every position took the paths of one DeepMIMO user. None by default.
+    fn warnings(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 impl PathSource for Tracer {

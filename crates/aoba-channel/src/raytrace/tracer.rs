@@ -11,6 +11,7 @@ use super::path::Path;
 use crate::angles::{direction_angles_deg, phi_hat, theta_hat};
 use crate::error::{ChannelError, Result};
 use crate::geometry::{Aabb, Vec3};
+use crate::limits::{show, CELL_SIZE, FREQUENCY};
 use crate::material::{fresnel, SPEED_OF_LIGHT};
 use crate::scene::Scene;
 use num_complex::Complex64;
@@ -58,13 +59,13 @@ impl Default for TraceConfig {
 }
 
 impl TraceConfig {
-    /// Check ranges.
+    /// Check ranges (see [`crate::limits`]).
     pub fn validate(&self) -> Result<()> {
-        if !(self.frequency_hz.is_finite() && self.frequency_hz > 0.0) {
+        if !FREQUENCY.contains(self.frequency_hz) {
             return Err(ChannelError::param(
                 "frequency_hz",
-                self.frequency_hz,
-                "must be positive",
+                show(self.frequency_hz),
+                format!("must lie in {FREQUENCY}"),
             ));
         }
         if self.max_order > 6 {
@@ -81,11 +82,11 @@ impl TraceConfig {
                 "must be in 1..=1000",
             ));
         }
-        if !(self.cell_size_m > 0.0) {
+        if !CELL_SIZE.contains(self.cell_size_m) {
             return Err(ChannelError::param(
                 "cell_size_m",
-                self.cell_size_m,
-                "must be positive",
+                show(self.cell_size_m),
+                format!("must lie in {CELL_SIZE}"),
             ));
         }
         Ok(())

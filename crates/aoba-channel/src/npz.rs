@@ -1,0 +1,209 @@
+//! Reading `.npz` archives (numpy's zip of `.npy` members) without trusting
+//! them: before anything is allocated for a member, the sizes its zip entry
+//! and its npy header claim are checked against the bytes the file really
+//! holds, so a corrupt or hostile file is an error naming the file and the
+//! member, never an abort on a huge allocation. Used by the DeepMIMO import
+//! and by the data-set reader.
+
+use crate::error::{ChannelError, Result};
+use ndarray::ArrayD;
+use ndarray_npy::npy::header::Header;
+use ndarray_npy::{ReadNpyExt, ReadableElement};
+use std::fs::File;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+/// Deflate expands at most about 1032:1; allow a little more.
+const MAX_EXPANSION: u64 = 1100;
+/// Longest npy header accepted (numpy itself refuses more than 10000 bytes).
+const MAX_HEADER_BYTES: usize = 10_000;
+/// Deepest bracket nesting accepted in an npy header.
+const MAX_HEADER_DEPTH: usize = 16;
+
+/// An open `.npz` file.
+pub struct NpzFile {
+    path: PathBuf,
+    file_len: u64,
+    zip: zip::ZipArchive<File>,
+}
+
+fn format_err(path: &Path, member: Option<&str>, message: impl Into<String>) -> ChannelError {
+    let path = match member {
+        Some(m) => format!("{} (member `{m}`)", path.display()),
+        None => path.display().to_string(),
+    };
+    ChannelError::Format {
+        path,
+        message: message.into(),
+    }
+}
+
+impl NpzFile {
+    /// Open `path` and read the zip directory.
+    pub fn open(path: &Path) -> Result<Self> {
+        let f = File::open(path).map_err(|source| ChannelError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let file_len = f
+            .metadata()
+            .map_err(|source| ChannelError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .len();
+        let zip = zip::ZipArchive::new(f)
+            .map_err(|e| format_err(path, None, format!("not an npz (zip) file: {e}")))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            file_len,
+            zip,
+        })
+    }
+
+    /// The file's path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Member names, in archive order, with one `.npy` suffix stripped.
+    pub fn names(&self) -> Vec<String> {
+        (0..self.zip.len())
+            .filter_map(|i| self.zip.name_for_index(i))
+            .map(|n| n.strip_suffix(".npy").unwrap_or(n).to_string())
+            .collect()
+    }
+
+    /// Read member `name` (or `name.npy`) as an array of `T`.
+    pub fn read<T: ReadableElement>(&mut self, name: &str) -> Result<ArrayD<T>> {
+        let bytes = self.member_bytes(name)?;
+        let fail = |m: String| format_err(&self.path, Some(name), m);
+        check_npy_header(&bytes).map_err(fail)?;
+        ArrayD::<T>::read_npy(bytes.as_slice()).map_err(|e| fail(format!("{e}")))
+    }
+
+    /// The raw bytes of a member, after checking its claimed size.
+    fn member_bytes(&mut self, name: &str) -> Result<Vec<u8>> {
+        let path = self.path.clone();
+        let fail = |m: String| format_err(&path, Some(name), m);
+        let index = self
+            .zip
+            .index_for_name(name)
+            .or_else(|| self.zip.index_for_name(&format!("{name}.npy")))
+            .ok_or_else(|| fail("no such array in the file".into()))?;
+        let file_len = self.file_len;
+        let entry = self
+            .zip
+            .by_index(index)
+            .map_err(|e| fail(format!("corrupt zip entry: {e}")))?;
+        let (size, packed) = (entry.size(), entry.compressed_size());
+        if packed > file_len || size > packed.saturating_mul(MAX_EXPANSION).saturating_add(4096) {
+            return Err(fail(format!(
+                "corrupt zip entry: claims {size} bytes from {packed} compressed bytes in a file of {file_len} bytes"
+            )));
+        }
+        // Read no more than the entry claims; the buffer grows with the
+        // bytes that really arrive, not with the claim.
+        let mut bytes = Vec::new();
+        entry
+            .take(size.saturating_add(1))
+            .read_to_end(&mut bytes)
+            .map_err(|e| fail(format!("corrupt zip entry: {e}")))?;
+        if bytes.len() as u64 != size {
+            return Err(fail(format!(
+                "corrupt zip entry: claims {size} bytes, holds {}",
+                bytes.len()
+            )));
+        }
+        Ok(bytes)
+    }
+}
+
+/// Check an npy member's preamble and header against its length: the
+/// header fits, is short and shallow, and the shape claims no more
+/// elements than there are data bytes (every element takes at least one).
+fn check_npy_header(bytes: &[u8]) -> std::result::Result<(), String> {
+    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
+        return Err("not an npy array (bad magic string)".into());
+    }
+    let (start, len) = match bytes[6] {
+        1 => (10, u16::from_le_bytes([bytes[8], bytes[9]]) as usize),
+        2 | 3 if bytes.len() >= 12 => (
+            12,
+            u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize,
+        ),
+        v => return Err(format!("unsupported npy version {v}")),
+    };
+    if len > MAX_HEADER_BYTES || start + len > bytes.len() {
+        return Err(format!(
+            "npy header of {len} bytes does not fit (at most {MAX_HEADER_BYTES}, member of {} bytes)",
+            bytes.len()
+        ));
+    }
+    let mut depth = 0usize;
+    for &b in &bytes[start..start + len] {
+        match b {
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if depth > MAX_HEADER_DEPTH {
+            return Err("npy header nests too deeply".into());
+        }
+    }
+    let header = Header::from_reader(&mut &bytes[..]).map_err(|e| format!("npy header: {e}"))?;
+    let data = (bytes.len() - start - len) as u64;
+    let mut elements: u64 = 1;
+    for &d in &header.shape {
+        elements = elements.saturating_mul(d as u64);
+    }
+    if elements > data {
+        return Err(format!(
+            "npy header claims shape {:?} ({elements} elements) but the member holds {data} data bytes",
+            header.shape
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn npy(shape: &str, data: &[u8]) -> Vec<u8> {
+        let dict = format!("{{'descr': '<f8', 'fortran_order': False, 'shape': {shape}, }}");
+        let mut h = dict.into_bytes();
+        while (10 + h.len() + 1) % 64 != 0 {
+            h.push(b' ');
+        }
+        h.push(b'\n');
+        let mut out = b"\x93NUMPY\x01\x00".to_vec();
+        out.extend((h.len() as u16).to_le_bytes());
+        out.extend(h);
+        out.extend(data);
+        out
+    }
+
+    #[test]
+    fn header_claims_are_checked_against_the_data() {
+        let ok = npy("(2,)", &[0u8; 16]);
+        assert!(check_npy_header(&ok).is_ok());
+        // Regression: a header claiming 1e11 elements aborted on allocation.
+        let huge = npy("(100000000000,)", &[0u8; 16]);
+        let e = check_npy_header(&huge).unwrap_err();
+        assert!(
+            e.contains("100000000000 elements") && e.contains("16 data bytes"),
+            "{e}"
+        );
+        let overflow = npy("(4294967296, 4294967296, 4294967296)", &[0u8; 16]);
+        assert!(check_npy_header(&overflow).is_err());
+        let mut long = ok.clone();
+        long[8] = 0xff;
+        long[9] = 0xff;
+        assert!(check_npy_header(&long)
+            .unwrap_err()
+            .contains("does not fit"));
+        assert!(check_npy_header(b"\x93NUMPY").is_err());
+        assert!(check_npy_header(b"garbage-bytes").is_err());
+    }
+}
