@@ -50,7 +50,7 @@ pub fn parse_position_in(text: &str, origin: &str, scene: &Scene) -> Result<Vec3
 
 /// Parse positions CSV text.
 pub fn parse_positions_csv(text: &str, origin: &str) -> Result<Vec<Vec3>> {
-    parse_csv(text, origin, |l, o| parse_position(l, o))
+    parse_csv(text, origin, parse_position)
 }
 
 /// Parse positions CSV text, checking each position against `scene`.
