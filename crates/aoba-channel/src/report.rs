@@ -111,3 +111,106 @@ pub struct TraceReport {
     /// One record per position.
     pub positions: Vec<PositionRecord>,
 }
+
+/// Writes a [`TraceReport`] as the same pretty JSON that
+/// `serde_json::to_string_pretty` gives (plus a final newline), one record
+/// at a time, so a report of any size never sits in memory whole.
+pub struct ReportWriter<W: std::io::Write> {
+    out: W,
+    records: usize,
+}
+
+/// Write `text` (pretty JSON) with every line after the first indented.
+fn write_indented<W: std::io::Write>(out: &mut W, text: &str, indent: &str) -> std::io::Result<()> {
+    for (i, line) in text.split('\n').enumerate() {
+        if i > 0 {
+            out.write_all(b"\n")?;
+            out.write_all(indent.as_bytes())?;
+        }
+        out.write_all(line.as_bytes())?;
+    }
+    Ok(())
+}
+
+impl<W: std::io::Write> ReportWriter<W> {
+    /// Start the document, with the `generator` object when given.
+    pub fn new(mut out: W, generator: Option<&serde_json::Value>) -> std::io::Result<Self> {
+        out.write_all(b"{\n")?;
+        if let Some(g) = generator {
+            out.write_all(b"  \"generator\": ")?;
+            write_indented(&mut out, &serde_json::to_string_pretty(g)?, "  ")?;
+            out.write_all(b",\n")?;
+        }
+        out.write_all(b"  \"positions\": [")?;
+        Ok(Self { out, records: 0 })
+    }
+
+    /// Append one position.
+    pub fn record(&mut self, r: &PositionRecord) -> std::io::Result<()> {
+        self.out.write_all(if self.records == 0 {
+            b"\n    "
+        } else {
+            b",\n    "
+        })?;
+        write_indented(&mut self.out, &serde_json::to_string_pretty(r)?, "    ")?;
+        self.records += 1;
+        Ok(())
+    }
+
+    /// Close the document and hand back the writer.
+    pub fn finish(mut self) -> std::io::Result<W> {
+        if self.records > 0 {
+            self.out.write_all(b"\n  ")?;
+        }
+        self.out.write_all(b"]\n}\n")?;
+        Ok(self.out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(k: usize) -> PositionRecord {
+        PositionRecord {
+            position: [k as f64, 2.5, -1e-300],
+            paths: (0..k)
+                .map(|j| PathRecord {
+                    interactions: "R".repeat(j),
+                    objects: vec!["a \"quoted\"\nname".into(); j],
+                    delay_s: 1e-7 * j as f64,
+                    aod_az_deg: -3.0,
+                    aod_zen_deg: 90.0,
+                    aoa_az_deg: 1.0 / 3.0,
+                    aoa_zen_deg: 0.0,
+                    gain_re: 1e-5,
+                    gain_im: -2e-6,
+                    power_db: -99.5,
+                })
+                .collect(),
+            best_beam: (k % 2 == 0).then_some(k),
+            beam_gains: vec![0.5; k],
+        }
+    }
+
+    #[test]
+    fn streamed_json_is_byte_identical_to_serde_pretty() {
+        let generator =
+            serde_json::json!({"tool": "aoba", "beams": 64, "nested": {"a": [1, 2]}, "empty": {}});
+        for g in [None, Some(generator)] {
+            for n in [0, 1, 3] {
+                let report = TraceReport {
+                    generator: g.clone(),
+                    positions: (0..n).map(record).collect(),
+                };
+                let want = serde_json::to_string_pretty(&report).unwrap() + "\n";
+                let mut w = ReportWriter::new(Vec::new(), g.as_ref()).unwrap();
+                for r in &report.positions {
+                    w.record(r).unwrap();
+                }
+                let got = String::from_utf8(w.finish().unwrap()).unwrap();
+                assert_eq!(got, want, "generator {}, {n} records", g.is_some());
+            }
+        }
+    }
+}
