@@ -11,6 +11,7 @@
 
 pub mod error;
 pub mod generate;
+pub mod limits;
 pub mod mobility;
 pub mod npz;
 pub mod sample;

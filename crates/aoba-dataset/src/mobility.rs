@@ -6,6 +6,9 @@
 //! the grid.
 
 use crate::error::{DatasetError, Result};
+use crate::limits::{
+    check, check_count, check_trajectory, ACCEL_INTERVAL, ACCEL_STD, MAX_ATTEMPTS, MAX_FRACTION,
+};
 use aoba_channel::scene::UserGrid;
 use aoba_channel::Vec3;
 use rand::Rng;
@@ -123,7 +126,8 @@ impl Trajectory {
 }
 
 impl MobilityConfig {
-    /// Check the rows against the grid and the profile's numbers.
+    /// Check the rows against the grid and the profile's numbers against
+    /// [`crate::limits`].
     pub fn validate(&self, grid: &UserGrid) -> Result<()> {
         let rows_ok = |r: [u32; 2]| r[0] >= 1 && r[0] <= r[1] && r[1] <= grid.rows;
         if !rows_ok(self.start_rows) || !rows_ok(self.bound_rows) {
@@ -140,19 +144,24 @@ impl MobilityConfig {
                 "must lie inside bound_rows",
             ));
         }
+        check_count(
+            "mobility.max_attempts",
+            self.max_attempts as usize,
+            1,
+            MAX_ATTEMPTS as usize,
+        )?;
         match self.profile {
-            SpeedProfile::UniformAcceleration { max_fraction } if !(max_fraction >= 0.0) => Err(
-                DatasetError::config("profile.max_fraction", max_fraction, "must be >= 0"),
-            ),
+            SpeedProfile::UniformAcceleration { max_fraction } => {
+                check("profile.max_fraction", max_fraction, MAX_FRACTION)
+            }
+            SpeedProfile::Constant => Ok(()),
             SpeedProfile::RandomAcceleration {
                 std_mps2,
                 interval_s,
-            } if !(std_mps2 >= 0.0 && interval_s > 0.0) => Err(DatasetError::config(
-                "profile",
-                format!("std {std_mps2}, interval {interval_s}"),
-                "std must be >= 0 and interval > 0",
-            )),
-            _ => Ok(()),
+            } => {
+                check("profile.std_mps2", std_mps2, ACCEL_STD)?;
+                check("profile.interval_s", interval_s, ACCEL_INTERVAL)
+            }
         }
     }
 
@@ -164,7 +173,18 @@ impl MobilityConfig {
         duration_s: f64,
         rng: &mut R,
     ) -> Result<Trajectory> {
+        // Cheap, and it keeps direct callers (`aoba scene`) from panicking
+        // in the sampler on a negative or NaN speed.
+        check_trajectory(speed_mps, duration_s)?;
         let (xs, ys) = grid.region(self.start_rows[0], self.start_rows[1]);
+        let finite = xs.iter().chain(&ys).all(|v| v.is_finite());
+        if !(finite && xs[0] <= xs[1] && ys[0] <= ys[1]) {
+            return Err(DatasetError::config(
+                "user grid",
+                format!("x {xs:?}, y {ys:?}"),
+                "not a finite region (validate the scene first)",
+            ));
+        }
         let (xb, yb) = grid.region(self.bound_rows[0], self.bound_rows[1]);
         let inside = |p: Vec3| p.x >= xb[0] && p.x <= xb[1] && p.y >= yb[0] && p.y <= yb[1];
         for _ in 0..self.max_attempts {

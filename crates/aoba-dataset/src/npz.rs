@@ -19,8 +19,9 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::DatasetSpec;
+use aoba_channel::npz::NpzFile;
 use ndarray::{ArrayD, IxDyn};
-use ndarray_npy::{NpzReader, NpzWriter, ReadableElement, WritableElement};
+use ndarray_npy::{NpzWriter, ReadableElement, WritableElement};
 use std::fs::File;
 use std::path::Path;
 
@@ -135,14 +136,12 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
 }
 
 fn read<T: ReadableElement>(
-    r: &mut NpzReader<File>,
+    r: &mut NpzFile,
     path: &Path,
     name: &str,
     shape: &[usize],
 ) -> Result<Vec<T>> {
-    let a: ArrayD<T> = r
-        .by_name(name)
-        .map_err(|e| DatasetError::file(path, format!("array `{name}`: {e}")))?;
+    let a: ArrayD<T> = r.read(name)?;
     if a.shape() != shape {
         return Err(DatasetError::file(
             path,
@@ -155,26 +154,23 @@ fn read<T: ReadableElement>(
     Ok(a.into_iter().collect())
 }
 
-/// Read a data set written by [`write_npz`].
+/// Read a data set written by [`write_npz`]. Every member's claimed size is
+/// checked against the file before it is read ([`NpzFile`]), and the spec
+/// is validated, so a corrupt file is an error naming the file and member.
 pub fn read_npz(path: &Path) -> Result<Dataset> {
-    let f = File::open(path).map_err(|e| DatasetError::file(path, e))?;
-    let mut r =
-        NpzReader::new(f).map_err(|e| DatasetError::file(path, format!("not an npz file: {e}")))?;
-    let meta_bytes: ArrayD<u8> = r.by_name("spec_json").map_err(|e| {
-        DatasetError::file(
-            path,
-            format!("not an aoba data set (array `spec_json`: {e})"),
-        )
-    })?;
+    let mut r = NpzFile::open(path)?;
+    let meta_bytes: ArrayD<u8> = r
+        .read("spec_json")
+        .map_err(|e| DatasetError::file(path, format!("not an aoba data set ({e})")))?;
     let meta: serde_json::Value = serde_json::from_slice(meta_bytes.as_slice().unwrap_or(&[]))
         .map_err(|e| DatasetError::file(path, format!("spec_json: {e}")))?;
     let spec: DatasetSpec = serde_json::from_value(meta["spec"].clone())
         .map_err(|e| DatasetError::file(path, format!("spec_json.spec: {e}")))?;
+    spec.validate()
+        .map_err(|e| DatasetError::file(path, format!("spec_json.spec: {e}")))?;
     let source = meta["source"].as_str().unwrap_or("").to_string();
     let speed: Vec<f64> = {
-        let a: ArrayD<f64> = r
-            .by_name("speed_mps")
-            .map_err(|e| DatasetError::file(path, format!("array `speed_mps`: {e}")))?;
+        let a: ArrayD<f64> = r.read("speed_mps")?;
         a.into_iter().collect()
     };
     let n = speed.len();

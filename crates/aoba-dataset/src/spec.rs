@@ -4,6 +4,10 @@
 //! carries the settings that made it.
 
 use crate::error::{DatasetError, Result};
+use crate::limits::{
+    check, check_count, DURATION, ELEMENT_SPACING, MAX_CELLS, MAX_PERIODS, MAX_QUERIES, MAX_SPEEDS,
+    MAX_TRAJECTORIES, PERIOD, SPEED,
+};
 use crate::mobility::MobilityConfig;
 use aoba_channel::{CodebookKind, NoiseModel};
 use serde::{Deserialize, Serialize};
@@ -151,71 +155,51 @@ impl DatasetSpec {
         self.periods as f64 * self.period_s
     }
 
-    /// Check every field.
+    /// Check every field against [`crate::limits`]; the error names the
+    /// field, the value and the allowed range.
     pub fn validate(&self) -> Result<()> {
-        if self.trajectories == 0 {
-            return Err(DatasetError::config(
-                "trajectories",
-                self.trajectories,
-                "must be positive",
-            ));
-        }
-        if self.periods == 0 {
-            return Err(DatasetError::config(
-                "periods",
-                self.periods,
-                "must be positive",
-            ));
-        }
-        if !(self.period_s > 0.0 && self.period_s.is_finite()) {
-            return Err(DatasetError::config(
-                "period_s",
-                self.period_s,
-                "must be positive",
-            ));
-        }
-        if self.speeds_mps.is_empty()
-            || self
-                .speeds_mps
-                .iter()
-                .any(|v| !(v.is_finite() && *v >= 0.0))
-        {
-            return Err(DatasetError::config(
-                "speeds_mps",
-                format!("{:?}", self.speeds_mps),
-                "need one or more speeds >= 0",
-            ));
+        check_count("trajectories", self.trajectories, 1, MAX_TRAJECTORIES)?;
+        check_count("periods", self.periods, 1, MAX_PERIODS)?;
+        check("period_s", self.period_s, PERIOD)?;
+        check("duration (periods x period_s)", self.duration_s(), DURATION)?;
+        check_count("speeds_mps (count)", self.speeds_mps.len(), 1, MAX_SPEEDS)?;
+        for (i, &v) in self.speeds_mps.iter().enumerate() {
+            check(&format!("speeds_mps[{i}]"), v, SPEED)?;
         }
         match &self.queries {
-            QueryInstants::RandomSorted { count } if *count == 0 => {
-                return Err(DatasetError::config(
-                    "queries.count",
-                    count,
-                    "must be positive",
-                ))
+            QueryInstants::RandomSorted { count } => {
+                check_count("queries.count", *count, 1, MAX_QUERIES)?
             }
-            QueryInstants::Fixed { taus }
-                if taus.is_empty()
-                    || taus.iter().any(|t| !(*t > 0.0 && *t < 1.0))
-                    || taus.windows(2).any(|w| w[1] <= w[0]) =>
-            {
-                return Err(DatasetError::config(
-                    "queries.taus",
-                    format!("{taus:?}"),
-                    "need increasing offsets in (0, 1)",
-                ));
+            QueryInstants::Fixed { taus } => {
+                check_count("queries.taus (count)", taus.len(), 1, MAX_QUERIES)?;
+                if taus.iter().any(|t| !(*t > 0.0 && *t < 1.0))
+                    || taus.windows(2).any(|w| w[1] <= w[0])
+                {
+                    return Err(DatasetError::config(
+                        "queries.taus",
+                        format!("{taus:?}"),
+                        "need increasing offsets in (0, 1)",
+                    ));
+                }
             }
-            _ => {}
         }
-        if self.beams == 0 || self.elements == 0 {
+        check_count("beams", self.beams, 1, u16::MAX as usize)?;
+        check_count("elements", self.elements, 1, u16::MAX as usize)?;
+        check(
+            "spacing_wavelengths",
+            self.spacing_wavelengths,
+            ELEMENT_SPACING,
+        )?;
+        let cells = self.trajectories as u128
+            * self.periods as u128
+            * self.instants_per_period() as u128
+            * self.beams as u128;
+        if cells > MAX_CELLS {
             return Err(DatasetError::config(
-                "beams/elements",
-                format!("{}/{}", self.beams, self.elements),
-                "must be positive",
+                "trajectories x periods x instants x beams",
+                cells,
+                format!("at most {MAX_CELLS} beam gains in one set"),
             ));
-        }
-        if self.beams > u16::MAX as usize {
-            return Err(DatasetError::config("beams", self.beams, "at most 65535"));
         }
         self.noise.validate()?;
         Ok(())
