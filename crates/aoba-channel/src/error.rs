@@ -6,12 +6,13 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum ChannelError {
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error. Shown in the message and so deliberately
+        /// not chained as `source`, or `{:#}` would print it twice.
+        error: std::io::Error,
     },
     /// A scene description is malformed or inconsistent.
     #[error("scene {origin}: {field}: {message}")]

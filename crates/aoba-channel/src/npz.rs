@@ -41,15 +41,15 @@ fn format_err(path: &Path, member: Option<&str>, message: impl Into<String>) -> 
 impl NpzFile {
     /// Open `path` and read the zip directory.
     pub fn open(path: &Path) -> Result<Self> {
-        let f = File::open(path).map_err(|source| ChannelError::Io {
+        let f = File::open(path).map_err(|error| ChannelError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         let file_len = f
             .metadata()
-            .map_err(|source| ChannelError::Io {
+            .map_err(|error| ChannelError::Io {
                 path: path.to_path_buf(),
-                source,
+                error,
             })?
             .len();
         let zip = zip::ZipArchive::new(f)

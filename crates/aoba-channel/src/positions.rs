@@ -84,9 +84,9 @@ fn parse_csv(
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| ChannelError::Io {
+    std::fs::read_to_string(path).map_err(|error| ChannelError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })
 }
 
@@ -117,6 +117,19 @@ mod tests {
             .to_string();
         assert!(e.contains("`abc` is not a number"), "{e}");
         assert!(parse_positions_csv("\n", "f.csv").is_err());
+    }
+
+    #[test]
+    fn io_errors_state_their_cause_once() {
+        // Regression: "stream did not contain valid UTF-8: stream did not
+        // contain valid UTF-8" (the cause was both in the message and chained).
+        let p = std::env::temp_dir().join(format!("aoba-utf8-{}.csv", std::process::id()));
+        std::fs::write(&p, b"1,2,3\n\xff\xfe\n").unwrap();
+        let e = read_positions_csv(&p).unwrap_err();
+        let text = e.to_string();
+        assert_eq!(text.matches("valid UTF-8").count(), 1, "{text}");
+        assert!(text.contains("aoba-utf8-"), "{text}");
+        assert!(std::error::Error::source(&e).is_none());
     }
 
     #[test]

@@ -155,9 +155,9 @@ impl Scene {
 
     /// Load and validate a scene TOML file.
     pub fn from_file(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|source| ChannelError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| ChannelError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Scene::from_toml_str(&text, &path.display().to_string())
     }
