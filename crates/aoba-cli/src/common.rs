@@ -1,8 +1,11 @@
-//! Helpers shared by the subcommands: scene loading, position parsing,
-//! and the atomic file writes of `aoba-experiments`.
+//! Helpers shared by the subcommands: scene loading, position parsing
+//! (checked against the scene), the atomic file writes of
+//! `aoba-experiments`, and streamed atomic output.
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use aoba_channel::{positions, Scene, Vec3};
+use std::io::{BufWriter, Write};
+use std::path::Path;
 use std::sync::Arc;
 
 /// Load a preset or a scene file.
@@ -10,9 +13,45 @@ pub fn load_scene(name_or_path: &str) -> Result<Arc<Scene>> {
     Ok(Arc::new(Scene::load(name_or_path)?))
 }
 
-/// Parse a `--at x,y,z` value.
-pub fn parse_at(s: &str) -> Result<Vec3> {
-    Ok(positions::parse_position(s, "--at")?)
+/// Parse the `x,y,z` value of option `flag` (`--at`) and check it is a
+/// usable position in `scene` (finite, near the scene, above the ground,
+/// outside the buildings).
+pub fn parse_at(flag: &str, s: &str, scene: &Scene) -> Result<Vec3> {
+    Ok(positions::parse_position_in(s, flag, scene)?)
+}
+
+/// Write to `out` (atomically: a temporary sibling renamed when `write`
+/// succeeds, removed when it fails) or, without `out`, to stdout; `write`
+/// streams into a buffered writer, so nothing needs to fit in memory.
+pub fn write_streamed(
+    out: Option<&Path>,
+    write: impl FnOnce(&mut dyn Write) -> Result<()>,
+) -> Result<()> {
+    let Some(path) = out else {
+        let mut w = BufWriter::new(std::io::stdout().lock());
+        write(&mut w)?;
+        return w.flush().context("writing to stdout");
+    };
+    let tmp = temp_sibling(path);
+    let result = (|| {
+        let file =
+            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        let mut w = BufWriter::new(file);
+        write(&mut w)?;
+        let file = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        file.sync_all()
+            .with_context(|| format!("writing {}", tmp.display()))
+    })();
+    match result {
+        Ok(()) => commit(&tmp, path),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
 }
 
 pub use aoba_experiments::output::{commit, temp_sibling, write_atomic};

@@ -179,18 +179,41 @@ where
     Ok(())
 }
 
-/// Pixel size of the picture for a scene (keeps metres square).
-pub fn picture_size(scene: &Scene, width: u32) -> (u32, u32) {
+/// Narrowest and widest picture (pixels).
+pub const WIDTH_RANGE: (u32, u32) = (300, 10_000);
+/// Tallest picture (pixels).
+pub const MAX_HEIGHT: u32 = 20_000;
+
+/// Pixel size of the picture for a scene (keeps metres square); an error
+/// when the width is out of [`WIDTH_RANGE`] or the scene's aspect ratio
+/// would make it taller than [`MAX_HEIGHT`].
+pub fn picture_size(scene: &Scene, width: u32) -> Result<(u32, u32)> {
+    if !(WIDTH_RANGE.0..=WIDTH_RANGE.1).contains(&width) {
+        return Err(anyhow!(
+            "--width {width}: must be in {}..={}",
+            WIDTH_RANGE.0,
+            WIDTH_RANGE.1
+        ));
+    }
     let g = &scene.ground;
     let aspect = (g.y[1] - g.y[0]) / (g.x[1] - g.x[0]);
     let plot_w = width.saturating_sub(120 + 80) as f64;
-    (width, (plot_w * aspect) as u32 + 100)
+    let height = plot_w * aspect + 100.0;
+    if !(height.is_finite() && height <= MAX_HEIGHT as f64) {
+        return Err(anyhow!(
+            "scene `{}`: its ground ({} x {} m) would make a picture {width} pixels wide and {height:.0} tall; at most {MAX_HEIGHT} (try a smaller --width)",
+            scene.name,
+            g.x[1] - g.x[0],
+            g.y[1] - g.y[0]
+        ));
+    }
+    Ok((width, height as u32))
 }
 
 /// Draw the scene to `png` and `svg`.
 pub fn render(scene: &Scene, ov: &Overlay, png: &Path, svg: &Path, width: u32) -> Result<()> {
     ensure_font();
-    let size = picture_size(scene, width);
+    let size = picture_size(scene, width)?;
     let (png_tmp, svg_tmp) = (temp_sibling(png), temp_sibling(svg));
     draw(
         BitMapBackend::new(&png_tmp, size).into_drawing_area(),

@@ -45,10 +45,9 @@ fn gather<T: Clone>(d: &Dataset, f: impl Fn(&TrajectorySample) -> &[T]) -> Vec<T
         .collect()
 }
 
-/// Write `d` to `path` (compressed with deflate when `compress`).
+/// Write `d` to `path` (compressed with deflate when `compress`), through
+/// a temporary sibling that is renamed on success and removed on failure.
 pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
-    let n = d.samples.len();
-    let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
     let dir = path
         .parent()
         .filter(|x| !x.as_os_str().is_empty())
@@ -61,7 +60,22 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
             .unwrap_or("set.npz"),
         std::process::id()
     ));
-    let file = File::create(&tmp).map_err(|e| DatasetError::file(&tmp, e))?;
+    let result = write_members(d, &tmp, compress).and_then(|()| {
+        std::fs::rename(&tmp, path)
+            .map_err(|e| DatasetError::file(path, format!("renaming {}: {e}", tmp.display())))
+    });
+    if result.is_err() {
+        // Never leave a partial temporary file behind.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Write every array of `d` to the temporary file `tmp`, synced.
+fn write_members(d: &Dataset, tmp: &Path, compress: bool) -> Result<()> {
+    let n = d.samples.len();
+    let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
+    let file = File::create(tmp).map_err(|e| DatasetError::file(tmp, e))?;
     let mut w = if compress {
         NpzWriter::new_compressed(file)
     } else {
@@ -72,67 +86,65 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
         .iter()
         .flat_map(|s| s.positions.iter().flat_map(|x| x.iter().copied()))
         .collect();
-    add(&mut w, &tmp, "positions", &[n, p, i, 3], pos)?;
+    add(&mut w, tmp, "positions", &[n, p, i, 3], pos)?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "times_s",
         &[n, p, i],
         gather(d, |s| &s.times_s),
     )?;
-    add(&mut w, &tmp, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
+    add(&mut w, tmp, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
     let best: Vec<i64> = gather(d, |s| &s.best_beam)
         .into_iter()
         .map(i64::from)
         .collect();
-    add(&mut w, &tmp, "best_beam", &[n, p, i], best)?;
+    add(&mut w, tmp, "best_beam", &[n, p, i], best)?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "beam_gains",
         &[n, p, i, q],
         gather(d, |s| &s.beam_gains),
     )?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "num_paths",
         &[n, p, i],
         gather(d, |s| &s.num_paths),
     )?;
-    add(&mut w, &tmp, "los", &[n, p, i], gather(d, |s| &s.los))?;
+    add(&mut w, tmp, "los", &[n, p, i], gather(d, |s| &s.los))?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "pilots_re",
         &[n, p, q],
         gather(d, |s| &s.pilots_re),
     )?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "pilots_im",
         &[n, p, q],
         gather(d, |s| &s.pilots_im),
     )?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "noise_variance",
         &[n, p],
         gather(d, |s| &s.noise_variance),
     )?;
     let per = |f: fn(&TrajectorySample) -> f64| d.samples.iter().map(f).collect::<Vec<f64>>();
-    add(&mut w, &tmp, "speed_mps", &[n], per(|s| s.speed_mps))?;
-    add(&mut w, &tmp, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
-    add(&mut w, &tmp, "heading_rad", &[n], per(|s| s.heading_rad))?;
+    add(&mut w, tmp, "speed_mps", &[n], per(|s| s.speed_mps))?;
+    add(&mut w, tmp, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
+    add(&mut w, tmp, "heading_rad", &[n], per(|s| s.heading_rad))?;
     let meta = serde_json::json!({ "spec": d.spec, "source": d.source, "format": 1 });
     let bytes = serde_json::to_vec(&meta).expect("spec serialises");
-    add(&mut w, &tmp, "spec_json", &[bytes.len()], bytes)?;
-    let f = w.finish().map_err(|e| DatasetError::file(&tmp, e))?;
-    f.sync_all().map_err(|e| DatasetError::file(&tmp, e))?;
-    std::fs::rename(&tmp, path)
-        .map_err(|e| DatasetError::file(path, format!("renaming {}: {e}", tmp.display())))
+    add(&mut w, tmp, "spec_json", &[bytes.len()], bytes)?;
+    let f = w.finish().map_err(|e| DatasetError::file(tmp, e))?;
+    f.sync_all().map_err(|e| DatasetError::file(tmp, e))
 }
 
 fn read<T: ReadableElement>(

@@ -219,6 +219,24 @@ fn npy_bytes(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
     out
 }
 
+#[test]
+fn a_failed_write_leaves_no_temporary_file() {
+    let dir = scratch("tmp-left");
+    let ok = dir.join("ok.npz");
+    tiny_set(&ok);
+    let d = read_npz(&ok).unwrap();
+    // The target is a non-empty folder: the final rename fails.
+    let target = dir.join("set.npz");
+    std::fs::create_dir_all(target.join("inside")).unwrap();
+    assert!(write_npz(&d, &target, false).is_err());
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
 fn config(cases: u32) -> Config {
     Config {
         cases,

@@ -14,6 +14,11 @@ use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use std::time::Instant;
 
+/// Most positions of `aoba bench trace`.
+const MAX_BENCH_POSITIONS: usize = 10_000_000;
+/// Most repetitions of `aoba bench trace`.
+const MAX_REPEATS: usize = 1000;
+
 /// Arguments of `aoba bench`.
 #[derive(Args)]
 pub struct BenchArgs {
@@ -34,7 +39,7 @@ enum BenchWhat {
         /// Reflection order.
         #[arg(long, default_value_t = 3)]
         max_order: usize,
-        /// Number of random positions (rows 100..900 of the user grid).
+        /// Number of random positions (rows 100..900 of the user grid; 1..=10000000).
         #[arg(long, default_value_t = 20000)]
         positions: usize,
         /// Repetitions of the timed pass (the median is reported).
@@ -133,7 +138,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
             positions,
             repeats,
             seed,
-        } => bench_trace(&scenario, bs, max_order, positions, repeats.max(1), seed),
+        } => {
+            if !(1..=MAX_BENCH_POSITIONS).contains(&positions) {
+                bail!("--positions {positions}: must be in 1..={MAX_BENCH_POSITIONS}");
+            }
+            if repeats > MAX_REPEATS {
+                bail!("--repeats {repeats}: at most {MAX_REPEATS}");
+            }
+            bench_trace(&scenario, bs, max_order, positions, repeats.max(1), seed)
+        }
         BenchWhat::Dataset {
             source,
             trajectories,

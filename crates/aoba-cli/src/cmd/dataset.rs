@@ -80,8 +80,13 @@ pub struct DatasetArgs {
     /// Kind of set.
     #[arg(long, default_value = "train")]
     kind: DatasetKind,
-    /// Speed(s) in m/s, comma separated; trajectory i uses speed i mod count.
-    #[arg(long, value_delimiter = ',', default_value = "10")]
+    /// Speed(s) in m/s (0..=1000), comma separated; trajectory i uses speed i mod count.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "10",
+        allow_hyphen_values = true
+    )]
     speed: Vec<f64>,
     /// Number of trajectories [default: the paper's for the kind].
     #[arg(long)]
@@ -120,7 +125,9 @@ pub struct DatasetArgs {
 
 /// Build the spec from the arguments.
 fn spec_of(a: &DatasetArgs) -> DatasetSpec {
-    let mut spec = DatasetSpec::new(a.kind, a.speed[0], a.seed);
+    // An empty list is caught by the spec's validation.
+    let first_speed = a.speed.first().copied().unwrap_or(f64::NAN);
+    let mut spec = DatasetSpec::new(a.kind, first_speed, a.seed);
     spec.speeds_mps = a.speed.clone();
     if let Some(n) = a.trajectories {
         spec.trajectories = n;
@@ -133,7 +140,7 @@ fn spec_of(a: &DatasetArgs) -> DatasetSpec {
         Profile::Authors => SpeedProfile::default(),
         Profile::Constant => SpeedProfile::Constant,
         Profile::Random => SpeedProfile::RandomAcceleration {
-            std_mps2: 0.2 * a.speed[0],
+            std_mps2: 0.2 * first_speed,
             interval_s: 0.1,
         },
     };
@@ -154,10 +161,12 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     if a.out.extension().and_then(|e| e.to_str()) != Some("npz") {
         bail!("--out {}: the file name must end in .npz", a.out.display());
     }
-    let (source, grid) = a.source.build()?;
     let spec = spec_of(&a);
+    // Settings first: building the source (the tracer) takes a while.
+    spec.validate()?;
+    let (source, grid) = a.source.build()?;
     let n = spec.trajectories;
-    let gen = DatasetGenerator::new(spec, source, grid)?;
+    let gen = DatasetGenerator::new(spec, source.clone(), grid)?;
     let bar = ProgressBar::new(n as u64);
     bar.set_style(
         ProgressStyle::with_template(
@@ -170,6 +179,9 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     let t0 = std::time::Instant::now();
     let d = gen.generate(&|done| bar.set_position(done as u64))?;
     bar.finish_and_clear();
+    for w in source.warnings() {
+        eprintln!("warning: {w}");
+    }
     let secs = t0.elapsed().as_secs_f64();
     write_npz(&d, &a.out, a.compress)?;
     println!(

@@ -2,12 +2,16 @@
 
 use crate::common::{load_scene, parse_at};
 use crate::scene_plot::{render, Overlay};
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use aoba_channel::{TraceConfig, Tracer};
+use aoba_dataset::limits::check_trajectory;
 use aoba_dataset::MobilityConfig;
 use clap::Args;
 use rand::SeedableRng;
 use std::path::PathBuf;
+
+/// Most example trajectories `aoba scene` draws.
+const MAX_TRAJECTORIES: usize = 10_000;
 
 /// Arguments of `aoba scene`.
 #[derive(Args)]
@@ -30,19 +34,19 @@ pub struct SceneArgs {
     /// Mark user-grid rows FIRST..LAST as the active region.
     #[arg(long, num_args = 2, value_names = ["FIRST", "LAST"], default_values_t = [100, 900])]
     rows: Vec<u32>,
-    /// Draw this many example trajectories (the authors' mobility model).
+    /// Draw this many example trajectories (the authors' mobility model; at most 10000).
     #[arg(long, default_value_t = 0)]
     trajectories: usize,
-    /// Speed of the example trajectories (m/s).
-    #[arg(long, default_value_t = 20.0)]
+    /// Speed of the example trajectories (m/s, 0..=1000).
+    #[arg(long, default_value_t = 20.0, allow_hyphen_values = true)]
     speed: f64,
-    /// Duration of the example trajectories (s).
-    #[arg(long, default_value_t = 4.0)]
+    /// Duration of the example trajectories (s, up to 3600).
+    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true)]
     duration: f64,
     /// Seed of the example trajectories.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Picture width in pixels.
+    /// Picture width in pixels (300..=10000).
     #[arg(long, default_value_t = 900)]
     width: u32,
     /// Print the scene as TOML (the schema scene files use) and exit.
@@ -58,9 +62,26 @@ pub fn run(a: SceneArgs) -> Result<()> {
         return Ok(());
     }
     scene.base_station(a.bs)?;
+    if a.rows[0] == 0 || a.rows[0] > a.rows[1] {
+        bail!(
+            "--rows {} {}: need 1 <= FIRST <= LAST",
+            a.rows[0],
+            a.rows[1]
+        );
+    }
+    if a.trajectories > MAX_TRAJECTORIES {
+        bail!(
+            "--trajectories {}: at most {MAX_TRAJECTORIES} in a picture",
+            a.trajectories
+        );
+    }
+    if a.trajectories > 0 {
+        check_trajectory(a.speed, a.duration)
+            .map_err(|e| anyhow::anyhow!("--speed / --duration: {e}"))?;
+    }
     let paths = match &a.paths_to {
         Some(s) => {
-            let p = parse_at(s)?;
+            let p = parse_at("--paths-to", s, &scene)?;
             let cfg = TraceConfig {
                 max_order: a.max_order,
                 max_paths: 1000,
@@ -101,7 +122,11 @@ pub fn run(a: SceneArgs) -> Result<()> {
         highlight_bs: Some(a.bs),
         paths: &paths,
         trajectories: &trajectories,
-        active_rows: Some((a.rows[0], a.rows[1])),
+        // Rows beyond a small grid are clamped to its last row.
+        active_rows: scene
+            .user_grid
+            .as_ref()
+            .map(|g| (a.rows[0].min(g.rows), a.rows[1].min(g.rows))),
     };
     render(&scene, &ov, &png, &svg, a.width)?;
 
@@ -117,10 +142,14 @@ pub fn run(a: SceneArgs) -> Result<()> {
         .fold((f64::INFINITY, 0.0f64), |(lo, hi), b| {
             (lo.min(b.height), hi.max(b.height))
         });
-    println!(
-        "  buildings: {} (height {hmin:.0}..{hmax:.0} m)",
-        scene.buildings.len()
-    );
+    if scene.buildings.is_empty() {
+        println!("  buildings: none");
+    } else {
+        println!(
+            "  buildings: {} (height {hmin:.0}..{hmax:.0} m)",
+            scene.buildings.len()
+        );
+    }
     for bs in &scene.base_stations {
         let p = bs.position;
         println!("  BS{:<3} ({:.1}, {:.1}, {:.1})", bs.id, p[0], p[1], p[2]);
