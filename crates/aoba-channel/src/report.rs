@@ -188,7 +188,7 @@ mod tests {
                     power_db: -99.5,
                 })
                 .collect(),
-            best_beam: (k % 2 == 0).then_some(k),
+            best_beam: k.is_multiple_of(2).then_some(k),
             beam_gains: vec![0.5; k],
         }
     }
