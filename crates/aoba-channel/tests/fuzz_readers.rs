@@ -189,6 +189,32 @@ fn scene_text() -> impl Strategy<Value = String> {
         })
 }
 
+/// o1's TOML with one or more `[user_grid]` or base-station values replaced:
+/// the fields that drive the mobility sampler and the tracer.
+fn grid_text() -> impl Strategy<Value = String> {
+    let keys = prop::sample::select(vec![
+        "first_row_y",
+        "first_column_x",
+        "spacing",
+        "rows",
+        "columns",
+        "height",
+    ]);
+    prop::collection::vec((keys, number_text()), 1..3).prop_map(|edits| {
+        let (head, tail) = O1.split_once("[user_grid]").unwrap();
+        let mut tail = tail.to_string();
+        for (k, v) in edits {
+            let line = tail
+                .lines()
+                .find(|l| l.starts_with(&format!("{k} =")))
+                .unwrap()
+                .to_string();
+            tail = tail.replace(&line, &format!("{k} = {v}"));
+        }
+        format!("{head}[user_grid]{tail}")
+    })
+}
+
 /// An npy member: a header of some dtype and shape (often absurd) over a
 /// few data bytes, then a few bytes changed.
 fn npy_member() -> impl Strategy<Value = Vec<u8>> {
@@ -298,7 +324,7 @@ proptest! {
     #![proptest_config(config(256))]
 
     #[test]
-    fn scene_toml_never_panics(text in scene_text()) {
+    fn scene_toml_never_panics(text in prop_oneof![scene_text(), grid_text()]) {
         let mut result = None;
         let big = largest_allocation(|| result = Some(Scene::from_toml_str(&text, "fuzz.toml")));
         prop_assert!(big <= justified(text.len()));
@@ -311,6 +337,11 @@ proptest! {
                 let (xr, yr) = g.region(1, g.rows);
                 prop_assert!(xr.iter().chain(&yr).all(|v| v.is_finite()));
                 prop_assert!(g.spacing > 0.0 && g.spacing.is_finite());
+                // Every user stands on the ground, above it.
+                let gr = &s.ground;
+                prop_assert!(xr[0] >= gr.x[0] - 1e-6 && xr[1] <= gr.x[1] + 1e-6);
+                prop_assert!(yr[0] >= gr.y[0] - 1e-6 && yr[1] <= gr.y[1] + 1e-6);
+                prop_assert!(g.height > gr.z);
             }
         }
     }
