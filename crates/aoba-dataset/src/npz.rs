@@ -19,8 +19,9 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::DatasetSpec;
+use aoba_channel::npz::NpzFile;
 use ndarray::{ArrayD, IxDyn};
-use ndarray_npy::{NpzReader, NpzWriter, ReadableElement, WritableElement};
+use ndarray_npy::{NpzWriter, ReadableElement, WritableElement};
 use std::fs::File;
 use std::path::Path;
 
@@ -44,10 +45,9 @@ fn gather<T: Clone>(d: &Dataset, f: impl Fn(&TrajectorySample) -> &[T]) -> Vec<T
         .collect()
 }
 
-/// Write `d` to `path` (compressed with deflate when `compress`).
+/// Write `d` to `path` (compressed with deflate when `compress`), through
+/// a temporary sibling that is renamed on success and removed on failure.
 pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
-    let n = d.samples.len();
-    let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
     let dir = path
         .parent()
         .filter(|x| !x.as_os_str().is_empty())
@@ -60,7 +60,22 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
             .unwrap_or("set.npz"),
         std::process::id()
     ));
-    let file = File::create(&tmp).map_err(|e| DatasetError::file(&tmp, e))?;
+    let result = write_members(d, &tmp, compress).and_then(|()| {
+        std::fs::rename(&tmp, path)
+            .map_err(|e| DatasetError::file(path, format!("renaming {}: {e}", tmp.display())))
+    });
+    if result.is_err() {
+        // Never leave a partial temporary file behind.
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Write every array of `d` to the temporary file `tmp`, synced.
+fn write_members(d: &Dataset, tmp: &Path, compress: bool) -> Result<()> {
+    let n = d.samples.len();
+    let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
+    let file = File::create(tmp).map_err(|e| DatasetError::file(tmp, e))?;
     let mut w = if compress {
         NpzWriter::new_compressed(file)
     } else {
@@ -71,78 +86,74 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
         .iter()
         .flat_map(|s| s.positions.iter().flat_map(|x| x.iter().copied()))
         .collect();
-    add(&mut w, &tmp, "positions", &[n, p, i, 3], pos)?;
+    add(&mut w, tmp, "positions", &[n, p, i, 3], pos)?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "times_s",
         &[n, p, i],
         gather(d, |s| &s.times_s),
     )?;
-    add(&mut w, &tmp, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
+    add(&mut w, tmp, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
     let best: Vec<i64> = gather(d, |s| &s.best_beam)
         .into_iter()
         .map(i64::from)
         .collect();
-    add(&mut w, &tmp, "best_beam", &[n, p, i], best)?;
+    add(&mut w, tmp, "best_beam", &[n, p, i], best)?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "beam_gains",
         &[n, p, i, q],
         gather(d, |s| &s.beam_gains),
     )?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "num_paths",
         &[n, p, i],
         gather(d, |s| &s.num_paths),
     )?;
-    add(&mut w, &tmp, "los", &[n, p, i], gather(d, |s| &s.los))?;
+    add(&mut w, tmp, "los", &[n, p, i], gather(d, |s| &s.los))?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "pilots_re",
         &[n, p, q],
         gather(d, |s| &s.pilots_re),
     )?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "pilots_im",
         &[n, p, q],
         gather(d, |s| &s.pilots_im),
     )?;
     add(
         &mut w,
-        &tmp,
+        tmp,
         "noise_variance",
         &[n, p],
         gather(d, |s| &s.noise_variance),
     )?;
     let per = |f: fn(&TrajectorySample) -> f64| d.samples.iter().map(f).collect::<Vec<f64>>();
-    add(&mut w, &tmp, "speed_mps", &[n], per(|s| s.speed_mps))?;
-    add(&mut w, &tmp, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
-    add(&mut w, &tmp, "heading_rad", &[n], per(|s| s.heading_rad))?;
+    add(&mut w, tmp, "speed_mps", &[n], per(|s| s.speed_mps))?;
+    add(&mut w, tmp, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
+    add(&mut w, tmp, "heading_rad", &[n], per(|s| s.heading_rad))?;
     let meta = serde_json::json!({ "spec": d.spec, "source": d.source, "format": 1 });
     let bytes = serde_json::to_vec(&meta).expect("spec serialises");
-    add(&mut w, &tmp, "spec_json", &[bytes.len()], bytes)?;
-    let f = w.finish().map_err(|e| DatasetError::file(&tmp, e))?;
-    f.sync_all().map_err(|e| DatasetError::file(&tmp, e))?;
-    std::fs::rename(&tmp, path)
-        .map_err(|e| DatasetError::file(path, format!("renaming {}: {e}", tmp.display())))
+    add(&mut w, tmp, "spec_json", &[bytes.len()], bytes)?;
+    let f = w.finish().map_err(|e| DatasetError::file(tmp, e))?;
+    f.sync_all().map_err(|e| DatasetError::file(tmp, e))
 }
 
 fn read<T: ReadableElement>(
-    r: &mut NpzReader<File>,
+    r: &mut NpzFile,
     path: &Path,
     name: &str,
     shape: &[usize],
 ) -> Result<Vec<T>> {
-    let a: ArrayD<T> = r
-        .by_name(name)
-        .map_err(|e| DatasetError::file(path, format!("array `{name}`: {e}")))?;
+    let a: ArrayD<T> = r.read(name)?;
     if a.shape() != shape {
         return Err(DatasetError::file(
             path,
@@ -155,26 +166,23 @@ fn read<T: ReadableElement>(
     Ok(a.into_iter().collect())
 }
 
-/// Read a data set written by [`write_npz`].
+/// Read a data set written by [`write_npz`]. Every member's claimed size is
+/// checked against the file before it is read ([`NpzFile`]), and the spec
+/// is validated, so a corrupt file is an error naming the file and member.
 pub fn read_npz(path: &Path) -> Result<Dataset> {
-    let f = File::open(path).map_err(|e| DatasetError::file(path, e))?;
-    let mut r =
-        NpzReader::new(f).map_err(|e| DatasetError::file(path, format!("not an npz file: {e}")))?;
-    let meta_bytes: ArrayD<u8> = r.by_name("spec_json").map_err(|e| {
-        DatasetError::file(
-            path,
-            format!("not an aoba data set (array `spec_json`: {e})"),
-        )
-    })?;
+    let mut r = NpzFile::open(path)?;
+    let meta_bytes: ArrayD<u8> = r
+        .read("spec_json")
+        .map_err(|e| DatasetError::file(path, format!("not an aoba data set ({e})")))?;
     let meta: serde_json::Value = serde_json::from_slice(meta_bytes.as_slice().unwrap_or(&[]))
         .map_err(|e| DatasetError::file(path, format!("spec_json: {e}")))?;
     let spec: DatasetSpec = serde_json::from_value(meta["spec"].clone())
         .map_err(|e| DatasetError::file(path, format!("spec_json.spec: {e}")))?;
+    spec.validate()
+        .map_err(|e| DatasetError::file(path, format!("spec_json.spec: {e}")))?;
     let source = meta["source"].as_str().unwrap_or("").to_string();
     let speed: Vec<f64> = {
-        let a: ArrayD<f64> = r
-            .by_name("speed_mps")
-            .map_err(|e| DatasetError::file(path, format!("array `speed_mps`: {e}")))?;
+        let a: ArrayD<f64> = r.read("speed_mps")?;
         a.into_iter().collect()
     };
     let n = speed.len();
