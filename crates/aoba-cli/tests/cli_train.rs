@@ -137,6 +137,22 @@ fn train_resume_refuse_and_predict() {
     let (a, b) = (beams(&csv), beams(&csv_burn));
     let same = a.iter().zip(&b).filter(|(x, y)| x == y).count();
     assert!(same + 2 >= a.len(), "{same} of {} rows agree", a.len());
+
+    // The model folder's protocol.json names the recipe; without it, a clear error.
+    let protocol = std::fs::read_to_string(model.join("protocol.json")).unwrap();
+    assert!(
+        protocol.contains("\"recipe\"") && protocol.contains("\"view\""),
+        "{protocol}"
+    );
+    let bare = root.join("bare");
+    std::fs::create_dir_all(&bare).unwrap();
+    for f in ["config.json", "weights.bpk"] {
+        std::fs::copy(model.join(f), bare.join(f)).unwrap();
+    }
+    fail(
+        &["predict", "--model", s(&bare), "--dataset", s(&test)],
+        "protocol.json: missing",
+    );
     std::fs::remove_dir_all(&root).unwrap();
 }
 
@@ -199,4 +215,56 @@ fn unknown_or_unbuilt_device_is_a_clear_error() {
         !out.exists(),
         "nothing is written before the device is known"
     );
+}
+
+/// The mean normalised gain `aoba predict` prints.
+fn printed_gain(out: &str) -> f64 {
+    let i = out.find("gain ").expect("a gain") + 5;
+    out[i..].split(',').next().unwrap().trim().parse().unwrap()
+}
+
+#[test]
+fn baselines_through_predict() {
+    let root = dir("baselines");
+    std::fs::create_dir_all(&root).unwrap();
+    let test = root.join("test.npz");
+    ok(&[
+        "dataset",
+        "--kind",
+        "test",
+        "--speed",
+        "20",
+        "--trajectories",
+        "3",
+        "--out",
+        s(&test),
+    ]);
+    let gain = |baseline: &str, every: &str| {
+        let (out, _) = ok(&[
+            "predict",
+            "--baseline",
+            baseline,
+            "--dataset",
+            s(&test),
+            "--scan-every",
+            every,
+        ]);
+        (printed_gain(&out), out)
+    };
+    // Scanning every period, the window oracle is the oracle.
+    let (g, out) = gain("window-oracle", "1");
+    assert!((g - 1.0).abs() < 1e-9, "{out}");
+    assert!(out.contains("overhead 1.000"), "{out}");
+    // Tracking after one scan: 64 + 9 x 11 beams out of 640.
+    let (hold, out) = gain("hold", "0");
+    assert!(out.contains("overhead 0.255"), "{out}");
+    // At 20 m/s the beam moves several beams per period: carrying the peak along
+    // at the measured drift beats holding it.
+    let (drift, _) = gain("drift", "0");
+    assert!(drift > hold + 0.05, "drift {drift} vs hold {hold}");
+    // Neither a model nor a baseline: a usage error naming what is missing.
+    let out = aoba(&["predict", "--dataset", s(&test)]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("--model"), "{err}");
+    std::fs::remove_dir_all(&root).unwrap();
 }

@@ -4,11 +4,12 @@
 //! beam `j`, at a query `t` (fraction of the period) with ODE state `s(t)`,
 //!
 //! `-exp(log_alpha) * ln(1 + exp(log_kappa) * (pos_j - centre(t))^2)`,
-//! `centre(t) = peak + gamma * t * drift / DRIFT_GAIN + shift(s(t))`,
+//! `centre(t) = peak + gamma * t * drift / DRIFT_GAIN + shift(s(t)) - shift(s(0))`,
 //!
 //! a bump on the stage's fractional power peak carried along at the drift the last
 //! two stages measured (constant velocity, weight `gamma`), corrected by a displacement
-//! that the ODE state learns. `pos_j`, `peak` and `drift` are channels of the pilot
+//! that the ODE state learns, zero at the pilot instant (where the measured peak is
+//! the beam). `pos_j`, `peak` and `drift` are channels of the pilot
 //! ([`crate::bridge::PilotEncoding::Physics`], in units of `Q - 1` beams). With
 //! `gamma = 0` and a zero shift it is "hold the measured peak". The bump is
 //! quadratic near its centre and logarithmic far from it (a Cauchy profile), so the
@@ -60,11 +61,19 @@ impl BumpHead {
     }
 
     /// Bump logits `[rows, K, n]` for the pilot channels `c` ([`PilotChannels`]), query
-    /// offsets `[rows, K]` and states `[rows, K, hidden]`.
-    pub fn logits(&self, c: PilotChannels, offsets: Tensor<2>, states: Tensor<3>) -> Tensor<3> {
+    /// offsets `[rows, K]`, the states `[rows, hidden]` at the pilots and `[rows, K,
+    /// hidden]` at the queries.
+    pub fn logits(
+        &self,
+        c: PilotChannels,
+        offsets: Tensor<2>,
+        start: Tensor<2>,
+        states: Tensor<3>,
+    ) -> Tensor<3> {
         let [rows, k, _] = states.dims();
         let [_, n] = c.pos.dims();
-        let delta = self.shift.forward(states); // [rows, K, 1]
+        let at_pilot = self.shift.forward(start).unsqueeze_dim::<3>(1); // [rows, 1, 1]
+        let delta = self.shift.forward(states) - at_pilot.expand([rows, k, 1]); // [rows, K, 1]
         let velocity = c.drift * (self.gamma.val().reshape([1, 1]) / DRIFT_GAIN); // [rows, 1]
         let carried = offsets * velocity.expand([rows, k]); // [rows, K]
         let centre = (c.peak.expand([rows, k]) + carried).unsqueeze_dim::<3>(2) + delta;

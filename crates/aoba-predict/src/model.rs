@@ -222,18 +222,21 @@ impl OdeLstm {
             .as_ref()
             .map(|_| PilotChannels::of(pilots.clone()));
         let hidden = self.hidden_after_pilots(pilots); // [b, p, h]
+        let start: Tensor<2> = hidden.reshape([b * p, h]);
         let states = integrate_queries(
             &self.ode,
             self.config.solver,
             self.config.sub_steps,
-            hidden.reshape([b * p, h]),
+            start.clone(),
             offsets.clone().reshape([b * p, k]),
         ); // [b*p, k, h]
         let logits = self
             .head
             .forward(crate::dropout::dropout(&self.dropout, states.clone()));
         let logits = match (&self.bump, bump_input) {
-            (Some(bump), Some(c)) => logits + bump.logits(c, offsets.reshape([b * p, k]), states),
+            (Some(bump), Some(c)) => {
+                logits + bump.logits(c, offsets.reshape([b * p, k]), start, states)
+            }
             _ => logits,
         };
         let logits: Tensor<4> = logits.reshape([b, p, k, n]);
@@ -260,15 +263,27 @@ impl OdeLstm {
     /// Hidden states `[batch, K, hidden]` reached by the ODE at the query offsets
     /// `[batch, K]` of the last period (before dropout and head).
     pub fn last_period_states(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3> {
+        self.last_period_start_and_states(pilots, offsets).1
+    }
+
+    /// The hidden state `[batch, hidden]` after the last pilot and the states `[batch, K,
+    /// hidden]` the ODE reaches from it at the query offsets `[batch, K]`.
+    fn last_period_start_and_states(
+        &self,
+        pilots: Tensor<4>,
+        offsets: Tensor<2>,
+    ) -> (Tensor<2>, Tensor<3>) {
         let feats = self.extractor.forward(pilots);
         let (_, last) = self.lstm.forward_sequence(feats);
-        integrate_queries(
+        let start = last.hidden.clone();
+        let states = integrate_queries(
             &self.ode,
             self.config.solver,
             self.config.sub_steps,
             last.hidden,
             offsets,
-        )
+        );
+        (start, states)
     }
 }
 
@@ -296,12 +311,12 @@ impl BeamPredictor for OdeLstm {
         let [_, _, p, _] = pilots.dims();
         let last = pilots.clone().narrow(2, p - 1, 1);
         let prior = self.pilot_prior(last.clone());
-        let states = self.last_period_states(pilots, offsets.clone());
+        let (start, states) = self.last_period_start_and_states(pilots, offsets.clone());
         let logits = self
             .head
             .forward(crate::dropout::dropout(&self.dropout, states.clone()));
         let logits = match &self.bump {
-            Some(bump) => logits + bump.logits(PilotChannels::of(last), offsets, states),
+            Some(bump) => logits + bump.logits(PilotChannels::of(last), offsets, start, states),
             None => logits,
         };
         match prior {

@@ -241,6 +241,12 @@ impl NativeModel {
             skip.forward::<ISA>(&x, &mut prior);
         }
         let channel = |c: usize| &pilots[(c * num_pilots + last) * n..][..n];
+        // The bump's displacement at the pilot instant, subtracted at every query.
+        let at_pilot = self.bump.as_ref().map_or(0.0, |b| {
+            let mut d = [0.0f32];
+            b.shift.forward::<ISA>(&hidden, &mut d);
+            d[0]
+        });
         let head = |hidden: &[f32], t: f32, row: &mut [f32]| {
             self.head.forward::<ISA>(hidden, row);
             for (r, &b) in row.iter_mut().zip(&prior) {
@@ -251,7 +257,7 @@ impl NativeModel {
                 let mut delta = [0.0f32];
                 b.shift.forward::<ISA>(hidden, &mut delta);
                 let velocity = channel(DRIFT_CHANNEL)[0] * (b.gamma / DRIFT_GAIN);
-                let centre = channel(PEAK_CHANNEL)[0] + t * velocity + delta[0];
+                let centre = channel(PEAK_CHANNEL)[0] + t * velocity + (delta[0] - at_pilot);
                 for (r, &pos) in row.iter_mut().zip(channel(POSITION_CHANNEL)) {
                     let d = pos - centre;
                     *r -= b.alpha * (1.0 + b.kappa * d * d).ln();
