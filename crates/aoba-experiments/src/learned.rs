@@ -198,39 +198,33 @@ pub fn train_models(
         codebook_beams: train.spec.beams,
         ..ModelRecipe::new(kind, Preset::Paper)
     };
-    for &st in &plan.strategies {
-        let r = recipe(ModelKind::Track).with_strategy(st);
-        let sub = format!(
-            "ode_lstm_track_{}",
-            st.to_string().replace(['(', ')', '='], "_")
-        );
-        let f = train_one(
+    let mut notes = Vec::new();
+    let mut train = |r: ModelRecipe, label, path: std::path::PathBuf, tc: &TrainConfig| {
+        train_one(
             &r,
-            "ODE-LSTM",
-            &ode_dir.join(sub),
+            label,
+            &path,
             tc.clone(),
             sets,
             plan,
             device,
             log,
-            &mut out.notes,
-        )?;
+            &mut notes,
+        )
+    };
+    for &st in &plan.strategies {
+        let sub = format!(
+            "ode_lstm_track_{}",
+            st.to_string().replace(['(', ')', '='], "_")
+        );
+        let r = recipe(ModelKind::Track).with_strategy(st);
+        let f = train(r, "ODE-LSTM", ode_dir.join(sub), &tc)?;
         out.tracking.insert(st.to_string(), f);
     }
     let uneven = CandidateStrategy::Uneven { j0: 2 };
     if plan.lstm_track {
         let r = recipe(ModelKind::LstmTrack).with_strategy(uneven);
-        out.lstm_track = Some(train_one(
-            &r,
-            "LSTM",
-            &dir.join("lstm_track"),
-            tc.clone(),
-            sets,
-            plan,
-            device,
-            log,
-            &mut out.notes,
-        )?);
+        out.lstm_track = Some(train(r, "LSTM", dir.join("lstm_track"), &tc)?);
     }
     let tc = TrainConfig {
         epochs: plan.scan_epochs,
@@ -238,32 +232,13 @@ pub fn train_models(
     };
     if plan.scanning {
         let r = recipe(ModelKind::Scan);
-        out.scanning = Some(train_one(
-            &r,
-            "ODE-LSTM",
-            &ode_dir.join("ode_lstm_scan"),
-            tc.clone(),
-            sets,
-            plan,
-            device,
-            log,
-            &mut out.notes,
-        )?);
+        out.scanning = Some(train(r, "ODE-LSTM", ode_dir.join("ode_lstm_scan"), &tc)?);
     }
     if plan.lstm {
         let r = recipe(ModelKind::Lstm);
-        out.lstm = Some(train_one(
-            &r,
-            "LSTM",
-            &dir.join("lstm_scan"),
-            tc,
-            sets,
-            plan,
-            device,
-            log,
-            &mut out.notes,
-        )?);
+        out.lstm = Some(train(r, "LSTM", dir.join("lstm_scan"), &tc)?);
     }
+    out.notes.extend(notes);
     Ok(out)
 }
 

@@ -183,46 +183,32 @@ pub fn train_recipe(
 ) -> Result<TrainedModel<AnyModel>, String> {
     let (view, aligner) = (recipe.view(), recipe.aligner());
     let out = match recipe.config() {
-        ModelConfig::OdeLstm(c) => {
-            let m = train_on_sets(
-                &c,
-                train,
-                val,
-                view,
-                &aligner,
-                train_config,
-                batch_size,
-                dir,
-                device,
-                observer,
-            )?;
-            TrainedModel {
-                model: AnyModel::OdeLstm(Box::new(m.model)),
-                history: m.history,
-                epoch: m.epoch,
-                reused: m.reused,
-            }
-        }
-        ModelConfig::Lstm(c) => {
-            let m = train_on_sets(
-                &c,
-                train,
-                val,
-                view,
-                &aligner,
-                train_config,
-                batch_size,
-                dir,
-                device,
-                observer,
-            )?;
-            TrainedModel {
-                model: AnyModel::Lstm(Box::new(m.model)),
-                history: m.history,
-                epoch: m.epoch,
-                reused: m.reused,
-            }
-        }
+        ModelConfig::OdeLstm(c) => train_on_sets(
+            &c,
+            train,
+            val,
+            view,
+            &aligner,
+            train_config,
+            batch_size,
+            dir,
+            device,
+            observer,
+        )?
+        .map(|m| AnyModel::OdeLstm(Box::new(m))),
+        ModelConfig::Lstm(c) => train_on_sets(
+            &c,
+            train,
+            val,
+            view,
+            &aligner,
+            train_config,
+            batch_size,
+            dir,
+            device,
+            observer,
+        )?
+        .map(|m| AnyModel::Lstm(Box::new(m))),
     };
     ProtocolFile::of(recipe, &train.spec.speeds_mps)
         .write(dir)

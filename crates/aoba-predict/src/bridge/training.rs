@@ -29,6 +29,16 @@ impl<M> TrainedModel<M> {
     pub fn report(self) -> (Vec<EpochStats>, Option<usize>) {
         (self.history, self.epoch)
     }
+
+    /// The same training record around `f(model)`.
+    pub fn map<N>(self, f: impl FnOnce(M) -> N) -> TrainedModel<N> {
+        TrainedModel {
+            model: f(self.model),
+            history: self.history,
+            epoch: self.epoch,
+            reused: self.reused,
+        }
+    }
 }
 
 /// Train `config` on `train` (validated on `val`) as the protocol feeds it
