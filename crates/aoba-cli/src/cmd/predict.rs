@@ -213,9 +213,7 @@ fn model_runner(
             a.dataset.display()
         );
     }
-    if matches!(view, PilotView::Scanning { .. })
-        && !matches!(a.scan_every.map(|e| e == 1), Some(true) | None)
-    {
+    if matches!(view, PilotView::Scanning { .. }) && matches!(a.scan_every, Some(e) if e != 1) {
         eprintln!(
             "note: an all-beam model predicts only after scans; tracking periods hold the strongest probed beam"
         );

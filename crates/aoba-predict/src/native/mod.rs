@@ -232,15 +232,12 @@ impl NativeModel {
         // The skip's logits of the last pilot, added to every query's head output.
         let mut prior = vec![0.0f32; n];
         let last = num_pilots - 1;
+        // Channel `c` of the last pilot, `[beams]`.
+        let channel = |c: usize| &pilots[(c * num_pilots + last) * n..][..n];
         if let Some(skip) = &self.skip {
-            let c = self.in_channels;
-            let mut x = vec![0.0f32; c * n];
-            for (ci, xc) in x.chunks_exact_mut(n).enumerate() {
-                xc.copy_from_slice(&pilots[(ci * num_pilots + last) * n..][..n]);
-            }
+            let x: Vec<f32> = (0..self.in_channels).flat_map(channel).copied().collect();
             skip.forward::<ISA>(&x, &mut prior);
         }
-        let channel = |c: usize| &pilots[(c * num_pilots + last) * n..][..n];
         // The bump's displacement at the pilot instant, subtracted at every query.
         let at_pilot = self.bump.as_ref().map_or(0.0, |b| {
             let mut d = [0.0f32];
