@@ -9,6 +9,8 @@
 
 use crate::candidates::{candidate_set, CandidateStrategy, Direction};
 use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::ranking::{Ranking, TOP_K};
+use crate::rsrp::PilotReport;
 use crate::stage::{Environment, Genie, Mode, Stage};
 use crate::switching::{GainSource, PeriodObservation, Switcher, SwitchingRule};
 use serde::{Deserialize, Serialize};
@@ -37,6 +39,10 @@ pub struct AlignerConfig {
     pub centre: CentreRule,
     /// Ablation: centre and direction from the true best beams (the authors' code).
     pub genie_candidates: bool,
+    /// What the base station receives per probed beam: the complex pilot (default)
+    /// or a quantised RSRP report.
+    #[serde(default)]
+    pub report: PilotReport,
 }
 
 impl Default for AlignerConfig {
@@ -47,6 +53,7 @@ impl Default for AlignerConfig {
             switching: SwitchingRule::Periodic { every: 4 },
             centre: CentreRule::MeasuredStrongest,
             genie_candidates: false,
+            report: PilotReport::Complex,
         }
     }
 }
@@ -75,6 +82,9 @@ pub struct PeriodRecord {
     pub taus: Vec<f64>,
     /// Beam used at each query instant.
     pub beams: Vec<usize>,
+    /// The predictor's top [`TOP_K`] beams at each query instant, best first (the
+    /// first is `beams[k]`).
+    pub ranked: Vec<Vec<usize>>,
     /// The gain fed to the switching rule at the end of the period.
     pub switching_gain: f64,
 }
@@ -200,7 +210,7 @@ impl<'a> BeamAligner<'a> {
                     candidate_set(cfg.strategy, centre, dir, s, q)
                 }
             };
-            let pilots = env.pilots(n, &probed);
+            let pilots = cfg.report.apply(env.pilots(n, &probed));
             let stage = Stage {
                 period: n,
                 mode,
@@ -220,7 +230,7 @@ impl<'a> BeamAligner<'a> {
             }
             stages.push(stage);
             let taus = env.query_taus(n);
-            let beams = self.predictor.predict(
+            let rankings = self.predictor.rank(
                 &PredictionContext {
                     stages: &stages,
                     taus: &taus,
@@ -228,7 +238,11 @@ impl<'a> BeamAligner<'a> {
                 },
                 genie.filter(|_| self.predictor.needs_genie()),
             );
-            if beams.len() != taus.len() || beams.iter().any(|&b| b >= q) {
+            let beams: Vec<usize> = rankings.iter().filter_map(Ranking::best).collect();
+            if beams.len() != taus.len()
+                || rankings.len() != taus.len()
+                || rankings.iter().any(|r| r.beams().iter().any(|&b| b >= q))
+            {
                 return Err(AlignError::BadPrediction {
                     name: self.predictor.name(),
                     got: beams.len(),
@@ -236,6 +250,7 @@ impl<'a> BeamAligner<'a> {
                     q,
                 });
             }
+            let ranked: Vec<Vec<usize>> = rankings.iter().map(|r| r.top(TOP_K).to_vec()).collect();
             if let (Some(first), Some(last)) = (beams.first(), beams.last()) {
                 let d = Direction::of_change(*first, *last);
                 if d != Direction::Unknown && direction == Direction::Unknown {
@@ -278,6 +293,7 @@ impl<'a> BeamAligner<'a> {
                 probed: stages.last().expect("pushed").probed.clone(),
                 taus,
                 beams,
+                ranked,
                 switching_gain,
             });
         }

@@ -1,7 +1,9 @@
 //! The interface every beam predictor implements (ODE-LSTM, LSTM, ARIMA,
 //! EKF, hold-last-beam, oracle): from the alignment stages so far, the beam
-//! to use at each query instant of the current period.
+//! to use at each query instant of the current period, or the beams ranked
+//! best first.
 
+use crate::ranking::Ranking;
 use crate::stage::{Genie, Stage};
 
 /// What a predictor gets for one period.
@@ -28,4 +30,15 @@ pub trait BeamPredictor {
     /// Global beam index for each query instant of the current period.
     /// `genie` is `Some` only when [`BeamPredictor::needs_genie`] is true.
     fn predict(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<usize>;
+    /// The beams ranked best first at each query instant of the current period; the
+    /// aligner calls this and uses each ranking's first beam. The default ranks every
+    /// beam by its distance to [`BeamPredictor::predict`]'s beam (what a predictor that
+    /// names one beam implies); predictors with scores (a softmax, an array gain)
+    /// override it, keeping their `predict` beam first.
+    fn rank(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<Ranking> {
+        self.predict(ctx, genie)
+            .into_iter()
+            .map(|b| Ranking::around(b, ctx.beams))
+            .collect()
+    }
 }

@@ -291,3 +291,121 @@ fn ground_truth_is_read_only_by_genie_configurations() {
     assert_eq!(m.accuracy(), 1.0);
     assert!((m.mean_gain() - 1.0).abs() < 1e-12);
 }
+
+/// Every predictor's ranking leads with the beam the protocol uses, holds at most
+/// TOP_K distinct beams per instant, and the KPIs agree with the existing metrics:
+/// Top-1 equals the top-1 accuracy, Top-K grows with K, the oracle scores 1 on all.
+#[test]
+fn rankings_lead_with_the_beam_used_and_kpis_agree_with_the_metrics() {
+    use aoba_protocol::baselines::{ArimaPredictor, DriftTracker, WindowOracle};
+    let cb = Codebook::dft(CodebookKind::Centered, 64, 64).unwrap();
+    let cfg = AlignerConfig::default();
+    let mut preds: Vec<(Box<dyn BeamPredictor>, bool)> = vec![
+        (Box::new(HoldLastBeam), false),
+        (
+            Box::new(EkfPredictor::new(cb, Ula::default(), EkfConfig::default())),
+            false,
+        ),
+        (Box::new(ArimaPredictor::default()), false),
+        (Box::new(DriftTracker), false),
+        (Box::new(Oracle), true),
+        (Box::new(WindowOracle), true),
+    ];
+    for (p, genie) in preds.iter_mut() {
+        let mut env = Linear::new(-0.6, 1.0);
+        let r = run(cfg.clone(), p.as_mut(), &mut env, *genie).unwrap();
+        for per in &r.periods {
+            assert_eq!(per.ranked.len(), per.beams.len());
+            for (rk, &b) in per.ranked.iter().zip(&per.beams) {
+                assert_eq!(rk.len(), TOP_K, "{}", p.name());
+                assert_eq!(rk[0], b, "{}", p.name());
+                let mut u = rk.clone();
+                u.sort();
+                u.dedup();
+                assert_eq!(u.len(), TOP_K, "{}: {rk:?}", p.name());
+            }
+        }
+        let mut m = Metrics::default();
+        m.add(&r, &*env.t);
+        let k = m.kpis();
+        assert_eq!(k.count, m.total);
+        assert!(
+            (k.top_k_accuracy(1) - m.accuracy()).abs() < 1e-12,
+            "{}",
+            p.name()
+        );
+        for j in 2..=TOP_K {
+            assert!(k.top_k_accuracy(j) >= k.top_k_accuracy(j - 1));
+        }
+        assert!(k.dba_score() >= 0.0 && k.dba_score() <= 1.0);
+        assert!((m.overhead_reduction() - (1.0 - m.overhead())).abs() < 1e-15);
+        assert_eq!(m.power_differences.count() as usize, m.total);
+        if p.name().starts_with("oracle") {
+            assert_eq!(k.top_k_accuracy(1), 1.0);
+            assert_eq!(k.within_margin_accuracy(), 1.0);
+            assert_eq!(k.dba_score(), 1.0);
+            assert_eq!(k.mean_power_difference_db(), 0.0);
+        }
+    }
+}
+
+/// The EKF ranks every beam by its array gain towards the extrapolated angle: the
+/// neighbours of the chosen beam come next, and Top-3 beats Top-1 on a moving user.
+#[test]
+fn ekf_ranking_is_a_full_order_by_array_gain() {
+    let cb = Codebook::dft(CodebookKind::Centered, 64, 64).unwrap();
+    let mut ekf = EkfPredictor::new(cb, Ula::default(), EkfConfig::default());
+    let mut env = Linear::new(-0.6, 1.0);
+    let cfg = AlignerConfig {
+        switching: SwitchingRule::AlwaysScan,
+        ..AlignerConfig::default()
+    };
+    let r = run(cfg, &mut ekf, &mut env, false).unwrap();
+    let ranking = ekf.ranking_for(0.1);
+    assert!(ranking.is_permutation_of(64));
+    let s = ranking.scores();
+    assert!(s.windows(2).skip(1).all(|w| w[0] >= w[1]), "{s:?}");
+    let top = ranking.best().unwrap();
+    assert!(ranking.top(3)[1..].iter().all(|&b| b.abs_diff(top) == 1));
+    let mut m = Metrics::default();
+    m.add(&r, &*env.t);
+    assert!(m.kpis().top_k_accuracy(3) > m.kpis().top_k_accuracy(1));
+}
+
+/// RSRP reports reach the predictors as real amplitudes, quantised to 1 dB.
+#[test]
+fn rsrp_reports_replace_the_pilots_in_the_stages() {
+    struct Spy(Vec<Stage>);
+    impl BeamPredictor for Spy {
+        fn name(&self) -> String {
+            "spy".into()
+        }
+        fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
+            self.0 = ctx.stages.to_vec();
+            vec![ctx.stages.last().unwrap().strongest_beam(); ctx.taus.len()]
+        }
+    }
+    let offset = 30.0 - 10.0 * 400f64.log10();
+    let cfg = AlignerConfig {
+        report: PilotReport::Rsrp {
+            tx_power_dbm: 30.0,
+            resource_elements: 400.0,
+        },
+        ..AlignerConfig::default()
+    };
+    let mut spy = Spy(Vec::new());
+    let mut env = Linear::new(-0.2, 0.3);
+    run(cfg, &mut spy, &mut env, false).unwrap();
+    let mut complex = Spy(Vec::new());
+    run(AlignerConfig::default(), &mut complex, &mut env, false).unwrap();
+    for (a, b) in spy.0.iter().zip(&complex.0) {
+        assert_eq!(a.probed, b.probed);
+        for (ya, yb) in a.pilots.iter().zip(&b.pilots) {
+            assert_eq!(ya.im, 0.0);
+            let da = 10.0 * (ya.norm_sqr() as f64).log10() + offset;
+            let db = (10.0 * (yb.norm_sqr() as f64).log10() + offset).clamp(-140.0, -44.0);
+            assert!((da - da.round()).abs() < 1e-3, "{da}");
+            assert!((da - db).abs() <= 0.5 + 1e-3, "{da} vs {db}");
+        }
+    }
+}

@@ -5,7 +5,7 @@
 
 use super::view::PilotView;
 use crate::infer::UserPredictor;
-use aoba_protocol::{Genie, PredictionContext};
+use aoba_protocol::{Genie, PredictionContext, Ranking};
 
 /// A model inside the protocol.
 pub struct ProtocolPredictor<P: UserPredictor> {
@@ -15,6 +15,8 @@ pub struct ProtocolPredictor<P: UserPredictor> {
     name: String,
     /// Probabilities over the view's beams at every instant, per period run so far.
     history: Vec<Vec<Vec<f32>>>,
+    /// Global beam of each view position of the last period the model ran on.
+    last_view_beams: Vec<usize>,
 }
 
 impl<P: UserPredictor> ProtocolPredictor<P> {
@@ -26,6 +28,7 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
             window,
             name: name.into(),
             history: Vec::new(),
+            last_view_beams: Vec::new(),
         }
     }
 
@@ -54,6 +57,10 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
     }
     fn reset(&mut self) {
         self.history.clear();
+    }
+    fn rank(&mut self, ctx: &PredictionContext, g: Option<&dyn Genie>) -> Vec<Ranking> {
+        let predicted = self.predict(ctx, g);
+        self.rankings(&predicted, ctx.beams)
     }
     fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
         let last = ctx.stages.last().expect("a stage");
@@ -84,8 +91,10 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             return hold;
         };
         let taus: Vec<f32> = ctx.taus.iter().map(|&t| t as f32).collect();
+        self.last_view_beams.clone_from(&beams);
         match self.inner.predict(&pilots, ctx.stages.len() - start, &taus) {
             Ok(p) => {
+                debug_assert_eq!(p.probabilities.first().map_or(0, Vec::len), beams.len());
                 let out = p.global_beams(&beams).unwrap_or(hold);
                 self.history.push(p.probabilities);
                 out
@@ -95,5 +104,33 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
                 hold
             }
         }
+    }
+}
+
+impl<P: UserPredictor> ProtocolPredictor<P> {
+    /// The ranking at each instant of the period `predict` just ran: the view's beams by
+    /// the model's probability, then the unprobed beams by their distance to the top beam;
+    /// led by the predicted beam. Where the model did not run, the distance ranking
+    /// around the beam held.
+    fn rankings(&self, predicted: &[usize], q: usize) -> Vec<Ranking> {
+        let rows = self.history.last().map_or(&[][..], Vec::as_slice);
+        predicted
+            .iter()
+            .enumerate()
+            .map(|(k, &top)| match rows.get(k) {
+                Some(row) if row.len() == self.last_view_beams.len() && !row.is_empty() => {
+                    let mut scores: Vec<f32> = (0..q)
+                        .map(|b| -1.0 - (b as f32 - top as f32).abs())
+                        .collect();
+                    for (&b, &p) in self.last_view_beams.iter().zip(row) {
+                        if b < q {
+                            scores[b] = p;
+                        }
+                    }
+                    Ranking::from_scores(&scores).led_by(top)
+                }
+                _ => Ranking::around(top, q),
+            })
+            .collect()
     }
 }

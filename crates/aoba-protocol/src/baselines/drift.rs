@@ -5,6 +5,7 @@
 //! starts from the same prior.
 
 use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::ranking::Ranking;
 use crate::stage::{Genie, Stage};
 
 /// The constant-velocity drift tracker.
@@ -31,6 +32,16 @@ impl BeamPredictor for DriftTracker {
         ctx.taus
             .iter()
             .map(|&t| drifted_beam(last, previous, t).round().clamp(0.0, top) as usize)
+            .collect()
+    }
+    /// Every beam by its distance to the drifted fractional peak.
+    fn rank(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<Ranking> {
+        let n = ctx.stages.len();
+        let last = &ctx.stages[n - 1];
+        let previous = n.checked_sub(2).map(|i| &ctx.stages[i]);
+        ctx.taus
+            .iter()
+            .map(|&t| Ranking::by_distance(drifted_beam(last, previous, t), ctx.beams))
             .collect()
     }
 }

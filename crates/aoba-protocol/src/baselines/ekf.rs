@@ -10,6 +10,7 @@
 //! the largest array gain.
 
 use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::ranking::Ranking;
 use crate::stage::Genie;
 use aoba_channel::{Codebook, Ula};
 use num_complex::Complex64;
@@ -144,11 +145,27 @@ impl EkfPredictor {
         }
     }
 
+    /// Grid index nearest to spatial frequency `u` (wrapped into `[-1, 1)`).
+    fn grid_index(&self, u: f64) -> usize {
+        let u = (u + 1.0).rem_euclid(2.0) - 1.0;
+        ((u + 1.0) / self.cfg.grid_step).round() as usize % self.grid.len()
+    }
+
     /// Beam with the largest array gain towards spatial frequency `u`.
     pub fn beam_for(&self, u: f64) -> usize {
-        let u = (u + 1.0).rem_euclid(2.0) - 1.0;
-        let i = ((u + 1.0) / self.cfg.grid_step).round() as usize % self.grid.len();
-        self.best_on_grid[i]
+        self.best_on_grid[self.grid_index(u)]
+    }
+
+    /// Every beam ranked by its array gain `|b_q(u)|^2` towards spatial frequency
+    /// `u`, led by [`EkfPredictor::beam_for`].
+    pub fn ranking_for(&self, u: f64) -> Ranking {
+        let q = self.codebook.beams();
+        let i = self.grid_index(u);
+        let gains: Vec<f32> = self.table[i * q..(i + 1) * q]
+            .iter()
+            .map(|r| r.norm_sqr() as f32)
+            .collect();
+        Ranking::from_scores(&gains).led_by(self.best_on_grid[i])
     }
 
     /// Current estimate `(u, u', u'')`, if tracking.
@@ -305,7 +322,13 @@ impl BeamPredictor for EkfPredictor {
         self.state = None;
         self.last_period = None;
     }
-    fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
+    fn predict(&mut self, ctx: &PredictionContext, g: Option<&dyn Genie>) -> Vec<usize> {
+        self.rank(ctx, g)
+            .iter()
+            .map(|r| r.best().expect("a full ranking"))
+            .collect()
+    }
+    fn rank(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<Ranking> {
         let st = ctx.stages.last().expect("a stage");
         let y: Vec<Complex64> = st
             .pilots
@@ -316,8 +339,8 @@ impl BeamPredictor for EkfPredictor {
         ctx.taus
             .iter()
             .map(|&tau| match self.extrapolate(tau * self.cfg.period_s) {
-                Some(u) => self.beam_for(u),
-                None => st.strongest_beam(),
+                Some(u) => self.ranking_for(u),
+                None => Ranking::around(st.strongest_beam(), ctx.beams),
             })
             .collect()
     }

@@ -2,6 +2,7 @@
 //! it reads ground truth and is labelled so.
 
 use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::ranking::Ranking;
 use crate::stage::Genie;
 
 /// The oracle.
@@ -22,6 +23,20 @@ impl BeamPredictor for Oracle {
             .map(|k| g.best_beam(n, Some(k)))
             .collect()
     }
+    /// Every beam by its true gain, led by the true best beam.
+    fn rank(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<Ranking> {
+        let g = genie.expect("the aligner hands the oracle its genie");
+        let n = ctx.stages.last().expect("a stage").period;
+        (0..ctx.taus.len())
+            .map(|k| true_ranking(g, n, k, ctx.beams).led_by(g.best_beam(n, Some(k))))
+            .collect()
+    }
+}
+
+/// All `q` beams by their true normalised gain at instant `k` of period `n`.
+fn true_ranking(g: &dyn Genie, n: usize, k: usize, q: usize) -> Ranking {
+    let gains: Vec<f32> = (0..q).map(|b| g.normalized_gain(n, k, b) as f32).collect();
+    Ranking::from_scores(&gains)
 }
 
 /// The window oracle: at every instant, the truly best of the beams the last
@@ -51,6 +66,28 @@ impl BeamPredictor for WindowOracle {
                     }
                 }
                 best.1
+            })
+            .collect()
+    }
+    /// The probed beams by their true gain (led by the best of them), then the
+    /// others by their true gain (a probed beam's score is its gain plus 2).
+    fn rank(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<Ranking> {
+        let best = self.predict(ctx, genie);
+        let g = genie.expect("the aligner hands the window oracle its genie");
+        let st = ctx.stages.last().expect("a stage");
+        (0..ctx.taus.len())
+            .map(|k| {
+                let gains: Vec<f32> = (0..ctx.beams)
+                    .map(|b| {
+                        let gain = g.normalized_gain(st.period, k, b) as f32;
+                        if st.probed.contains(&b) {
+                            gain + 2.0
+                        } else {
+                            gain
+                        }
+                    })
+                    .collect();
+                Ranking::from_scores(&gains).led_by(best[k])
             })
             .collect()
     }

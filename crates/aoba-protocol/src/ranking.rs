@@ -1,0 +1,140 @@
+//! Ranked predictions: at each query instant a predictor orders the beams of the
+//! codebook from most to least likely to be the best, with a score each (3GPP
+//! BM-Case2 reports Top-K beams; DeepSense's DBA score reads the top 3). The
+//! protocol uses the first beam of the ranking.
+
+/// How many ranked beams a [`crate::PeriodRecord`] keeps per instant (Top-1..Top-5).
+pub const TOP_K: usize = 5;
+
+/// Beams ranked best first, each with the predictor's score (higher is better;
+/// a probability for learned models, an array gain for the EKF, a negative beam
+/// distance for trackers that name one beam).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Ranking {
+    beams: Vec<usize>,
+    scores: Vec<f32>,
+}
+
+impl Ranking {
+    /// All `scores.len()` beams ordered by descending score; ties go to the lower
+    /// beam index, so the first beam is the arg-max that takes the first maximum.
+    /// A NaN score ranks last.
+    pub fn from_scores(scores: &[f32]) -> Self {
+        let mut beams: Vec<usize> = (0..scores.len()).collect();
+        let key = |b: usize| {
+            let s = scores[b];
+            if s.is_nan() {
+                f32::NEG_INFINITY
+            } else {
+                s
+            }
+        };
+        beams.sort_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
+        let scores = beams.iter().map(|&b| scores[b]).collect();
+        Self { beams, scores }
+    }
+
+    /// All `q` beams ranked by their distance to the (fractional) beam position `at`;
+    /// the score is minus the distance. At an equal distance the lower beam comes
+    /// first, except that the beam `at.round()` (clamped to the codebook) always
+    /// comes first, so the top beam equals rounding.
+    pub fn by_distance(at: f64, q: usize) -> Self {
+        let top = if q == 0 {
+            0
+        } else {
+            at.round().clamp(0.0, (q - 1) as f64) as usize
+        };
+        let dist = |b: usize| (b as f64 - at).abs();
+        let mut beams: Vec<usize> = (0..q).collect();
+        beams.sort_by(|&a, &b| {
+            (b == top)
+                .cmp(&(a == top))
+                .then(dist(a).total_cmp(&dist(b)))
+                .then(a.cmp(&b))
+        });
+        let scores = beams.iter().map(|&b| -(dist(b) as f32)).collect();
+        Self { beams, scores }
+    }
+
+    /// All `q` beams ranked around one named beam (nearest first): what a
+    /// predictor that names a single beam (hold, ARIMA) implies.
+    pub fn around(beam: usize, q: usize) -> Self {
+        Self::by_distance(beam as f64, q)
+    }
+
+    /// The ranked beams, best first.
+    pub fn beams(&self) -> &[usize] {
+        &self.beams
+    }
+
+    /// The score of each ranked beam, in the same order.
+    pub fn scores(&self) -> &[f32] {
+        &self.scores
+    }
+
+    /// The top beam (`None` for an empty ranking).
+    pub fn best(&self) -> Option<usize> {
+        self.beams.first().copied()
+    }
+
+    /// The first `k` beams (fewer if the ranking is shorter).
+    pub fn top(&self, k: usize) -> &[usize] {
+        &self.beams[..k.min(self.beams.len())]
+    }
+
+    /// The ranking with `first` moved to the front (a predictor whose chosen beam
+    /// must lead its ranking, whatever the scores say); unchanged if `first` is absent.
+    pub fn led_by(mut self, first: usize) -> Self {
+        if let Some(i) = self.beams.iter().position(|&b| b == first) {
+            let b = self.beams.remove(i);
+            let s = self.scores.remove(i);
+            self.beams.insert(0, b);
+            self.scores.insert(0, s);
+        }
+        self
+    }
+
+    /// True when the ranking holds each of the beams `0..q` exactly once.
+    pub fn is_permutation_of(&self, q: usize) -> bool {
+        let mut seen = vec![false; q];
+        self.beams.len() == q
+            && self
+                .beams
+                .iter()
+                .all(|&b| b < q && !std::mem::replace(&mut seen[b], true))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scores_rank_descending_with_ties_to_the_lower_beam() {
+        let r = Ranking::from_scores(&[0.1, 0.4, 0.4, f32::NAN, 0.05]);
+        assert_eq!(r.beams(), &[1, 2, 0, 4, 3]);
+        assert_eq!(r.best(), Some(1));
+        assert_eq!(r.top(2), &[1, 2]);
+        assert!(r.is_permutation_of(5));
+        assert_eq!(r.scores()[0], 0.4);
+    }
+
+    #[test]
+    fn distance_ranking_starts_at_the_rounded_beam() {
+        let r = Ranking::around(3, 8);
+        assert_eq!(r.beams(), &[3, 2, 4, 1, 5, 0, 6, 7]);
+        // 2.5 rounds to 3: the tie with 2 goes to 3; then 1 and 4 tie at 1.5.
+        assert_eq!(Ranking::by_distance(2.5, 8).top(4), &[3, 2, 1, 4]);
+        // Outside the codebook: clamped, then nearest.
+        assert_eq!(Ranking::by_distance(9.2, 8).top(3), &[7, 6, 5]);
+        assert_eq!(Ranking::by_distance(-1.0, 4).beams(), &[0, 1, 2, 3]);
+        assert!(Ranking::by_distance(2.4, 8).is_permutation_of(8));
+    }
+
+    #[test]
+    fn led_by_moves_one_beam_to_the_front() {
+        let r = Ranking::from_scores(&[0.5, 0.3, 0.2]).led_by(2);
+        assert_eq!(r.beams(), &[2, 0, 1]);
+        assert_eq!(r.scores(), &[0.2, 0.5, 0.3]);
+    }
+}
