@@ -28,6 +28,9 @@ enum Command {
     Train(cmd::train::TrainArgs),
     /// Run a trained model through the protocol on a data set (per-instant CSV + summary).
     Predict(cmd::predict::PredictArgs),
+    /// One method on one data set under a chosen protocol: the industry KPIs
+    /// (Top-K, Top-1 within 1 dB, beam-power difference, DBA) as JSON, CSV and a CDF figure.
+    Evaluate(cmd::evaluate::EvaluateArgs),
     /// The paper's experiments in one command: figures, tables, results.json, report.md.
     Reproduce(cmd::reproduce::ReproduceArgs),
     /// Benchmarks that print figures (positions per second, ...).
@@ -48,6 +51,7 @@ fn main() {
         Command::Dataset(a) => cmd::dataset::run(a),
         Command::Train(a) => cmd::train::run(a),
         Command::Predict(a) => cmd::predict::run(a),
+        Command::Evaluate(a) => cmd::evaluate::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };

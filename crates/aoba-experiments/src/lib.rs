@@ -7,6 +7,7 @@
 #![deny(missing_docs)]
 
 pub mod evaluate;
+pub mod kpis;
 pub mod learned;
 pub mod methods;
 pub mod output;

@@ -6,6 +6,7 @@
 //! Finished steps are cached in `OUT/cache` so an interrupted run resumes.
 
 use crate::evaluate::evaluate;
+use crate::kpis::{bpd_cdf, legend, KpiSummary};
 use crate::methods::{self, Factory, Method};
 use crate::output::{write_atomic, write_csv};
 use crate::plot::{line_chart, Chart, Series};
@@ -13,7 +14,9 @@ use anyhow::{Context, Result};
 use aoba_channel::{Codebook, PathSource, Ula};
 use aoba_dataset::npz::{read_npz, write_npz};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
-use aoba_protocol::{AlignerConfig, CandidateStrategy, GainSource, Metrics, SwitchingRule};
+use aoba_protocol::{
+    AlignerConfig, CandidateStrategy, GainSource, Metrics, PilotReport, SwitchingRule,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -118,6 +121,10 @@ pub struct ResultRow {
     pub spectral_efficiency: f64,
     /// Reads ground truth (oracle or genie ablation).
     pub genie: bool,
+    /// The industry KPIs (Top-K, Top-1 within 1 dB, beam-power difference, DBA, RS
+    /// overhead reduction).
+    #[serde(flatten)]
+    pub kpis: KpiSummary,
 }
 
 /// Where channels come from and who the users are.
@@ -187,6 +194,7 @@ impl Run<'_> {
             overhead: metrics.overhead(),
             spectral_efficiency: metrics.spectral_efficiency(),
             genie: m.uses_genie(),
+            kpis: KpiSummary::of(&metrics),
         });
         Ok(metrics)
     }
@@ -288,6 +296,28 @@ pub fn reproduce(
         methods::drift(track.clone()),
         "constant-velocity drift (track, uneven)",
     ));
+    // The same tracking rows fed 7-bit L1-RSRP reports instead of complex pilots.
+    if let Some(rsrp) = PilotReport::rsrp_for(&spec0.noise) {
+        let reported = AlignerConfig {
+            report: rsrp,
+            ..track.clone()
+        };
+        if let Some(f) = models.tracking(uneven) {
+            one_s.push(Method::new(
+                "AOBA ODE-LSTM (track, uneven, RSRP reports)",
+                f,
+                reported.clone(),
+            ));
+        }
+        one_s.push(named(
+            methods::ekf(cb.clone(), ula, 0.1, reported.clone()),
+            "EKF (track, uneven, RSRP reports)",
+        ));
+        one_s.push(named(
+            methods::drift(reported),
+            "constant-velocity drift (track, uneven, RSRP reports)",
+        ));
+    }
     // The ceiling of the tracking design: windows centred on the true best beam,
     // the best beam inside the window at every instant.
     one_s.push(methods::window_oracle(AlignerConfig {
@@ -298,6 +328,7 @@ pub fn reproduce(
     let mut per_tau: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     let mut by_speed: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
     let mut fig4: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    let mut cdfs: Vec<Series> = Vec::new();
     for &v in &cfg.speeds_mps {
         log(&format!("1 s test set at {v} m/s"));
         let set = test_set(setting, cfg, DatasetKind::Test, v, &cache)?;
@@ -309,6 +340,10 @@ pub fn reproduce(
                 .push((v, metrics.mean_gain()));
             if v == cfg.focus_speed_mps {
                 per_tau.insert(m.name.clone(), metrics.gain_per_instant());
+                cdfs.push(Series {
+                    label: m.name.clone(),
+                    points: bpd_cdf(&metrics, 0.1, 20.0),
+                });
             }
         }
         for st in [
@@ -446,6 +481,21 @@ pub fn reproduce(
         gain,
         &to_series(&by_speed),
     )?);
+    line_chart(
+        &figs.join("fig7_bpd_cdf"),
+        &Chart {
+            title: &format!(
+                "Beam-power difference CDF (best over used beam), 1 s, {} m/s",
+                cfg.focus_speed_mps
+            ),
+            x_label: "beam-power difference (dB)",
+            y_label: "CDF",
+            y_range: (0.0, 1.02),
+            series: &cdfs,
+        },
+    )?;
+    write_series_csv(&figs.join("fig7_bpd_cdf.csv"), "bpd_db", &cdfs)?;
+    figures.push("fig7_bpd_cdf");
     let s6a: Vec<Series> = long_per_instant
         .iter()
         .map(|(k, v)| Series {
@@ -692,6 +742,28 @@ fn report_md(
             s += &format!(" {:.1}% |", 100.0 * p.1);
         }
         s += "\n";
+    }
+    s += "\n## KPIs as the industry scores beam prediction, 1 s\n\n";
+    s += &legend();
+    s += "\n\n| method | speed (m/s) | gain | Top-1 | Top-3 | Top-5 | ≤1 dB | ΔP mean (dB) | ΔP p90 | ΔP p95 | DBA | RS reduction |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for r in results.iter().filter(|r| r.experiment == "1s") {
+        let k = &r.kpis;
+        s += &format!(
+            "| {}{} | {} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {:.3} | {:.1}% |\n",
+            r.method,
+            if r.genie { " *genie*" } else { "" },
+            r.speed_mps,
+            r.mean_gain,
+            k.top_k_accuracy[0],
+            k.top_k_accuracy[2],
+            k.top_k_accuracy[4],
+            k.top1_within_1db,
+            k.bpd_mean_db,
+            k.bpd_p90_db,
+            k.bpd_p95_db,
+            k.dba,
+            100.0 * k.overhead_reduction
+        );
     }
     s += "\n## All results\n\n| experiment | method | speed (m/s) | gain | accuracy | overhead | SE (bit/s/Hz) |\n|---|---|---|---|---|---|---|\n";
     for r in results {

@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod dataset;
+pub mod evaluate;
 pub mod predict;
 pub mod reproduce;
 pub mod scene;

@@ -1,0 +1,312 @@
+//! `aoba evaluate`: one method (a trained model folder or a classical baseline)
+//! on one data set under a chosen protocol (candidate strategy, switching rule,
+//! complex pilots or RSRP reports). Writes the industry KPIs (Top-K, Top-1 within
+//! 1 dB, beam-power difference, DBA, RS overhead reduction) as JSON and CSV, and
+//! the beam-power-difference CDF as a figure and its CSV.
+
+use crate::cmd::predict::BaselineArg;
+use crate::cmd::train::Strategy;
+use anyhow::{bail, Context, Result};
+use aoba_channel::{Codebook, Ula};
+use aoba_dataset::npz::read_npz;
+use aoba_dataset::Dataset;
+use aoba_experiments::evaluate::evaluate;
+use aoba_experiments::kpis::{bpd_cdf, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
+use aoba_experiments::methods::{self, Method};
+use aoba_experiments::output::{write_atomic, write_csv};
+use aoba_experiments::plot::{line_chart, Chart, Series};
+use aoba_predict::bridge::{protocol_predictor, ModelDir, PilotView};
+use aoba_protocol::baselines::WindowOracle;
+use aoba_protocol::{
+    AlignerConfig, Environment, GainSource, PilotReport, SampleEnvironment, SwitchingRule,
+};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Arguments of `aoba evaluate`.
+#[derive(Args)]
+pub struct EvaluateArgs {
+    /// Model directory written by `aoba train` (its protocol is the default).
+    #[arg(
+        long,
+        required_unless_present = "baseline",
+        conflicts_with = "baseline"
+    )]
+    model: Option<PathBuf>,
+    /// A classical baseline instead of a model (default protocol: uneven
+    /// candidates, a scan every 4 periods).
+    #[arg(long, value_enum)]
+    baseline: Option<BaselineArg>,
+    /// Data set (.npz from `aoba dataset`).
+    #[arg(long)]
+    dataset: PathBuf,
+    /// Candidate strategy when tracking (default: the model's, or uneven).
+    #[arg(long, value_enum)]
+    strategy: Option<Strategy>,
+    /// Candidate beams S when tracking (default: the model's, or 11).
+    #[arg(long)]
+    tracking_beams: Option<usize>,
+    /// Switching rule (default: the model's, or periodic).
+    #[arg(long, value_enum)]
+    switching: Option<SwitchingArg>,
+    /// Periodic rule: a full scan every N periods.
+    #[arg(long, default_value_t = 4)]
+    every: usize,
+    /// Triggered rule: scan after a measured power drop of this many dB.
+    #[arg(long, default_value_t = 6.0)]
+    drop_db: f64,
+    /// Triggered rule: also scan when the strongest pilot sits on the window's edge.
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    edge: bool,
+    /// Triggered rule: scan at the latest after this many tracking periods (0: never).
+    #[arg(long, default_value_t = 7)]
+    max_track: usize,
+    /// What the base station receives per probed beam: complex pilots, or 7-bit
+    /// L1-RSRP reports over [-140, -44] dBm (needs a link-budget data set).
+    #[arg(long, value_enum, default_value = "complex")]
+    report: ReportArg,
+    /// Seed of the received-power measurement noise (switching rules read it).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output folder: kpis.json, kpis_per_tau.csv, bpd_cdf.csv, bpd_cdf.png/.svg.
+    #[arg(long, default_value = "evaluation")]
+    out: PathBuf,
+}
+
+/// A switching rule of `aoba evaluate`.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Debug)]
+pub enum SwitchingArg {
+    /// Only the first period scans, then tracking.
+    TrackOnly,
+    /// A full scan every period.
+    ScanEveryT,
+    /// A full scan every --every periods.
+    Periodic,
+    /// Scan when the measured gain drops below the threshold.
+    Adaptive,
+    /// Scan on a measured power drop (--drop-db), the window edge (--edge) or
+    /// after --max-track tracking periods.
+    Triggered,
+}
+
+/// What the base station receives (`aoba evaluate --report`).
+#[derive(Clone, Copy, ValueEnum, PartialEq, Debug)]
+pub enum ReportArg {
+    /// The complex pilot.
+    Complex,
+    /// A quantised L1-RSRP report.
+    Rsrp,
+}
+
+/// The contents of `kpis.json`.
+#[derive(Serialize)]
+struct KpiFile<'a> {
+    method: &'a str,
+    dataset: String,
+    trajectories: usize,
+    protocol: &'a AlignerConfig,
+    genie: bool,
+    normalized_gain: f64,
+    top1_accuracy: f64,
+    overhead: f64,
+    spectral_efficiency: f64,
+    #[serde(flatten)]
+    kpis: KpiSummary,
+}
+
+/// Run `aoba evaluate`.
+pub fn run(a: EvaluateArgs) -> Result<()> {
+    let set = read_npz(&a.dataset)?;
+    if set.samples.is_empty() {
+        bail!("{}: the data set has no trajectories", a.dataset.display());
+    }
+    let mut method = match (&a.model, a.baseline) {
+        (Some(dir), _) => model_method(dir, &set, &a.dataset)?,
+        (None, Some(b)) => baseline_method(b, &set)?,
+        (None, None) => bail!("pass --model DIR or --baseline NAME"),
+    };
+    apply_protocol(&a, &set, &mut method.aligner)?;
+    let metrics = evaluate(&method, &set, a.seed)
+        .with_context(|| format!("evaluating {} on {}", method.name, a.dataset.display()))?;
+    let kpis = KpiSummary::of(&metrics);
+    let file = KpiFile {
+        method: &method.name,
+        dataset: a.dataset.display().to_string(),
+        trajectories: set.samples.len(),
+        protocol: &method.aligner,
+        genie: method.uses_genie(),
+        normalized_gain: metrics.mean_gain(),
+        top1_accuracy: metrics.accuracy(),
+        overhead: metrics.overhead(),
+        spectral_efficiency: metrics.spectral_efficiency(),
+        kpis: kpis.clone(),
+    };
+    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    write_atomic(
+        &a.out.join("kpis.json"),
+        serde_json::to_string_pretty(&file)?.as_bytes(),
+    )?;
+    write_csv(
+        &a.out.join("kpis_per_tau.csv"),
+        &PER_INSTANT_HEADER,
+        &per_instant_rows(
+            &metrics,
+            &SampleEnvironment::new(&set.samples[0], 0).query_taus(0),
+        ),
+    )?;
+    let cdf = bpd_cdf(&metrics, 0.1, 40.0);
+    let rows: Vec<Vec<String>> = cdf
+        .iter()
+        .map(|(x, y)| vec![format!("{x:.1}"), format!("{y:.6}")])
+        .collect();
+    write_csv(&a.out.join("bpd_cdf.csv"), &["bpd_db", "cdf"], &rows)?;
+    let shown: Vec<(f64, f64)> = cdf.into_iter().filter(|p| p.0 <= 20.0).collect();
+    line_chart(
+        &a.out.join("bpd_cdf"),
+        &Chart {
+            title: &format!("Beam-power difference CDF: {}", method.name),
+            x_label: "beam-power difference, best over used beam (dB)",
+            y_label: "CDF",
+            y_range: (0.0, 1.02),
+            series: &[Series {
+                label: method.name.clone(),
+                points: shown,
+            }],
+        },
+    )?;
+    print_summary(&file, &a.out);
+    Ok(())
+}
+
+fn print_summary(f: &KpiFile, out: &Path) {
+    let k = &f.kpis;
+    println!(
+        "{} on {} ({} trajectories, {} pilots{})",
+        f.method,
+        f.dataset,
+        f.trajectories,
+        f.protocol.report.label(),
+        if f.genie { ", genie" } else { "" }
+    );
+    println!(
+        "  normalised gain {:.3}   overhead {:.3} (RS reduction {:.1}%)",
+        f.normalized_gain,
+        f.overhead,
+        100.0 * k.overhead_reduction
+    );
+    println!(
+        "  Top-1 {:.3}  Top-2 {:.3}  Top-3 {:.3}  Top-4 {:.3}  Top-5 {:.3}   Top-1 within 1 dB {:.3}",
+        k.top_k_accuracy[0],
+        k.top_k_accuracy[1],
+        k.top_k_accuracy[2],
+        k.top_k_accuracy[3],
+        k.top_k_accuracy[4],
+        k.top1_within_1db
+    );
+    println!(
+        "  beam-power difference: mean {:.2} dB, p90 {:.2} dB, p95 {:.2} dB   DBA {:.3}",
+        k.bpd_mean_db, k.bpd_p90_db, k.bpd_p95_db, k.dba
+    );
+    println!(
+        "  wrote {}/kpis.json, kpis_per_tau.csv, bpd_cdf.csv, bpd_cdf.png",
+        out.display()
+    );
+}
+
+/// The protocol options of the command line applied over the method's own.
+fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> Result<()> {
+    let q = set.spec.beams;
+    if let Some(s) = a.strategy {
+        cfg.strategy = s.into();
+    }
+    if let Some(s) = a.tracking_beams {
+        if s == 0 || s > q {
+            bail!("--tracking-beams {s}: must be in 1..={q} (the codebook of the data set)");
+        }
+        cfg.tracking_beams = s;
+    }
+    if a.every == 0 {
+        bail!("--every 0: a periodic rule scans every N >= 1 periods");
+    }
+    if !a.drop_db.is_finite() || a.drop_db <= 0.0 || a.drop_db > 60.0 {
+        bail!("--drop-db {}: must be in (0, 60] dB", a.drop_db);
+    }
+    if let Some(sw) = a.switching {
+        cfg.switching = match sw {
+            SwitchingArg::TrackOnly => SwitchingRule::None,
+            SwitchingArg::ScanEveryT => SwitchingRule::AlwaysScan,
+            SwitchingArg::Periodic => SwitchingRule::Periodic { every: a.every },
+            SwitchingArg::Adaptive => SwitchingRule::Adaptive {
+                gain: GainSource::Measured,
+            },
+            SwitchingArg::Triggered => SwitchingRule::Triggered {
+                drop_db: a.drop_db,
+                edge: a.edge,
+                max_track: a.max_track,
+            },
+        };
+    }
+    cfg.report = match a.report {
+        ReportArg::Complex => PilotReport::Complex,
+        ReportArg::Rsrp => PilotReport::rsrp_for(&set.spec.noise).with_context(|| {
+            format!(
+                "--report rsrp: {} has no link budget (its noise model is {:?}), so pilots have no dBm",
+                a.dataset.display(),
+                set.spec.noise
+            )
+        })?,
+    };
+    Ok(())
+}
+
+/// A trained model folder as a method (native engine), under its own protocol.
+fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
+    let device = aoba_predict::cpu_device();
+    let loaded = ModelDir::load(dir, &device)
+        .with_context(|| format!("loading the model in {}", dir.display()))?;
+    let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
+    let q = set.spec.beams;
+    let beams = loaded.model.num_beams();
+    if (matches!(view, PilotView::Scanning { .. }) && beams != q) || beams > q {
+        bail!(
+            "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
+            dir.display(),
+            path.display()
+        );
+    }
+    let kind = loaded.model.kind();
+    let native = loaded.model.native().map_err(anyhow::Error::msg)?;
+    let name = format!("{kind} ({})", dir.display());
+    Ok(Method::new(
+        name.clone(),
+        Arc::new(move || Box::new(protocol_predictor(native.clone(), view, name.clone()))),
+        aligner,
+    ))
+}
+
+/// A classical baseline as a method, under the default protocol.
+fn baseline_method(b: BaselineArg, set: &Dataset) -> Result<Method> {
+    let spec = &set.spec;
+    let cb = Codebook::dft(spec.codebook, spec.beams, spec.elements)?;
+    let ula = Ula {
+        elements: spec.elements,
+        spacing_wavelengths: spec.spacing_wavelengths,
+    };
+    let aligner = AlignerConfig::default();
+    Ok(match b {
+        BaselineArg::Hold => methods::hold_last_beam(aligner),
+        BaselineArg::Ekf => methods::ekf(cb, ula, spec.period_s, aligner),
+        BaselineArg::Arima => methods::arima(aligner),
+        BaselineArg::Drift => methods::drift(aligner),
+        BaselineArg::WindowOracle => Method::new(
+            "window oracle (genie)",
+            Arc::new(|| Box::new(WindowOracle)),
+            AlignerConfig {
+                genie_candidates: true,
+                ..aligner
+            },
+        ),
+    })
+}
