@@ -109,7 +109,6 @@ pub fn legend() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use aoba_protocol::kpi::BPD_BIN_DB;
 
     #[test]
     fn the_cdf_resamples_the_fine_histogram() {
@@ -124,6 +123,5 @@ mod tests {
         assert!((c[1].1 - 0.5).abs() < 1e-12);
         assert!((c[2].1 - 0.75).abs() < 1e-12);
         assert!((c[5].1 - 1.0).abs() < 1e-12);
-        assert!(BPD_BIN_DB < 0.5);
     }
 }

@@ -490,7 +490,7 @@ pub fn reproduce(
             ),
             x_label: "beam-power difference (dB)",
             y_label: "CDF",
-            y_range: (0.0, 1.02),
+            y_range: (0.4, 1.01),
             series: &cdfs,
         },
     )?;

@@ -125,7 +125,8 @@ mod tests {
         assert_eq!(rsrp_code(-100.4), Some(40));
         assert_eq!(rsrp_code(-100.6), Some(39));
         assert_eq!(rsrp_code(f64::NAN), None);
-        assert!(96 < 1 << RSRP_BITS);
+        // The top code fits the report size.
+        assert!(u32::from(rsrp_code(RSRP_MAX_DBM).unwrap()) < 1 << RSRP_BITS);
         assert_eq!(rsrp_of_code(40), -100.0);
     }
 
