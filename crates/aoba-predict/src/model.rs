@@ -9,6 +9,11 @@
 //! measurement (with a phase-free input it can express "hold the strongest pilot"
 //! exactly), which the ODE's head then corrects as the period goes on.
 //!
+//! With `anchored` (needs the bump head), the learned logits (head and skip) are
+//! scaled by `g(t) = 1 - exp(-t / tau0)` with a learned `tau0`: at the pilot instant the
+//! measurement is the truth, so the model starts each period at its physical prior
+//! (the measured peak) and the learned part only grows as the query moves away from it.
+//!
 //! Periods are independent in continuous time: each period's ODE restarts from the LSTM
 //! hidden state after its pilot, and the ODE-evolved state is never fed back into the LSTM.
 //! That makes all periods of a batch one ODE problem of `batch * P` rows, integrated together.
@@ -18,7 +23,7 @@ use crate::cell::{LstmCell, LstmCellConfig};
 use crate::extractor::{ExtractorConfig, FeatureExtractor, Pooling};
 use crate::ode::{integrate_queries, OdeFunc, OdeFuncConfig, OdeSolver};
 use crate::predictor::{BeamPredictor, PredictorConfig};
-use burn::module::Module;
+use burn::module::{Module, Param};
 use burn::nn::{Dropout, DropoutConfig, Initializer, Linear, LinearConfig};
 use burn::tensor::{Device, Tensor};
 use serde::{Deserialize, Serialize};
@@ -46,6 +51,10 @@ pub struct OdeLstmConfig {
     /// encoding, 5 channels). Absent in older files: no bump.
     #[serde(default)]
     pub bump_head: bool,
+    /// Scale the learned logits by `1 - exp(-t / tau0)` (see the module doc; needs
+    /// the bump head). Absent in older files: not anchored.
+    #[serde(default)]
+    pub anchored: bool,
 }
 
 impl OdeLstmConfig {
@@ -72,6 +81,7 @@ impl OdeLstmConfig {
         Self {
             pilot_skip: true,
             bump_head: true,
+            anchored: true,
             ..Self::new(e, 64)
         }
     }
@@ -87,6 +97,7 @@ impl OdeLstmConfig {
         Self {
             pilot_skip: true,
             bump_head: true,
+            anchored: true,
             ..Self::new(e, 256)
         }
     }
@@ -102,6 +113,7 @@ impl OdeLstmConfig {
             dropout: 0.3,
             pilot_skip: false,
             bump_head: false,
+            anchored: false,
         }
     }
 
@@ -148,6 +160,9 @@ impl PredictorConfig for OdeLstmConfig {
             bump: self
                 .bump_head
                 .then(|| BumpHead::new(self.hidden_size, device)),
+            anchor: self
+                .anchored
+                .then(|| Param::from_tensor(Tensor::from_floats([INITIAL_LOG_TAU0], device))),
             skip: self.pilot_skip.then(|| {
                 let e = &self.extractor;
                 let skip = LinearConfig::new(e.in_channels * e.num_beams, e.num_beams);
@@ -175,6 +190,9 @@ impl PredictorConfig for OdeLstmConfig {
                 self.extractor.in_channels
             ));
         }
+        if self.anchored && !self.bump_head {
+            return Err("anchored needs the bump head (bump_head = true)".into());
+        }
         if !(0.0..1.0).contains(&self.dropout) {
             return Err(format!("dropout must be in [0, 1), got {}", self.dropout));
         }
@@ -199,9 +217,24 @@ pub struct OdeLstm {
     pub skip: Option<Linear>,
     /// The physical prior on the logits ([`crate::bump`]).
     pub bump: Option<BumpHead>,
+    /// `ln tau0` of the anchor gate `1 - exp(-t / tau0)` on the learned logits.
+    pub anchor: Option<Param<Tensor<1>>>,
     /// The configuration it was built from.
     #[module(skip)]
     pub config: OdeLstmConfig,
+}
+
+/// Initial `ln tau0` of the anchor gate: `tau0 = 0.05` periods, so the learned logits
+/// reach 18% of their size 0.01 T after the pilot and 86% after 0.1 T.
+pub const INITIAL_LOG_TAU0: f32 = -2.995_732_3;
+
+/// The anchor gate `1 - exp(-t / exp(log_tau0))` at offsets `t` (any shape).
+fn anchor_gate<const D: usize>(log_tau0: &Param<Tensor<1>>, offsets: Tensor<D>) -> Tensor<D> {
+    let inv = (-log_tau0.val()).exp();
+    let shape = [1; D];
+    let inv: Tensor<D> = inv.reshape(shape);
+    let dims = offsets.dims();
+    -(-(offsets * inv.expand(dims))).exp() + 1.0
 }
 
 impl OdeLstm {
@@ -230,19 +263,31 @@ impl OdeLstm {
             start.clone(),
             offsets.clone().reshape([b * p, k]),
         ); // [b*p, k, h]
-        let logits = self
+        let learned: Tensor<4> = self
             .head
-            .forward(crate::dropout::dropout(&self.dropout, states.clone()));
-        let logits = match (&self.bump, bump_input) {
-            (Some(bump), Some(c)) => {
-                logits + bump.logits(c, offsets.reshape([b * p, k]), start, states)
-            }
-            _ => logits,
+            .forward(crate::dropout::dropout(&self.dropout, states.clone()))
+            .reshape([b, p, k, n]);
+        let learned = match prior {
+            Some(prior) => learned + prior.unsqueeze_dim::<4>(2).expand([b, p, k, n]),
+            None => learned,
         };
-        let logits: Tensor<4> = logits.reshape([b, p, k, n]);
-        match prior {
-            Some(prior) => logits + prior.unsqueeze_dim::<4>(2).expand([b, p, k, n]),
-            None => logits,
+        let learned = match &self.anchor {
+            Some(a) => {
+                learned
+                    * anchor_gate(a, offsets.clone())
+                        .unsqueeze_dim::<4>(3)
+                        .expand([b, p, k, n])
+            }
+            None => learned,
+        };
+        match (&self.bump, bump_input) {
+            (Some(bump), Some(c)) => {
+                let bumps: Tensor<4> = bump
+                    .logits(c, offsets.reshape([b * p, k]), start, states)
+                    .reshape([b, p, k, n]);
+                learned + bumps
+            }
+            _ => learned,
         }
     }
 
@@ -312,20 +357,30 @@ impl BeamPredictor for OdeLstm {
         let last = pilots.clone().narrow(2, p - 1, 1);
         let prior = self.pilot_prior(last.clone());
         let (start, states) = self.last_period_start_and_states(pilots, offsets.clone());
-        let logits = self
+        let learned = self
             .head
             .forward(crate::dropout::dropout(&self.dropout, states.clone()));
-        let logits = match &self.bump {
-            Some(bump) => logits + bump.logits(PilotChannels::of(last), offsets, start, states),
-            None => logits,
-        };
-        match prior {
+        let learned = match prior {
             // [b, 1, n] broadcast over the K queries of [b, K, n].
             Some(prior) => {
-                let dims = logits.dims();
-                logits + prior.expand(dims)
+                let dims = learned.dims();
+                learned + prior.expand(dims)
             }
-            None => logits,
+            None => learned,
+        };
+        let learned = match &self.anchor {
+            Some(a) => {
+                let dims = learned.dims();
+                learned
+                    * anchor_gate(a, offsets.clone())
+                        .unsqueeze_dim::<3>(2)
+                        .expand(dims)
+            }
+            None => learned,
+        };
+        match &self.bump {
+            Some(bump) => learned + bump.logits(PilotChannels::of(last), offsets, start, states),
+            None => learned,
         }
     }
 

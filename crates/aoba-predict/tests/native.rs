@@ -124,6 +124,54 @@ fn native_matches_burn_for_the_refined_presets_and_each_refinement() {
     check(&bump, 11, 9);
 }
 
+/// Anchored, the learned logits vanish at the pilot instant: however training moved
+/// the head and the skip, the beam at offset 0 is the probed beam nearest the measured
+/// peak (the prior's centre), while unanchored the trained head can move it.
+#[test]
+fn anchored_models_start_each_period_at_the_measured_peak() {
+    let cfg = OdeLstmConfig::tracking_refined();
+    assert!(cfg.anchored);
+    let model = trained(&cfg, 11, 21);
+    let tau0 = model
+        .anchor
+        .as_ref()
+        .unwrap()
+        .val()
+        .into_data()
+        .try_to_vec::<f32>()
+        .unwrap()[0]
+        .exp();
+    assert!(tau0.is_finite() && tau0 > 0.0, "{tau0}");
+    let native = model.native().unwrap();
+    for user in 0..8u64 {
+        let pilots = 4;
+        let x = user_pilots(5, 11, pilots, 500 + user);
+        let last = pilots - 1;
+        let peak = x[(3 * pilots + last) * 11];
+        let pos = &x[(2 * pilots + last) * 11..][..11];
+        let nearest = (0..11)
+            .min_by(|&a, &b| (pos[a] - peak).abs().total_cmp(&(pos[b] - peak).abs()))
+            .unwrap();
+        let p = native.predict(&x, pilots, &[0.0, 0.5]).unwrap();
+        assert_eq!(
+            p.beams[0], nearest,
+            "user {user}: peak {peak}, positions {pos:?}"
+        );
+        // Exactly the prior at the pilot: the softmax of the (trained) bump alone.
+        let b = native.bump.as_ref().unwrap();
+        let logits: Vec<f32> = pos
+            .iter()
+            .map(|&q| -b.alpha * (1.0 + b.kappa * (q - peak) * (q - peak)).ln())
+            .collect();
+        let top = logits.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
+        let z: f32 = logits.iter().map(|l| (l - top).exp()).sum();
+        for (a, l) in p.probabilities[0].iter().zip(&logits) {
+            let want = (l - top).exp() / z;
+            assert!((a - want).abs() < 1e-5, "{:?}", p.probabilities[0]);
+        }
+    }
+}
+
 #[test]
 fn native_matches_burn_for_every_solver_and_without_norms() {
     for (i, solver) in [OdeSolver::Euler, OdeSolver::Heun, OdeSolver::Rk4]

@@ -100,6 +100,10 @@ pub struct DesignArgs {
     /// `--encoding physics`).
     #[arg(long)]
     pub bump_head: Option<bool>,
+    /// Override whether the learned logits are anchored to the prior at the pilot
+    /// instant (ablation; needs the bump head).
+    #[arg(long)]
+    pub anchored: Option<bool>,
 }
 
 impl DesignArgs {
@@ -117,6 +121,12 @@ impl DesignArgs {
         }
         if let Some(b) = self.bump_head {
             r.bump_head = b;
+        }
+        match self.anchored {
+            Some(a) => r.anchored = a,
+            // The anchor gates the learned part against the bump: without the bump, off.
+            None if !r.bump_head => r.anchored = false,
+            None => {}
         }
         r
     }

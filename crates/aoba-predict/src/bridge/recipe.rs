@@ -88,6 +88,9 @@ pub struct Refinements {
     /// The bump head's physical prior (needs [`PilotEncoding::Physics`]).
     #[serde(default)]
     pub bump_head: bool,
+    /// The learned logits anchored to the prior at the pilot instant (needs the bump head).
+    #[serde(default)]
+    pub anchored: bool,
 }
 
 impl Refinements {
@@ -99,12 +102,14 @@ impl Refinements {
                 keep_position: false,
                 pilot_skip: false,
                 bump_head: false,
+                anchored: false,
             },
             Preset::Refined => Self {
                 encoding: PilotEncoding::Physics,
                 keep_position: true,
                 pilot_skip: true,
                 bump_head: true,
+                anchored: true,
             },
         }
     }
@@ -133,6 +138,7 @@ impl Refinements {
                     (self.keep_position, "-position"),
                     (self.pilot_skip, "-skip"),
                     (self.bump_head, "-bump"),
+                    (self.anchored, "-anchor"),
                 ] {
                     if on {
                         s += name;
@@ -163,6 +169,9 @@ impl fmt::Display for Refinements {
         }
         if self.bump_head {
             parts.push("bump head");
+        }
+        if self.anchored {
+            parts.push("anchored");
         }
         write!(f, "paper + {}", parts.join(" + "))
     }
@@ -259,6 +268,7 @@ impl ModelRecipe {
                 c.extractor.in_channels = channels;
                 c.pilot_skip = r.pilot_skip;
                 c.bump_head = r.bump_head;
+                c.anchored = r.anchored;
                 ModelConfig::OdeLstm(c)
             }
             ModelKind::Lstm | ModelKind::LstmTrack => {

@@ -171,6 +171,10 @@ impl NativeModel {
                 }),
                 None => None,
             },
+            anchor: match &m.anchor {
+                Some(a) => Some((-host(a.val())?[0]).exp()),
+                None => None,
+            },
             in_channels: m.config.extractor.in_channels,
             simd: detect_simd(),
         })
@@ -191,6 +195,7 @@ impl NativeModel {
             head: dense(&m.head)?,
             skip: None,
             bump: None,
+            anchor: None,
             in_channels: m.config.extractor.in_channels,
             simd: detect_simd(),
         })

@@ -76,6 +76,8 @@ pub struct NativeModel {
     pub skip: Option<Dense>,
     /// The bump head ([`crate::bump`]).
     pub bump: Option<NativeBump>,
+    /// `1 / tau0` of the anchor gate `1 - exp(-t / tau0)` on the learned logits.
+    pub anchor: Option<f32>,
     /// LSTM input projection `[features][4 hidden]` with the gate bias.
     pub lstm_input: Dense,
     /// LSTM recurrent projection `[hidden][4 hidden]` (zero bias).
@@ -248,6 +250,12 @@ impl NativeModel {
             self.head.forward::<ISA>(hidden, row);
             for (r, &b) in row.iter_mut().zip(&prior) {
                 *r += b;
+            }
+            if let Some(inv_tau0) = self.anchor {
+                let g = 1.0 - (-(t * inv_tau0)).exp();
+                for r in row.iter_mut() {
+                    *r *= g;
+                }
             }
             if let Some(b) = &self.bump {
                 use crate::bump::{DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL};
