@@ -67,6 +67,10 @@ pub struct EvaluateArgs {
     /// L1-RSRP reports over [-140, -44] dBm (needs a link-budget data set).
     #[arg(long, value_enum, default_value = "complex")]
     report: ReportArg,
+    /// Ablation (genie): centre and direction of the candidate windows from the true
+    /// best beams, as the authors' code did. The output is labelled genie.
+    #[arg(long)]
+    genie_candidates: bool,
     /// Seed of the received-power measurement noise (switching rules read it).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -247,6 +251,9 @@ fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> R
                 max_track: a.max_track,
             },
         };
+    }
+    if a.genie_candidates {
+        cfg.genie_candidates = true;
     }
     cfg.report = match a.report {
         ReportArg::Complex => PilotReport::Complex,
