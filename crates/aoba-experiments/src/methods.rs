@@ -4,7 +4,7 @@
 use aoba_channel::{Codebook, Ula};
 use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
 use aoba_protocol::baselines::{ArimaPredictor, DriftTracker, HoldLastBeam, Oracle, WindowOracle};
-use aoba_protocol::{AlignerConfig, BeamPredictor, SwitchingRule};
+use aoba_protocol::{AlignerConfig, BeamPredictor, PilotReport, SwitchingRule};
 use std::sync::Arc;
 
 /// Makes a fresh predictor.
@@ -79,10 +79,11 @@ pub fn window_oracle(aligner: AlignerConfig) -> Method {
     )
 }
 
-/// The EKF tracker with the given protocol.
+/// The EKF tracker with the given protocol (on RSRP reports, its magnitude-only variant).
 pub fn ekf(codebook: Codebook, ula: Ula, period_s: f64, aligner: AlignerConfig) -> Method {
     let cfg = EkfConfig {
         period_s,
+        magnitude_only: matches!(aligner.report, PilotReport::Rsrp { .. }),
         ..EkfConfig::default()
     };
     Method::new(

@@ -409,3 +409,50 @@ fn rsrp_reports_replace_the_pilots_in_the_stages() {
         }
     }
 }
+
+/// On RSRP reports (no phase) the EKF's complex measurement model is wrong; its
+/// magnitude-only variant rebuilds the phases from the array response at the
+/// magnitude-domain angle estimate and recovers most of the tracking.
+#[test]
+fn magnitude_only_ekf_tracks_on_rsrp_reports() {
+    let cb = Codebook::dft(CodebookKind::Centered, 64, 64).unwrap();
+    let cfg = AlignerConfig {
+        switching: SwitchingRule::AlwaysScan,
+        report: PilotReport::Rsrp {
+            tx_power_dbm: 30.0,
+            resource_elements: 1.0,
+        },
+        ..AlignerConfig::default()
+    };
+    let accuracy = |magnitude_only: bool, report: PilotReport| {
+        let mut env = Linear::new(-0.6, 1.0);
+        let mut ekf = EkfPredictor::new(
+            cb.clone(),
+            Ula::default(),
+            EkfConfig {
+                magnitude_only,
+                ..EkfConfig::default()
+            },
+        );
+        let cfg = AlignerConfig {
+            report,
+            ..cfg.clone()
+        };
+        let r = run(cfg, &mut ekf, &mut env, false).unwrap();
+        let mut m = Metrics::default();
+        m.add(&r, &*env.t);
+        m.accuracy()
+    };
+    let rsrp = cfg.report;
+    let reference = accuracy(false, PilotReport::Complex);
+    let complex = accuracy(false, rsrp);
+    let magnitude = accuracy(true, rsrp);
+    // Measured: 0.88 on complex pilots, 0.18 for the complex model on reports, 0.66
+    // for the magnitude-only variant (1 dB steps blur the fine angle, so it stays below).
+    assert!(reference > 0.8, "{reference}");
+    assert!(complex < 0.4, "{complex}");
+    assert!(
+        magnitude > 0.6 && magnitude > complex + 0.3,
+        "{magnitude} vs {complex}"
+    );
+}

@@ -126,12 +126,22 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
     if set.samples.is_empty() {
         bail!("{}: the data set has no trajectories", a.dataset.display());
     }
-    let mut method = match (&a.model, a.baseline) {
-        (Some(dir), _) => model_method(dir, &set, &a.dataset)?,
-        (None, Some(b)) => baseline_method(b, &set)?,
+    let method = match (&a.model, a.baseline) {
+        (Some(dir), _) => {
+            let mut m = model_method(dir, &set, &a.dataset)?;
+            apply_protocol(&a, &set, &mut m.aligner)?;
+            m
+        }
+        (None, Some(b)) => {
+            let mut aligner = AlignerConfig::default();
+            if b == BaselineArg::WindowOracle {
+                aligner.genie_candidates = true;
+            }
+            apply_protocol(&a, &set, &mut aligner)?;
+            baseline_method(b, &set, aligner)?
+        }
         (None, None) => bail!("pass --model DIR or --baseline NAME"),
     };
-    apply_protocol(&a, &set, &mut method.aligner)?;
     let metrics = evaluate(&method, &set, a.seed)
         .with_context(|| format!("evaluating {} on {}", method.name, a.dataset.display()))?;
     let kpis = KpiSummary::of(&metrics);
@@ -293,15 +303,14 @@ fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
     ))
 }
 
-/// A classical baseline as a method, under the default protocol.
-fn baseline_method(b: BaselineArg, set: &Dataset) -> Result<Method> {
+/// A classical baseline as a method, under `aligner`.
+fn baseline_method(b: BaselineArg, set: &Dataset, aligner: AlignerConfig) -> Result<Method> {
     let spec = &set.spec;
     let cb = Codebook::dft(spec.codebook, spec.beams, spec.elements)?;
     let ula = Ula {
         elements: spec.elements,
         spacing_wavelengths: spec.spacing_wavelengths,
     };
-    let aligner = AlignerConfig::default();
     Ok(match b {
         BaselineArg::Hold => methods::hold_last_beam(aligner),
         BaselineArg::Ekf => methods::ekf(cb, ula, spec.period_s, aligner),
@@ -310,10 +319,7 @@ fn baseline_method(b: BaselineArg, set: &Dataset) -> Result<Method> {
         BaselineArg::WindowOracle => Method::new(
             "window oracle (genie)",
             Arc::new(|| Box::new(WindowOracle)),
-            AlignerConfig {
-                genie_candidates: true,
-                ..aligner
-            },
+            aligner,
         ),
     })
 }

@@ -26,6 +26,9 @@ pub struct EkfConfig {
     pub jerk_density: f64,
     /// Grid step of the angle search in `u`.
     pub grid_step: f64,
+    /// The pilots are RSRP reports (real amplitudes, no phase): estimate the angle
+    /// from magnitudes and give each pilot the phase the array response has there.
+    pub magnitude_only: bool,
 }
 
 impl Default for EkfConfig {
@@ -34,6 +37,7 @@ impl Default for EkfConfig {
             period_s: 0.1,
             jerk_density: 0.5,
             grid_step: 1.0 / 512.0,
+            magnitude_only: false,
         }
     }
 }
@@ -171,6 +175,39 @@ impl EkfPredictor {
     /// Current estimate `(u, u', u'')`, if tracking.
     pub fn angle_state(&self) -> Option<(f64, f64, f64)> {
         self.state.map(|(x, _)| (x[2], x[3], x[4]))
+    }
+
+    /// Pilots with the phase the array response has at the magnitude-domain angle
+    /// estimate: the `u` that maximises `(Σ |y_b| |b_b(u)|)^2 / Σ |b_b(u)|^2`, then
+    /// `|y_b| b_b(u) / |b_b(u)|`.
+    fn with_model_phase(&self, probed: &[usize], y: &[Complex64]) -> Vec<Complex64> {
+        let q = self.codebook.beams();
+        let mut best = (f64::NEG_INFINITY, 0usize);
+        for i in 0..self.grid.len() {
+            let row = &self.table[i * q..(i + 1) * q];
+            let (mut num, mut den) = (0.0, 0.0);
+            for (&b, yv) in probed.iter().zip(y) {
+                num += yv.norm() * row[b].norm();
+                den += row[b].norm_sqr();
+            }
+            let score = num * num / den.max(1e-300);
+            if score > best.0 {
+                best = (score, i);
+            }
+        }
+        let row = &self.table[best.1 * q..(best.1 + 1) * q];
+        probed
+            .iter()
+            .zip(y)
+            .map(|(&b, yv)| {
+                let r = row[b];
+                if r.norm() > 0.0 {
+                    r * (yv.norm() / r.norm())
+                } else {
+                    Complex64::new(yv.norm(), 0.0)
+                }
+            })
+            .collect()
     }
 
     /// Beamspace ML estimate of `(u, g)` from pilots on `probed`.
@@ -335,6 +372,11 @@ impl BeamPredictor for EkfPredictor {
             .iter()
             .map(|c| Complex64::new(c.re as f64, c.im as f64))
             .collect();
+        let y = if self.cfg.magnitude_only {
+            self.with_model_phase(&st.probed, &y)
+        } else {
+            y
+        };
         self.update(st.period, &st.probed, &y, st.noise_variance);
         ctx.taus
             .iter()
