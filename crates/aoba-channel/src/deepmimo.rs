@@ -351,4 +351,27 @@ impl PathSource for DeepMimoScenario {
             self.users()
         )
     }
+    fn fingerprint(&self) -> String {
+        // The paths as loaded (after the selection), not the folder's name.
+        let mut crc = crc32fast::Hasher::new();
+        for p in &self.rx_pos {
+            for v in p.to_array() {
+                crc.update(&v.to_le_bytes());
+            }
+        }
+        for paths in &self.paths {
+            crc.update(&(paths.len() as u64).to_le_bytes());
+            for g in paths {
+                for v in [g.gain.re, g.gain.im, g.aod_az_deg, g.aod_zen_deg] {
+                    crc.update(&v.to_le_bytes());
+                }
+                crc.update(&[u8::from(g.los)]);
+            }
+        }
+        format!(
+            "DeepMIMO: {} users, paths crc32 {:08x}",
+            self.users(),
+            crc.finalize()
+        )
+    }
 }

@@ -34,6 +34,7 @@ pub mod limits;
 pub mod material;
 pub mod nearest;
 pub mod npz;
+pub mod outdir;
 pub mod pilots;
 pub mod positions;
 pub mod raytrace;

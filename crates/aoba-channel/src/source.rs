@@ -12,6 +12,13 @@ pub trait PathSource: Send + Sync {
     fn paths_at(&self, p: Vec3) -> Result<Vec<PathGain>>;
     /// A one-line description for logs and data-set metadata.
     fn describe(&self) -> String;
+    /// A short text that changes whenever the paths could (another scene or
+    /// scene file content, base station, tracer setting, DeepMIMO folder or
+    /// selection): what caches of generated data are keyed on. Defaults to
+    /// [`PathSource::describe`].
+    fn fingerprint(&self) -> String {
+        self.describe()
+    }
     /// Notices about the lookups made so far that a user should see, e.g.
     /// that every position took the paths of one DeepMIMO user. None by default.
     fn warnings(&self) -> Vec<String> {
@@ -32,6 +39,15 @@ impl PathSource for Tracer {
             c.max_order,
             c.max_paths,
             c.frequency_hz / 1e9
+        )
+    }
+    fn fingerprint(&self) -> String {
+        let scene = serde_json::to_vec(self.scene()).expect("a scene serialises");
+        let config = serde_json::to_string(self.config()).expect("a config serialises");
+        format!(
+            "ray tracer: scene crc32 {:08x}, transmitter {:?}, {config}",
+            crc32fast::hash(&scene),
+            self.source().to_array()
         )
     }
 }

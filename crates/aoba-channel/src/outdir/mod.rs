@@ -1,0 +1,12 @@
+//! Output folders shared by every long job: an exclusive lock per folder
+//! ([`OutputLock`]) and the one naming scheme of atomic writers' temporary
+//! files ([`temp_path`]), whose leftovers from killed runs
+//! [`remove_stale_temps`] deletes.
+
+mod lock;
+mod pid;
+mod temp;
+
+pub use lock::{LockError, OutputLock, LOCK_FILE};
+pub use pid::pid_alive;
+pub use temp::{remove_stale_temps, temp_path, temp_path_keeping_extension, temp_pid};
