@@ -52,6 +52,40 @@ impl Default for AlignerConfig {
 }
 
 impl AlignerConfig {
+    /// Checks every setting: `tracking_beams` >= 1, `strategy`'s J0 in
+    /// `1..tracking_beams`, a periodic rule's `every` >= 1, a triggered rule's
+    /// `drop_db` finite and >= 0. The error names the field, value and range.
+    pub fn validate(&self) -> Result<(), AlignError> {
+        let bad = |field: &str, value: String, allowed: String| {
+            Err(AlignError::InvalidConfig {
+                field: field.into(),
+                value,
+                allowed,
+            })
+        };
+        if self.tracking_beams == 0 {
+            return bad("tracking_beams", "0".into(), ">= 1".into());
+        }
+        if let CandidateStrategy::Uneven { j0 } = self.strategy {
+            if j0 == 0 || j0 >= self.tracking_beams {
+                return bad(
+                    "strategy.j0",
+                    j0.to_string(),
+                    format!("1..={} (below tracking_beams)", self.tracking_beams - 1),
+                );
+            }
+        }
+        match self.switching {
+            SwitchingRule::Periodic { every: 0 } => {
+                bad("switching.every", "0".into(), ">= 1 (1: a scan every period)".into())
+            }
+            SwitchingRule::Triggered { drop_db, .. } if !(drop_db.is_finite() && drop_db >= 0.0) => {
+                bad("switching.drop_db", drop_db.to_string(), "finite, >= 0 dB".into())
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// True when running this configuration reads ground truth.
     pub fn needs_genie(&self) -> bool {
         self.genie_candidates
@@ -125,6 +159,26 @@ pub enum AlignError {
         want: usize,
         /// Codebook size.
         q: usize,
+    },
+    /// The predictor could not predict (see [`BeamPredictor::failure`]).
+    #[error("predictor `{name}` failed at period {period}: {message}")]
+    PredictorFailed {
+        /// Predictor name.
+        name: String,
+        /// Period (0-based).
+        period: usize,
+        /// What went wrong.
+        message: String,
+    },
+    /// A setting of the aligner is out of its range.
+    #[error("aligner setting `{field}` = {value}: allowed {allowed}")]
+    InvalidConfig {
+        /// The setting, e.g. `switching.every`.
+        field: String,
+        /// Its value.
+        value: String,
+        /// The allowed values.
+        allowed: String,
     },
 }
 
@@ -228,6 +282,13 @@ impl<'a> BeamAligner<'a> {
                 },
                 genie.filter(|_| self.predictor.needs_genie()),
             );
+            if let Some(message) = self.predictor.failure() {
+                return Err(AlignError::PredictorFailed {
+                    name: self.predictor.name(),
+                    period: n,
+                    message,
+                });
+            }
             if beams.len() != taus.len() || beams.iter().any(|&b| b >= q) {
                 return Err(AlignError::BadPrediction {
                     name: self.predictor.name(),

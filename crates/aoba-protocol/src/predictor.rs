@@ -28,4 +28,11 @@ pub trait BeamPredictor {
     /// Global beam index for each query instant of the current period.
     /// `genie` is `Some` only when [`BeamPredictor::needs_genie`] is true.
     fn predict(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<usize>;
+    /// Why the last [`BeamPredictor::predict`] gave no real prediction, if it did not
+    /// (a learned model that failed or returned non-finite output). The aligner then
+    /// stops the run with [`crate::AlignError::PredictorFailed`]: a broken predictor
+    /// must never pass for a weak one. `None` by default.
+    fn failure(&self) -> Option<String> {
+        None
+    }
 }

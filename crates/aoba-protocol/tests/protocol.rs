@@ -291,3 +291,50 @@ fn ground_truth_is_read_only_by_genie_configurations() {
     assert_eq!(m.accuracy(), 1.0);
     assert!((m.mean_gain() - 1.0).abs() < 1e-12);
 }
+
+#[test]
+fn aligner_settings_out_of_range_name_field_value_and_range() {
+    assert!(AlignerConfig::default().validate().is_ok());
+    let cases = [
+        (
+            AlignerConfig {
+                switching: SwitchingRule::Periodic { every: 0 },
+                ..AlignerConfig::default()
+            },
+            "`switching.every` = 0: allowed >= 1",
+        ),
+        (
+            AlignerConfig {
+                tracking_beams: 0,
+                ..AlignerConfig::default()
+            },
+            "`tracking_beams` = 0: allowed >= 1",
+        ),
+        (
+            AlignerConfig {
+                strategy: CandidateStrategy::Uneven { j0: 11 },
+                ..AlignerConfig::default()
+            },
+            "`strategy.j0` = 11: allowed 1..=10",
+        ),
+        (
+            AlignerConfig {
+                switching: SwitchingRule::Triggered {
+                    drop_db: f64::NAN,
+                    edge: false,
+                    max_track: 0,
+                },
+                ..AlignerConfig::default()
+            },
+            "`switching.drop_db` = NaN",
+        ),
+    ];
+    for (config, needle) in cases {
+        let err = config.validate().unwrap_err();
+        assert!(
+            matches!(err, AlignError::InvalidConfig { .. }),
+            "{needle}: {err}"
+        );
+        assert!(err.to_string().contains(needle), "{err}");
+    }
+}
