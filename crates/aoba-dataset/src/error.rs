@@ -32,6 +32,23 @@ pub enum DatasetError {
         /// Trajectory index.
         trajectory: usize,
     },
+    /// A `best_beam` label that is not the strongest beam of its instant.
+    #[error(
+        "best_beam of trajectory {trajectory}, period {period}, instant {instant} is {label}, \
+         but beam_gains peak at beam {best}: labels and gains disagree"
+    )]
+    Label {
+        /// Trajectory index.
+        trajectory: usize,
+        /// Period index.
+        period: usize,
+        /// Instant within the period.
+        instant: usize,
+        /// The stored label.
+        label: usize,
+        /// The arg-max of the stored gains.
+        best: usize,
+    },
 }
 
 /// Result alias.

@@ -17,6 +17,7 @@ pub mod npz;
 pub mod sample;
 pub mod spec;
 pub mod summary;
+mod values;
 
 pub use error::{DatasetError, Result};
 pub use generate::DatasetGenerator;

@@ -53,13 +53,7 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
         .filter(|x| !x.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| DatasetError::file(dir, e))?;
-    let tmp = dir.join(format!(
-        ".{}.{}.tmp",
-        path.file_name()
-            .and_then(|s| s.to_str())
-            .unwrap_or("set.npz"),
-        std::process::id()
-    ));
+    let tmp = aoba_channel::outdir::temp_path(path);
     let result = write_members(d, &tmp, compress).and_then(|()| {
         std::fs::rename(&tmp, path)
             .map_err(|e| DatasetError::file(path, format!("renaming {}: {e}", tmp.display())))
@@ -168,7 +162,9 @@ fn read<T: ReadableElement>(
 
 /// Read a data set written by [`write_npz`]. Every member's claimed size is
 /// checked against the file before it is read ([`NpzFile`]), and the spec
-/// is validated, so a corrupt file is an error naming the file and member.
+/// is validated, so a corrupt file is an error naming the file and member; so are
+/// the values ([`Dataset::check_values`]: finite numbers, labels that agree with
+/// the gains, at least one trajectory).
 pub fn read_npz(path: &Path) -> Result<Dataset> {
     let mut r = NpzFile::open(path)?;
     let meta_bytes: ArrayD<u8> = r
@@ -233,9 +229,12 @@ pub fn read_npz(path: &Path) -> Result<Dataset> {
             noise_variance: nv[k * p..(k + 1) * p].to_vec(),
         })
         .collect();
-    Ok(Dataset {
+    let d = Dataset {
         spec,
         source,
         samples,
-    })
+    };
+    d.check_values()
+        .map_err(|e| DatasetError::file(path, e))?;
+    Ok(d)
 }

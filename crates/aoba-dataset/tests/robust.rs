@@ -1,8 +1,9 @@
 //! Hostile settings and files for the data-set crate: every bad number of a
 //! spec or of the mobility model is an error naming the field and range
 //! (never a panic in the sampler), and a corrupt `.npz` is an error naming
-//! the file and member (never an abort). Ends with a proptest fuzzer of
-//! `read_npz` (fixed seed, bounded cases).
+//! the file and member (never an abort), and so are damaged values (NaN
+//! pilots, labels that disagree with the gains, no trajectory). Ends with a
+//! proptest fuzzer of `read_npz` (fixed seed, bounded cases).
 
 use aoba_channel::channel::PathGain;
 use aoba_channel::scene::UserGrid;
@@ -154,6 +155,39 @@ fn tiny_set(path: &Path) {
         .generate(&|_| {})
         .unwrap();
     write_npz(&d, path, false).unwrap();
+}
+
+#[test]
+fn damaged_values_are_errors_naming_the_file_and_trajectory() {
+    let dir = scratch("values");
+    let path = dir.join("set.npz");
+    tiny_set(&path);
+    let good = read_npz(&path).unwrap();
+    let cases: [(&str, fn(&mut aoba_dataset::Dataset), &str); 5] = [
+        ("nan-pilot", |d| d.samples[1].pilots_im[2] = f32::NAN, "pilots (trajectory 1)"),
+        ("inf-gain", |d| d.samples[0].beam_gains[5] = f32::INFINITY, "beam_gains"),
+        ("tau", |d| d.samples[0].tau[3] = f64::NAN, "tau"),
+        (
+            "label",
+            |d| {
+                let s = &mut d.samples[1];
+                let b = s.best_beam[4] as usize;
+                s.beam_gains[4 * s.beams + b] = 0.0;
+                s.beam_gains[4 * s.beams + (b + 1) % s.beams] = 1.0;
+            },
+            "best_beam of trajectory 1, period 0, instant 4",
+        ),
+        ("empty", |d| d.samples.clear(), "no trajectory"),
+    ];
+    for (name, damage, needle) in cases {
+        let mut d = good.clone();
+        damage(&mut d);
+        let p = dir.join(format!("{name}.npz"));
+        write_npz(&d, &p, false).unwrap();
+        let err = read_npz(&p).unwrap_err().to_string();
+        assert!(err.contains(needle), "{name}: {err}");
+        assert!(err.contains(&p.display().to_string()), "{name}: {err}");
+    }
 }
 
 /// The members of a zip, in order.
