@@ -4,6 +4,12 @@
 //! Loading against an expected configuration compares the stored one field by field and
 //! fails with [`ModelFileError::ConfigMismatch`], which names every differing field.
 //! Every file is written atomically (temporary file in the same directory, fsync, rename).
+//!
+//! `config.json` records the size and CRC-32 of `weights.bpk` (written after the weights,
+//! so a folder is complete once it exists); loading checks them and fails with
+//! [`ModelFileError::Checksum`] naming `weights.bpk` when the weights were damaged.
+//! Folders of format version 1 carry no checksum: they are refused with a message to
+//! retrain ([`ModelFileError::Version`]) rather than trusted unchecked.
 
 use crate::predictor::{BeamPredictor, PredictorConfig};
 use burn::module::Module;
@@ -18,8 +24,8 @@ use std::path::{Path, PathBuf};
 pub const CONFIG_FILE: &str = "config.json";
 /// File name of the weights inside a model directory.
 pub const WEIGHTS_FILE: &str = "weights.bpk";
-/// Version of the model directory layout.
-pub const MODEL_FORMAT_VERSION: u32 = 1;
+/// Version of the model directory layout (2: `config.json` holds the weights' checksum).
+pub const MODEL_FORMAT_VERSION: u32 = 2;
 
 /// One field whose value differs between two configurations.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -74,6 +80,46 @@ pub enum ModelFileError {
     InvalidConfig(String),
     /// The format version is not supported.
     Version(u32),
+    /// A file's contents do not match the checksum recorded for it.
+    Checksum {
+        /// The damaged file.
+        path: PathBuf,
+        /// CRC-32 recorded when it was written.
+        stored: u32,
+        /// CRC-32 of what is there now.
+        found: u32,
+        /// What to do about it.
+        remedy: &'static str,
+    },
+    /// A setting in a file is out of its range.
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// The setting, e.g. `aligner.switching.every`.
+        field: String,
+        /// Its value.
+        value: String,
+        /// The allowed values.
+        allowed: String,
+    },
+    /// A file is not a checkpoint of this aoba (bad magic, or an older layout).
+    NotCheckpoint {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        reason: String,
+    },
+    /// A file is shorter (or longer) than recorded.
+    Truncated {
+        /// The file.
+        path: PathBuf,
+        /// Bytes expected.
+        expected: u64,
+        /// Bytes found.
+        found: u64,
+        /// What to do about it.
+        remedy: &'static str,
+    },
 }
 
 impl fmt::Display for ModelFileError {
@@ -99,7 +145,47 @@ impl fmt::Display for ModelFileError {
                 Ok(())
             }
             ModelFileError::InvalidConfig(m) => write!(f, "invalid stored config: {m}"),
+            ModelFileError::Version(1) => write!(
+                f,
+                "model format version 1 (written by an older aoba, without a checksum of \
+                 the weights) is no longer read: retrain the model with `aoba train`"
+            ),
             ModelFileError::Version(v) => write!(f, "unsupported format version {v}"),
+            ModelFileError::Checksum {
+                path,
+                stored,
+                found,
+                remedy,
+            } => write!(
+                f,
+                "{}: checksum mismatch (recorded crc32 {stored:08x}, the file has \
+                 {found:08x}): the file is damaged; {remedy}",
+                path.display()
+            ),
+            ModelFileError::Invalid {
+                path,
+                field,
+                value,
+                allowed,
+            } => write!(
+                f,
+                "{}: `{field}` = {value}: allowed {allowed}",
+                path.display()
+            ),
+            ModelFileError::NotCheckpoint { path, reason } => {
+                write!(f, "{}: {reason}", path.display())
+            }
+            ModelFileError::Truncated {
+                path,
+                expected,
+                found,
+                remedy,
+            } => write!(
+                f,
+                "{}: {found} bytes where {expected} were written: the file is truncated \
+                 or damaged; {remedy}",
+                path.display()
+            ),
         }
     }
 }
@@ -113,25 +199,28 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ModelFileError + '_ {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory is written,
-/// flushed to disk and renamed over `path`. A crash leaves either the old or the new file.
+/// Writes `bytes` to `path` atomically: a temporary file in the same directory
+/// ([`aoba_channel::outdir::temp_path`]) is written, flushed to disk and renamed over
+/// `path`. A crash leaves either the old or the new file (and a temporary file that the
+/// next run's [`aoba_channel::outdir::remove_stale_temps`] removes).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelFileError> {
     use std::io::Write;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    {
+    let tmp = aoba_channel::outdir::temp_path(path);
+    let written = (|| {
         let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
         f.write_all(bytes).map_err(io_err(&tmp))?;
         f.sync_all().map_err(io_err(&tmp))?;
+        std::fs::rename(&tmp, path).map_err(io_err(path))
+    })();
+    if written.is_err() {
+        // Never leave a partial temporary file behind.
+        let _ = std::fs::remove_file(&tmp);
     }
-    std::fs::rename(&tmp, path).map_err(io_err(path))?;
+    written?;
     if let Ok(d) = std::fs::File::open(&dir) {
         let _ = d.sync_all(); // make the rename durable (best effort)
     }
@@ -197,7 +286,55 @@ struct ConfigFile {
     format_version: u32,
     kind: String,
     config: Value,
+    /// Size and CRC-32 of `weights.bpk` (absent in format version 1).
+    #[serde(default)]
+    weights: Option<FileSum>,
 }
+
+/// Size and CRC-32 of a file, as recorded beside it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FileSum {
+    /// Length in bytes.
+    pub bytes: u64,
+    /// CRC-32 (IEEE) of the contents.
+    pub crc32: u32,
+}
+
+impl FileSum {
+    /// The size and checksum of `bytes`.
+    pub fn of(bytes: &[u8]) -> Self {
+        Self {
+            bytes: bytes.len() as u64,
+            crc32: crc32fast::hash(bytes),
+        }
+    }
+
+    /// Checks `bytes`, read from `path`, against this record; `remedy` tells the user
+    /// what to do when they differ.
+    pub fn check(&self, path: &Path, bytes: &[u8], remedy: &'static str) -> Result<(), ModelFileError> {
+        let found = Self::of(bytes);
+        if found.bytes != self.bytes {
+            return Err(ModelFileError::Truncated {
+                path: path.to_path_buf(),
+                expected: self.bytes,
+                found: found.bytes,
+                remedy,
+            });
+        }
+        if found.crc32 != self.crc32 {
+            return Err(ModelFileError::Checksum {
+                path: path.to_path_buf(),
+                stored: self.crc32,
+                found: found.crc32,
+                remedy,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// What to do about a damaged `weights.bpk`.
+const RETRAIN: &str = "retrain the model (`aoba train`) or restore the folder from a copy";
 
 /// Serialises the model's parameters (running statistics synchronised) to burnpack bytes.
 pub fn model_to_bytes<M: Module>(model: &M) -> Result<Vec<u8>, ModelFileError> {
@@ -229,6 +366,7 @@ pub fn save_model<M: BeamPredictor>(model: &M, dir: &Path) -> Result<(), ModelFi
         format_version: MODEL_FORMAT_VERSION,
         kind: M::KIND.to_string(),
         config: serde_json::to_value(model.config()).expect("config serialises"),
+        weights: Some(FileSum::of(&weights)),
     };
     let json = serde_json::to_vec_pretty(&cfg).expect("config serialises");
     write_atomic(&dir.join(CONFIG_FILE), &json)
@@ -262,7 +400,9 @@ pub fn read_model_kind(dir: &Path) -> Result<String, ModelFileError> {
     Ok(read_config_file(dir)?.0.kind)
 }
 
-fn read_config_of<M: BeamPredictor>(dir: &Path) -> Result<M::Config, ModelFileError> {
+fn read_config_of<M: BeamPredictor>(
+    dir: &Path,
+) -> Result<(M::Config, Option<FileSum>), ModelFileError> {
     let (file, path) = read_config_file(dir)?;
     if file.kind != M::KIND {
         return Err(ModelFileError::KindMismatch {
@@ -270,10 +410,11 @@ fn read_config_of<M: BeamPredictor>(dir: &Path) -> Result<M::Config, ModelFileEr
             found: file.kind,
         });
     }
-    serde_json::from_value(file.config).map_err(|e| ModelFileError::Json {
+    let config = serde_json::from_value(file.config).map_err(|e| ModelFileError::Json {
         path,
         message: e.to_string(),
-    })
+    })?;
+    Ok((config, file.weights))
 }
 
 /// Loads a model from `dir`, checking that the stored kind and configuration equal
@@ -283,27 +424,36 @@ pub fn load_model<M: BeamPredictor>(
     expected: &M::Config,
     device: &Device,
 ) -> Result<M, ModelFileError> {
-    let stored = read_config_of::<M>(dir)?;
+    let (stored, sum) = read_config_of::<M>(dir)?;
     let diffs = config_diff(expected, &stored);
     if !diffs.is_empty() {
         return Err(ModelFileError::ConfigMismatch(diffs));
     }
-    load_weights(dir, &stored, device)
+    load_weights(dir, &stored, sum, device)
 }
 
 /// Loads a model from `dir` using the configuration stored there.
 pub fn load_model_any<M: BeamPredictor>(dir: &Path, device: &Device) -> Result<M, ModelFileError> {
-    let stored = read_config_of::<M>(dir)?;
-    load_weights(dir, &stored, device)
+    let (stored, sum) = read_config_of::<M>(dir)?;
+    load_weights(dir, &stored, sum, device)
 }
 
 fn load_weights<C: PredictorConfig>(
     dir: &Path,
     config: &C,
+    sum: Option<FileSum>,
     device: &Device,
 ) -> Result<C::Model, ModelFileError> {
-    config.validate().map_err(ModelFileError::InvalidConfig)?;
+    config.validate().map_err(|m| {
+        ModelFileError::InvalidConfig(format!("{}: {m}", dir.join(CONFIG_FILE).display()))
+    })?;
     let path = dir.join(WEIGHTS_FILE);
     let bytes = std::fs::read(&path).map_err(io_err(&path))?;
+    // Format 2 always records the sum (read_config_file refuses other versions).
+    let sum = sum.ok_or_else(|| ModelFileError::Json {
+        path: dir.join(CONFIG_FILE),
+        message: "no `weights` checksum recorded: retrain the model".into(),
+    })?;
+    sum.check(&path, &bytes, RETRAIN)?;
     model_from_bytes(config.init(device), bytes)
 }

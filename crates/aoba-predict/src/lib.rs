@@ -23,6 +23,7 @@ pub mod bench;
 pub mod bridge;
 pub mod bump;
 pub mod cell;
+mod checkpoint;
 pub mod dropout;
 pub mod extractor;
 pub mod files;

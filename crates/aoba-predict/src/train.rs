@@ -33,8 +33,10 @@
 //! component); there is no global-norm clipping. The authors used none.
 
 use crate::batch::{BatchError, BatchSource, HostBatch};
+use crate::checkpoint;
 use crate::files::{
-    config_diff, model_from_bytes, model_to_bytes, write_atomic, FieldDiff, ModelFileError,
+    config_diff, diff_values, model_from_bytes, model_to_bytes, write_atomic, FieldDiff,
+    ModelFileError,
 };
 use crate::loss::{query_cross_entropy, top1_counts};
 use crate::predictor::{BeamPredictor, PredictorConfig};
@@ -350,6 +352,14 @@ pub enum TrainError {
     },
     /// Reading or writing a checkpoint failed, or it does not match this run.
     Checkpoint(ModelFileError),
+    /// A checkpoint was made by a run with other settings (model, training
+    /// configuration other than `epochs`, or the caller's context).
+    ResumeMismatch {
+        /// The checkpoint.
+        path: PathBuf,
+        /// Each differing setting: expected (this run) and found (the checkpoint).
+        diffs: Vec<FieldDiff>,
+    },
 }
 
 impl fmt::Display for TrainError {
@@ -386,6 +396,23 @@ impl fmt::Display for TrainError {
                 write!(f, "batch source yielded no batch in epoch {epoch}")
             }
             TrainError::Checkpoint(e) => write!(f, "checkpoint: {e}"),
+            TrainError::ResumeMismatch { path, diffs } => {
+                write!(
+                    f,
+                    "{}: the checkpoint was made with other settings, so this run cannot \
+                     resume it (resume with the same settings, or train into another folder); \
+                     {} differing (expected: this run, found: the checkpoint): ",
+                    path.display(),
+                    diffs.len()
+                )?;
+                for (i, d) in diffs.iter().enumerate() {
+                    if i > 0 {
+                        write!(f, "; ")?;
+                    }
+                    write!(f, "{d}")?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -496,17 +523,26 @@ pub fn evaluate<M: BeamPredictor>(
     tally.finish(epoch)
 }
 
-/// Checkpoint layout 1: metadata, weights, optimizer state.
-const CHECKPOINT_MAGIC_V1: &[u8; 8] = b"AOBACKP1";
-/// Checkpoint layout 2: layout 1 plus the best weights (empty when none are kept).
-const CHECKPOINT_MAGIC: &[u8; 8] = b"AOBACKP2";
-
 #[derive(Serialize, Deserialize)]
 struct CheckpointMeta {
     kind: String,
     model_config: serde_json::Value,
     train_config: TrainConfig,
     state: TrainState,
+    /// The caller's description of what else shaped the run (data, protocol, batch
+    /// size); a resumed run must give the same.
+    #[serde(default)]
+    context: serde_json::Value,
+}
+
+/// Reads the checkpoint at `path` and checks its framing and checksum, without
+/// building a model: a cheap test of a file before a run spends time on data.
+pub fn check_checkpoint_file(path: &Path) -> Result<(), ModelFileError> {
+    let bytes = std::fs::read(path).map_err(|source| ModelFileError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    checkpoint::decode(path, &bytes).map(|_| ())
 }
 
 /// Owns a model on an autodiff device, its optimizer and the run state.
@@ -517,6 +553,8 @@ pub struct Trainer<M: BeamPredictor> {
     config: TrainConfig,
     device: Device,
     checkpoint: Option<PathBuf>,
+    /// The caller's run context, stored in every checkpoint (see [`Trainer::resume_or_new_in`]).
+    context: serde_json::Value,
     /// Weights of the best epoch so far as model-file bytes (kept only with early stopping
     /// and `restore_best`). A byte snapshot, not a clone: clones of a burn module share
     /// their BatchNorm running statistics, which later epochs keep updating.
@@ -552,6 +590,7 @@ impl<M: BeamPredictor> Trainer<M> {
             config,
             device,
             checkpoint: None,
+            context: serde_json::Value::Null,
             best: None,
         }
     }
@@ -564,12 +603,27 @@ impl<M: BeamPredictor> Trainer<M> {
         device: &Device,
         path: impl AsRef<Path>,
     ) -> Result<Self, TrainError> {
+        Self::resume_or_new_in(model_config, config, serde_json::Value::Null, device, path)
+    }
+
+    /// [`Trainer::resume_or_new`] for a run described by `context`: whatever else shapes
+    /// it (the data, the protocol, the batch size), as JSON. The context is stored in
+    /// every checkpoint, and resuming one made with another context fails with
+    /// [`TrainError::ResumeMismatch`] naming each differing field.
+    pub fn resume_or_new_in(
+        model_config: &M::Config,
+        config: TrainConfig,
+        context: serde_json::Value,
+        device: &Device,
+        path: impl AsRef<Path>,
+    ) -> Result<Self, TrainError> {
         let path = path.as_ref();
-        let trainer = if path.exists() {
-            Self::load_checkpoint(model_config, config, device, path)?
+        let mut trainer = if path.exists() {
+            Self::load_checkpoint_in(model_config, config, &context, device, path)?
         } else {
             Self::new(model_config, config, device)
         };
+        trainer.context = context;
         Ok(trainer.with_checkpoint(path))
     }
 
@@ -754,6 +808,7 @@ impl<M: BeamPredictor> Trainer<M> {
             model_config: serde_json::to_value(self.model.config()).expect("config serialises"),
             train_config: self.config.clone(),
             state: self.state.clone(),
+            context: self.context.clone(),
         };
         let meta = serde_json::to_vec(&meta).expect("checkpoint meta serialises");
         let weights = model_to_bytes(&self.model)?;
@@ -762,25 +817,39 @@ impl<M: BeamPredictor> Trainer<M> {
             .into_bytes()
             .map_err(|e| ModelFileError::Record(format!("optimizer state: {e}")))?;
         let best = self.best.as_deref().unwrap_or(&[]);
-        let mut out =
-            Vec::with_capacity(40 + meta.len() + weights.len() + optim.len() + best.len());
-        out.extend_from_slice(CHECKPOINT_MAGIC);
-        for part in [&meta[..], &weights[..], &optim[..], best] {
-            out.extend_from_slice(&(part.len() as u64).to_le_bytes());
-            out.extend_from_slice(part);
-        }
+        let out = checkpoint::encode([&meta, &weights, &optim, best]);
         write_atomic(path.as_ref(), &out)?;
         Ok(())
     }
 
     /// Restores a run from the checkpoint at `path`.
     ///
-    /// The stored model kind and configuration must equal `model_config` and the stored seed
-    /// must equal `config.seed`, else [`ModelFileError::ConfigMismatch`] names the fields.
-    /// Other training settings (e.g. `epochs`) are taken from `config`.
+    /// The stored model kind and configuration must equal `model_config`, and the stored
+    /// training configuration must equal `config` in everything but `epochs` (the one
+    /// setting a resumed run may change), else [`TrainError::ResumeMismatch`] names the
+    /// fields. A damaged file is [`ModelFileError::Checksum`] or
+    /// [`ModelFileError::Truncated`].
     pub fn load_checkpoint(
         model_config: &M::Config,
         config: TrainConfig,
+        device: &Device,
+        path: impl AsRef<Path>,
+    ) -> Result<Self, TrainError> {
+        Self::load_checkpoint_in(
+            model_config,
+            config,
+            &serde_json::Value::Null,
+            device,
+            path,
+        )
+    }
+
+    /// [`Trainer::load_checkpoint`] of a run described by `context` (see
+    /// [`Trainer::resume_or_new_in`]).
+    pub fn load_checkpoint_in(
+        model_config: &M::Config,
+        config: TrainConfig,
+        context: &serde_json::Value,
         device: &Device,
         path: impl AsRef<Path>,
     ) -> Result<Self, TrainError> {
@@ -793,26 +862,7 @@ impl<M: BeamPredictor> Trainer<M> {
             path: path.to_path_buf(),
             message: m.to_string(),
         };
-        let num_parts = match bytes.get(..8) {
-            Some(m) if m == CHECKPOINT_MAGIC => 4,
-            Some(m) if m == CHECKPOINT_MAGIC_V1 => 3,
-            _ => return Err(bad("not an aoba checkpoint (bad magic)").into()),
-        };
-        let mut parts = Vec::new();
-        let mut pos = 8usize;
-        for _ in 0..num_parts {
-            let len_bytes: [u8; 8] = bytes
-                .get(pos..pos + 8)
-                .and_then(|s| s.try_into().ok())
-                .ok_or_else(|| bad("truncated checkpoint"))?;
-            let len = u64::from_le_bytes(len_bytes) as usize;
-            pos += 8;
-            let part = bytes
-                .get(pos..pos + len)
-                .ok_or_else(|| bad("truncated checkpoint"))?;
-            parts.push(part.to_vec());
-            pos += len;
-        }
+        let parts = checkpoint::decode(path, &bytes)?;
         let meta: CheckpointMeta =
             serde_json::from_slice(&parts[0]).map_err(|e| bad(&format!("metadata: {e}")))?;
         if meta.kind != M::KIND {
@@ -825,15 +875,26 @@ impl<M: BeamPredictor> Trainer<M> {
         let stored: M::Config = serde_json::from_value(meta.model_config)
             .map_err(|e| bad(&format!("model config: {e}")))?;
         let mut diffs = config_diff(model_config, &stored);
-        if meta.state.seed != config.seed {
+        let comparable = TrainConfig {
+            epochs: meta.train_config.epochs,
+            ..config.clone()
+        };
+        diffs.extend(config_diff(&comparable, &meta.train_config));
+        if meta.state.seed != config.seed && !diffs.iter().any(|d| d.path == "seed") {
             diffs.push(FieldDiff {
                 path: "seed".into(),
                 expected: config.seed.to_string(),
                 found: meta.state.seed.to_string(),
             });
         }
+        let mut context_diffs = Vec::new();
+        diff_values("", context, &meta.context, &mut context_diffs);
+        diffs.extend(context_diffs);
         if !diffs.is_empty() {
-            return Err(ModelFileError::ConfigMismatch(diffs).into());
+            return Err(TrainError::ResumeMismatch {
+                path: path.to_path_buf(),
+                diffs,
+            });
         }
         let device = device.clone().autodiff();
         let model = model_from_bytes(stored.init(&device), parts[1].clone())?;
@@ -849,6 +910,7 @@ impl<M: BeamPredictor> Trainer<M> {
             config,
             device,
             checkpoint: None,
+            context: meta.context,
             best,
         })
     }

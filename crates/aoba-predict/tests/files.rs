@@ -1,4 +1,6 @@
-//! Model files: save -> load gives identical outputs; a config mismatch names the field.
+//! Model files: save -> load gives identical outputs; a config mismatch names the field;
+//! damaged weights (a flipped byte, a cut) and folders without a checksum are refused
+//! naming the file.
 
 mod common;
 
@@ -118,7 +120,8 @@ fn corrupt_weights_are_an_error_not_a_panic() {
     save_model(&init_seeded(&cfg, &device, 1), &dir).unwrap();
     std::fs::write(dir.join(WEIGHTS_FILE), b"garbage").unwrap();
     let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
-    assert!(matches!(err, ModelFileError::Record(_)), "{err}");
+    assert!(matches!(err, ModelFileError::Truncated { .. }), "{err}");
+    assert!(err.to_string().contains(WEIGHTS_FILE), "{err}");
     // Weights of another size: decoding works, applying must fail.
     save_model(&init_seeded(&OdeLstmConfig::scanning(), &device, 1), &dir).unwrap();
     let mut cfg_file: serde_json::Value =
@@ -131,5 +134,66 @@ fn corrupt_weights_are_an_error_not_a_panic() {
     .unwrap();
     let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
     assert!(matches!(err, ModelFileError::Record(_)), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_flipped_byte_in_the_weights_is_a_checksum_error_naming_them() {
+    let device = cpu_device();
+    let cfg = OdeLstmConfig::tracking();
+    let dir = tmpdir("flip");
+    save_model(&init_seeded(&cfg, &device, 1), &dir).unwrap();
+    let path = dir.join(WEIGHTS_FILE);
+    let mut bytes = std::fs::read(&path).unwrap();
+    // A byte inside the tensor data: burnpack itself would read it without complaint.
+    let i = bytes.len() - 100;
+    bytes[i] ^= 0x01;
+    std::fs::write(&path, &bytes).unwrap();
+    let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
+    assert!(matches!(err, ModelFileError::Checksum { .. }), "{err}");
+    let msg = err.to_string();
+    assert!(msg.contains(&path.display().to_string()), "{msg}");
+    assert!(msg.contains("retrain"), "{msg}");
+    // Cut short: the size is checked first.
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    assert!(matches!(err, ModelFileError::Truncated { .. }), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn folders_without_a_checksum_and_invalid_configs_are_refused_naming_the_file() {
+    let device = cpu_device();
+    let cfg = OdeLstmConfig::tracking();
+    let dir = tmpdir("old");
+    save_model(&init_seeded(&cfg, &device, 1), &dir).unwrap();
+    let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+        let mut v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(dir.join(CONFIG_FILE)).unwrap()).unwrap();
+        f(&mut v);
+        std::fs::write(dir.join(CONFIG_FILE), serde_json::to_vec(&v).unwrap()).unwrap();
+    };
+    // Format 1 (an older aoba): no checksum, so not trusted.
+    edit(&|v| {
+        v["format_version"] = 1.into();
+        v.as_object_mut().unwrap().remove("weights");
+    });
+    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    assert!(matches!(err, ModelFileError::Version(1)), "{err}");
+    assert!(err.to_string().contains("retrain"), "{err}");
+    // A stored configuration out of range names config.json and the field.
+    edit(&|v| {
+        v["format_version"] = 2.into();
+        v["config"]["extractor"]["bn_epsilon"] = (-1.0).into();
+    });
+    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    let msg = err.to_string();
+    assert!(msg.contains(CONFIG_FILE) && msg.contains("bn_epsilon"), "{msg}");
+    edit(&|v| {
+        v["config"]["extractor"]["bn_epsilon"] = 1e-5.into();
+        v["config"]["hidden_size"] = 0.into();
+    });
+    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    assert!(err.to_string().contains("hidden_size"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

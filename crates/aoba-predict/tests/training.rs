@@ -1,5 +1,6 @@
 //! Training core: learning a task that needs time, reproducibility, resume after a kill,
-//! checkpoint mismatch and non-finite-loss errors.
+//! checkpoint mismatch (model, training settings, the caller's context), damaged
+//! checkpoints, and non-finite-loss errors.
 
 mod common;
 
@@ -186,6 +187,122 @@ fn checkpoint_of_another_config_or_seed_is_refused_naming_the_field() {
             .unwrap();
     assert!(err.to_string().contains("kind"), "{err}");
     std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn resume_with_other_training_settings_or_context_names_the_field() {
+    let data = synthetic(32, 2, 3, 7);
+    let device = cpu_device();
+    let path = std::env::temp_dir().join(format!("aoba-resume-ctx-{}.ckpt", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let ctx = serde_json::json!({"batch_size": 16, "train_set": {"speeds_mps": [10.0]}});
+    let mut t = Trainer::<OdeLstm>::resume_or_new_in(
+        &small_ode(),
+        fast_train(1, 1),
+        ctx.clone(),
+        &device,
+        &path,
+    )
+    .unwrap();
+    t.fit(&mut data.source(16), None).unwrap();
+    let resume = |config: TrainConfig, ctx: &serde_json::Value| {
+        Trainer::<OdeLstm>::resume_or_new_in(&small_ode(), config, ctx.clone(), &device, &path)
+    };
+    // More epochs: allowed, and the run continues where it stopped.
+    let t = resume(fast_train(3, 1), &ctx).unwrap();
+    assert_eq!(t.state().epochs_done, 1);
+    // Another learning rate.
+    let err = resume(
+        TrainConfig {
+            lr: 2e-2,
+            ..fast_train(3, 1)
+        },
+        &ctx,
+    )
+    .err()
+    .unwrap();
+    assert!(matches!(err, TrainError::ResumeMismatch { .. }), "{err}");
+    let msg = err.to_string();
+    assert!(msg.contains("`lr`: expected 0.02, found 0.01"), "{msg}");
+    assert!(msg.contains(&path.display().to_string()), "{msg}");
+    // Early stopping switched on.
+    let err = resume(
+        TrainConfig {
+            early_stop: Some(EarlyStopConfig::new(2)),
+            ..fast_train(3, 1)
+        },
+        &ctx,
+    )
+    .err()
+    .unwrap();
+    assert!(err.to_string().contains("`early_stop`"), "{err}");
+    // Another context: a field of the data set.
+    let other = serde_json::json!({"batch_size": 16, "train_set": {"speeds_mps": [20.0]}});
+    let err = resume(fast_train(3, 1), &other).err().unwrap();
+    assert!(
+        err.to_string()
+            .contains("`train_set.speeds_mps[0]`: expected 20.0, found 10.0"),
+        "{err}"
+    );
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
+    let data = synthetic(32, 2, 3, 7);
+    let device = cpu_device();
+    let path = std::env::temp_dir().join(format!("aoba-damaged-{}.ckpt", std::process::id()));
+    let _ = std::fs::remove_file(&path);
+    let mut t =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(1, 1), &device, &path).unwrap();
+    t.fit(&mut data.source(16), None).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    let load = || Trainer::<OdeLstm>::load_checkpoint(&small_ode(), fast_train(2, 1), &device, &path);
+    // A flipped byte in the weights, then in the metadata, then a cut.
+    for i in [good.len() / 2, 20] {
+        let mut bad = good.clone();
+        bad[i] ^= 0x04;
+        std::fs::write(&path, &bad).unwrap();
+        let err = load().err().unwrap();
+        assert!(
+            matches!(err, TrainError::Checkpoint(ModelFileError::Checksum { .. })),
+            "byte {i}: {err}"
+        );
+        assert!(err.to_string().contains(&path.display().to_string()), "{err}");
+    }
+    std::fs::write(&path, &good[..good.len() - 3]).unwrap();
+    let err = load().err().unwrap();
+    assert!(
+        matches!(err, TrainError::Checkpoint(ModelFileError::Truncated { .. })),
+        "{err}"
+    );
+    assert!(train::check_checkpoint_file(&path).is_err());
+    std::fs::write(&path, &good).unwrap();
+    assert!(train::check_checkpoint_file(&path).is_ok());
+    assert!(load().is_ok());
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn a_loss_that_diverges_mid_training_stops_the_run_naming_epoch_and_batch() {
+    // Finite data, an absurd learning rate: the first step is fine, a later one blows up.
+    let data = synthetic(64, 2, 3, 8);
+    let device = cpu_device();
+    let config = TrainConfig {
+        lr: 1e30,
+        grad_clip: GradClip::None,
+        ..fast_train(3, 1)
+    };
+    let mut t = Trainer::<OdeLstm>::new(&small_ode(), config, &device);
+    let err = t
+        .fit(&mut data.source(16).with_shuffle(false), None)
+        .unwrap_err();
+    let TrainError::NonFiniteLoss { epoch, batch, .. } = err else {
+        panic!("{err}")
+    };
+    assert!(epoch > 0 || batch > 0, "diverged at the very first batch");
+    assert!(err.to_string().contains(&format!("epoch {epoch}, batch {batch}")));
+    assert_eq!(t.state().epochs_done, epoch, "the failed epoch is not committed");
 }
 
 #[test]

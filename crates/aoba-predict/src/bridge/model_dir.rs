@@ -8,7 +8,7 @@ use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
 use super::training::{train_on_sets, TrainedModel};
 use super::view::PilotView;
 use super::ProtocolPredictor;
-use crate::files::{load_model_any, read_model_kind, write_atomic, ModelFileError};
+use crate::files::{config_diff, load_model_any, read_model_kind, write_atomic, ModelFileError};
 use crate::infer::{SingleUserPredictor, UserPredictor};
 use crate::lstm_baseline::LstmBaseline;
 use crate::model::OdeLstm;
@@ -16,7 +16,7 @@ use crate::native::NativeModel;
 use crate::predictor::BeamPredictor;
 use crate::train::{TrainConfig, TrainObserver};
 use aoba_dataset::Dataset;
-use aoba_protocol::AlignerConfig;
+use aoba_protocol::{AlignError, AlignerConfig, CandidateStrategy};
 use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -49,13 +49,70 @@ impl ProtocolFile {
         }
     }
 
+    /// Checks every setting against its range, for the file at `path`: the view
+    /// (at least one beam, J0 below its beams), the aligner
+    /// ([`AlignerConfig::validate`]), a tracking view that takes exactly the
+    /// aligner's `tracking_beams`, and finite, non-negative training speeds.
+    pub fn validate(&self, path: &Path) -> Result<(), ModelFileError> {
+        let bad = |field: &str, value: String, allowed: String| {
+            Err(ModelFileError::Invalid {
+                path: path.to_path_buf(),
+                field: field.into(),
+                value,
+                allowed,
+            })
+        };
+        let beams = self.view.beams();
+        if beams == 0 {
+            return bad("view.beams", "0".into(), ">= 1".into());
+        }
+        if let PilotView::Tracking {
+            strategy: CandidateStrategy::Uneven { j0 },
+            ..
+        } = self.view
+        {
+            if j0 == 0 || j0 >= beams {
+                return bad(
+                    "view.strategy.j0",
+                    j0.to_string(),
+                    format!("1..={} (below view.beams)", beams.saturating_sub(1)),
+                );
+            }
+        }
+        if let Err(AlignError::InvalidConfig {
+            field,
+            value,
+            allowed,
+        }) = self.aligner.validate()
+        {
+            return bad(&format!("aligner.{field}"), value, allowed);
+        }
+        if matches!(self.view, PilotView::Tracking { .. }) && self.aligner.tracking_beams != beams
+        {
+            return bad(
+                "aligner.tracking_beams",
+                self.aligner.tracking_beams.to_string(),
+                format!("{beams} (the beams of the tracking view)"),
+            );
+        }
+        if let Some(v) = self
+            .speeds_mps
+            .iter()
+            .find(|v| !(v.is_finite() && **v >= 0.0))
+        {
+            return bad("speeds_mps", v.to_string(), "finite, >= 0 m/s".into());
+        }
+        Ok(())
+    }
+
     /// Writes `dir/protocol.json` atomically.
     pub fn write(&self, dir: &Path) -> Result<(), ModelFileError> {
         let json = serde_json::to_vec_pretty(self).expect("protocol serialises");
         write_atomic(&dir.join(PROTOCOL_FILE), &json)
     }
 
-    /// Reads `dir/protocol.json`; a missing file is an error that says how to make one.
+    /// Reads `dir/protocol.json` and [validates](Self::validate) it; a missing file is
+    /// an error that says how to make one.
     pub fn read(dir: &Path) -> Result<Self, ModelFileError> {
         let path = dir.join(PROTOCOL_FILE);
         let text = std::fs::read(&path).map_err(|source| match source.kind() {
@@ -71,10 +128,12 @@ impl ProtocolFile {
                 source,
             },
         })?;
-        serde_json::from_slice(&text).map_err(|e| ModelFileError::Json {
-            path,
+        let file: Self = serde_json::from_slice(&text).map_err(|e| ModelFileError::Json {
+            path: path.clone(),
             message: e.to_string(),
-        })
+        })?;
+        file.validate(&path)?;
+        Ok(file)
     }
 }
 
@@ -182,6 +241,21 @@ pub fn train_recipe(
     observer: &mut dyn TrainObserver,
 ) -> Result<TrainedModel<AnyModel>, String> {
     let (view, aligner) = (recipe.view(), recipe.aligner());
+    let protocol = ProtocolFile::of(recipe, &train.spec.speeds_mps);
+    if dir.join(PROTOCOL_FILE).exists() {
+        // A finished model of another recipe is neither resumed nor overwritten.
+        let existing = ProtocolFile::read(dir).map_err(|e| e.to_string())?;
+        let diffs = config_diff(&protocol, &existing);
+        if !diffs.is_empty() {
+            let list: Vec<String> = diffs.iter().map(|d| d.to_string()).collect();
+            return Err(format!(
+                "{}: the model there was trained for another recipe (expected: this run, \
+                 found: the file): {}; train into another folder",
+                dir.join(PROTOCOL_FILE).display(),
+                list.join("; ")
+            ));
+        }
+    }
     let out = match recipe.config() {
         ModelConfig::OdeLstm(c) => train_on_sets(
             &c,
@@ -210,8 +284,6 @@ pub fn train_recipe(
         )?
         .map(|m| AnyModel::Lstm(Box::new(m))),
     };
-    ProtocolFile::of(recipe, &train.spec.speeds_mps)
-        .write(dir)
-        .map_err(|e| e.to_string())?;
+    protocol.write(dir).map_err(|e| e.to_string())?;
     Ok(out)
 }

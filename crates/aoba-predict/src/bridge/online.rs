@@ -2,6 +2,12 @@
 //! the last stages through the model, the beam at each query instant, mapped
 //! back to the global codebook through the last stage's view. Any
 //! [`UserPredictor`] engine runs it (burn or the native copy).
+//!
+//! A model that fails (an engine error, non-finite probabilities, a beam
+//! outside its view) is reported through
+//! [`aoba_protocol::BeamPredictor::failure`], which stops the run: a broken
+//! model never passes for a weak one. Only a period with no stage the view can
+//! use (a tracking stage for an all-beam model) holds the strongest beam, by design.
 
 use super::view::PilotView;
 use crate::infer::UserPredictor;
@@ -15,6 +21,10 @@ pub struct ProtocolPredictor<P: UserPredictor> {
     name: String,
     /// Probabilities over the view's beams at every instant, per period run so far.
     history: Vec<Vec<Vec<f32>>>,
+    /// Where the model came from (its folder), for failure messages.
+    origin: Option<String>,
+    /// Why the last prediction failed, if it did.
+    failure: Option<String>,
 }
 
 impl<P: UserPredictor> ProtocolPredictor<P> {
@@ -26,7 +36,22 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
             window,
             name: name.into(),
             history: Vec::new(),
+            origin: None,
+            failure: None,
         }
+    }
+
+    /// The same predictor, naming `folder` (the model's) in its failures.
+    pub fn from_folder(mut self, folder: &std::path::Path) -> Self {
+        self.origin = Some(folder.display().to_string());
+        self
+    }
+
+    fn fail(&mut self, period: usize, message: String) {
+        self.failure = Some(match &self.origin {
+            Some(dir) => format!("the model in {dir} at period {period}: {message}"),
+            None => format!("the model at period {period}: {message}"),
+        });
     }
 
     /// Probability of the chosen beam at every query instant of every
@@ -54,9 +79,30 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
     }
     fn reset(&mut self) {
         self.history.clear();
+        self.failure = None;
+    }
+    fn failure(&self) -> Option<String> {
+        self.failure.clone()
     }
     fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
         let last = ctx.stages.last().expect("a stage");
+        let hold = vec![last.strongest_beam(); ctx.taus.len()];
+        let need = self.view.beams();
+        let fits = match self.view {
+            PilotView::Scanning { .. } => ctx.beams == need,
+            PilotView::Tracking { .. } => ctx.beams >= need,
+        };
+        if !fits {
+            self.fail(
+                last.period,
+                format!(
+                    "it takes {need} beams per stage, which a codebook of Q = {} beams cannot give",
+                    ctx.beams
+                ),
+            );
+            self.history.push(vec![Vec::new(); ctx.taus.len()]);
+            return hold;
+        }
         // Stages the view cannot use (a tracking stage for a scanning model)
         // end the window; with no usable stage, hold the strongest beam.
         let mut start = ctx.stages.len().saturating_sub(self.window);
@@ -75,7 +121,6 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
         {
             start += 1;
         }
-        let hold = vec![last.strongest_beam(); ctx.taus.len()];
         let Some((pilots, beams)) = self
             .view
             .window(&ctx.stages[start..], prev(start), ctx.beams)
@@ -84,13 +129,26 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             return hold;
         };
         let taus: Vec<f32> = ctx.taus.iter().map(|&t| t as f32).collect();
-        match self.inner.predict(&pilots, ctx.stages.len() - start, &taus) {
-            Ok(p) => {
-                let out = p.global_beams(&beams).unwrap_or(hold);
-                self.history.push(p.probabilities);
+        let period = last.period;
+        let result = self
+            .inner
+            .predict(&pilots, ctx.stages.len() - start, &taus)
+            .and_then(|p| {
+                if p.probabilities.iter().flatten().any(|v| !v.is_finite()) {
+                    return Err("the model produced non-finite probabilities".into());
+                }
+                let out = p.global_beams(&beams).ok_or_else(|| {
+                    format!("a predicted beam lies outside the {} beams seen", beams.len())
+                })?;
+                Ok((out, p.probabilities))
+            });
+        match result {
+            Ok((out, probabilities)) => {
+                self.history.push(probabilities);
                 out
             }
-            Err(_) => {
+            Err(e) => {
+                self.fail(period, e);
                 self.history.push(vec![Vec::new(); ctx.taus.len()]);
                 hold
             }

@@ -41,6 +41,33 @@ impl<M> TrainedModel<M> {
     }
 }
 
+/// What shapes a run besides the model and training configurations: the protocol and
+/// view, the batch size, both sets' specs and a checksum of their pilots (which differ
+/// with the channel source, base station and scene). Stored in the checkpoint, so a
+/// resumed run must match it.
+fn run_context(
+    train: &Dataset,
+    val: &Dataset,
+    view: PilotView,
+    aligner: &AlignerConfig,
+    batch_size: usize,
+) -> serde_json::Value {
+    let mut crc = crc32fast::Hasher::new();
+    for s in train.samples.iter().chain(&val.samples) {
+        for v in s.pilots_re.iter().chain(&s.pilots_im) {
+            crc.update(&v.to_le_bytes());
+        }
+    }
+    serde_json::json!({
+        "view": view,
+        "aligner": aligner,
+        "batch_size": batch_size,
+        "train_set": train.spec,
+        "val_set": val.spec,
+        "channel_data_crc32": format!("{:08x}", crc.finalize()),
+    })
+}
+
 /// Train `config` on `train` (validated on `val`) as the protocol feeds it
 /// through `view`, saving the model in `dir`. A checkpoint in `dir` is resumed
 /// (a finished one trains no further, so the model is reused with its
@@ -73,8 +100,10 @@ pub fn train_on_sets<C: PredictorConfig>(
     }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let seed = train_config.seed;
-    let mut trainer = Trainer::<C::Model>::resume_or_new(config, train_config, device, &ckpt)
-        .map_err(|e| e.to_string())?;
+    let context = run_context(train, val, view, aligner, batch_size);
+    let mut trainer =
+        Trainer::<C::Model>::resume_or_new_in(config, train_config, context, device, &ckpt)
+            .map_err(|e| e.to_string())?;
     let reused = trainer.finished();
     if !reused {
         let mut tr = protocol_samples(train, view, aligner, batch_size, seed)?;

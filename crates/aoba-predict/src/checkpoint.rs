@@ -1,0 +1,128 @@
+//! The framing of a training checkpoint (`checkpoint.bin`): the magic
+//! `AOBACKP3`, length-prefixed parts (metadata, weights, optimizer state, best
+//! weights), then the CRC-32 of everything before it. A flipped byte is
+//! [`ModelFileError::Checksum`], a short or overlong file
+//! [`ModelFileError::Truncated`], both naming the file. What the parts mean is
+//! [`crate::train`]'s.
+
+use crate::files::ModelFileError;
+use std::path::Path;
+
+/// Layout 3: layout 2 (four parts) and a CRC-32 trailer.
+const MAGIC: &[u8; 8] = b"AOBACKP3";
+/// Older layouts, without a checksum; refused.
+const OLD_MAGICS: [&[u8; 8]; 2] = [b"AOBACKP1", b"AOBACKP2"];
+/// Number of parts of a checkpoint.
+pub(crate) const PARTS: usize = 4;
+/// What to do about a damaged checkpoint.
+const REMEDY: &str = "delete it to train afresh (or restore it from a copy)";
+
+/// The checkpoint file of `parts`.
+pub(crate) fn encode(parts: [&[u8]; PARTS]) -> Vec<u8> {
+    let len: usize = parts.iter().map(|p| 8 + p.len()).sum();
+    let mut out = Vec::with_capacity(MAGIC.len() + len + 4);
+    out.extend_from_slice(MAGIC);
+    for part in parts {
+        out.extend_from_slice(&(part.len() as u64).to_le_bytes());
+        out.extend_from_slice(part);
+    }
+    let crc = crc32fast::hash(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    out
+}
+
+fn bad(path: &Path, message: &str) -> ModelFileError {
+    ModelFileError::NotCheckpoint {
+        path: path.to_path_buf(),
+        reason: message.to_string(),
+    }
+}
+
+fn truncated(path: &Path, expected: u64, found: usize) -> ModelFileError {
+    ModelFileError::Truncated {
+        path: path.to_path_buf(),
+        expected,
+        found: found as u64,
+        remedy: REMEDY,
+    }
+}
+
+/// The parts of the checkpoint `bytes` read from `path`, checked whole.
+pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Vec<Vec<u8>>, ModelFileError> {
+    match bytes.get(..MAGIC.len()) {
+        Some(m) if m == MAGIC => {}
+        Some(m) if OLD_MAGICS.iter().any(|o| m == *o) => {
+            return Err(bad(
+                path,
+                "a checkpoint of an older aoba (no checksum): delete it to train afresh",
+            ))
+        }
+        _ if bytes.len() < MAGIC.len() && MAGIC.starts_with(bytes) => {
+            return Err(truncated(path, (MAGIC.len() + 4) as u64, bytes.len()))
+        }
+        _ => return Err(bad(path, "not an aoba checkpoint (bad magic)")),
+    }
+    let mut parts = Vec::with_capacity(PARTS);
+    let mut pos = MAGIC.len();
+    for _ in 0..PARTS {
+        let len_bytes: [u8; 8] = bytes
+            .get(pos..pos + 8)
+            .and_then(|s| s.try_into().ok())
+            .ok_or_else(|| truncated(path, (pos + 8 + 4) as u64, bytes.len()))?;
+        let len = u64::from_le_bytes(len_bytes);
+        pos += 8;
+        let end = usize::try_from(len)
+            .ok()
+            .and_then(|l| pos.checked_add(l))
+            .filter(|&e| e <= bytes.len())
+            .ok_or_else(|| truncated(path, pos as u64 + len + 4, bytes.len()))?;
+        parts.push(bytes[pos..end].to_vec());
+        pos = end;
+    }
+    if bytes.len() != pos + 4 {
+        return Err(truncated(path, (pos + 4) as u64, bytes.len()));
+    }
+    let stored = u32::from_le_bytes(bytes[pos..].try_into().expect("4 bytes"));
+    let found = crc32fast::hash(&bytes[..pos]);
+    if stored != found {
+        return Err(ModelFileError::Checksum {
+            path: path.to_path_buf(),
+            stored,
+            found,
+            remedy: REMEDY,
+        });
+    }
+    Ok(parts)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_flipped_byte_and_every_cut_is_caught() {
+        let path = Path::new("checkpoint.bin");
+        let file = encode([b"meta", b"weights", b"", b"best"]);
+        assert_eq!(
+            decode(path, &file).unwrap(),
+            vec![b"meta".to_vec(), b"weights".to_vec(), vec![], b"best".to_vec()]
+        );
+        for i in 0..file.len() {
+            let mut f = file.clone();
+            f[i] ^= 0x10;
+            let err = decode(path, &f).unwrap_err();
+            assert!(
+                !matches!(err, ModelFileError::Json { .. }),
+                "flip at {i}: {err}"
+            );
+            assert!(err.to_string().contains("checkpoint.bin"), "{err}");
+        }
+        for n in 0..file.len() {
+            let err = decode(path, &file[..n]).unwrap_err();
+            assert!(
+                matches!(err, ModelFileError::Truncated { .. }),
+                "cut at {n}: {err}"
+            );
+        }
+    }
+}
