@@ -3,6 +3,7 @@
 //! one-step LSTM), or reusing them from an earlier run, and handing them to
 //! the experiments as predictor factories.
 
+use crate::cache_key::cache_key;
 use crate::methods::Factory;
 use crate::reproduce::{LearnedModels, Setting};
 use anyhow::{anyhow, Result};
@@ -15,7 +16,7 @@ use aoba_predict::{EpochStats, OnEpoch, TrainConfig};
 use aoba_protocol::CandidateStrategy;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// What to train and on how much data.
@@ -151,6 +152,16 @@ fn note(name: &str, history: &[EpochStats], reused: bool, seconds: f64) -> Strin
     }
 }
 
+/// The folder under `dir` of the models trained on `train` and `val` in `setting`: named
+/// by the [`cache_key`] of the source and both sets' specs, so that models of another
+/// source (scene, base station, DeepMIMO folder) or other sets are never reused.
+pub fn models_dir(setting: &Setting, train: &Dataset, val: &Dataset, dir: &Path) -> PathBuf {
+    dir.join(format!(
+        "data-{}",
+        cache_key(setting, &(&train.spec, &val.spec))
+    ))
+}
+
 /// Train (or reuse from `dir`) every model of `plan` on `device` (evaluation then runs
 /// on the native CPU engine).
 pub fn train_models(
@@ -172,6 +183,7 @@ pub fn train_models(
         1,
     )?;
     let val = set(setting, DatasetKind::Val, plan.val_trajectories, plan, 2)?;
+    let dir = &models_dir(setting, &train, &val, dir);
     let tc = TrainConfig {
         epochs: plan.epochs,
         lr: plan.lr,
@@ -288,7 +300,8 @@ fn train_one(
     // function as the burn model, several times faster (aoba-predict tests/native.rs).
     let native = m.model.native().map_err(|e| anyhow!("{name}: {e}"))?;
     let view = recipe.view();
+    let dir = dir.to_path_buf();
     Ok(Arc::new(move || {
-        Box::new(protocol_predictor(native.clone(), view, label))
+        Box::new(protocol_predictor(native.clone(), view, label).from_folder(&dir))
     }))
 }

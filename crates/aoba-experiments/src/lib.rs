@@ -6,6 +6,7 @@
 
 #![deny(missing_docs)]
 
+pub mod cache_key;
 pub mod evaluate;
 pub mod learned;
 pub mod methods;

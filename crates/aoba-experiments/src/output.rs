@@ -12,9 +12,7 @@ pub fn temp_sibling(path: &Path) -> PathBuf {
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     let _ = std::fs::create_dir_all(dir);
-    let stem = path.file_stem().and_then(|n| n.to_str()).unwrap_or("out");
-    let ext = path.extension().and_then(|n| n.to_str()).unwrap_or("tmp");
-    dir.join(format!(".{stem}.{}.tmp.{ext}", std::process::id()))
+    aoba_channel::outdir::temp_path_keeping_extension(path)
 }
 
 /// Move a finished temporary file onto its final name.
@@ -23,15 +21,21 @@ pub fn commit(tmp: &Path, path: &Path) -> Result<()> {
         .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))
 }
 
-/// Write `bytes` to `path` atomically.
+/// Write `bytes` to `path` atomically; on failure no temporary file is left.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = temp_sibling(path);
-    let mut f =
-        std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
-    f.write_all(bytes)
-        .and_then(|_| f.sync_all())
-        .with_context(|| format!("writing {}", tmp.display()))?;
-    commit(&tmp, path)
+    let result = (|| {
+        let mut f =
+            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+        f.write_all(bytes)
+            .and_then(|_| f.sync_all())
+            .with_context(|| format!("writing {}", tmp.display()))?;
+        commit(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// Write a CSV table atomically: a header and rows of cells.

@@ -5,6 +5,7 @@
 //! them (CSV), `results.json` and `report.md` into the output folder.
 //! Finished steps are cached in `OUT/cache` so an interrupted run resumes.
 
+use crate::cache_key::cache_key;
 use crate::evaluate::evaluate;
 use crate::methods::{self, Factory, Method};
 use crate::output::{write_atomic, write_csv};
@@ -134,6 +135,19 @@ fn set_seed(cfg: &ReproduceConfig, kind: DatasetKind, speed: f64) -> u64 {
     cfg.seed * 1000 + (speed * 10.0) as u64 + if kind == DatasetKind::Long { 500 } else { 0 }
 }
 
+/// Where [`test_set`] caches the set of `spec` in `cache`: the file name carries
+/// the [`cache_key`] of the setting and spec, so a set made from another source
+/// (scene, base station, DeepMIMO folder) or spec is never reused.
+pub fn test_set_path(setting: &Setting, spec: &DatasetSpec, cache: &Path) -> PathBuf {
+    cache.join(format!(
+        "{}_{}mps_{}_{}.npz",
+        spec.kind,
+        spec.speeds_mps.first().copied().unwrap_or(f64::NAN),
+        spec.trajectories,
+        cache_key(setting, spec)
+    ))
+}
+
 /// A test set: loaded from the cache or generated and cached.
 pub fn test_set(
     setting: &Setting,
@@ -148,7 +162,7 @@ pub fn test_set(
     } else {
         cfg.test_trajectories
     };
-    let path = cache.join(format!("{kind}_{speed}mps_{}.npz", spec.trajectories));
+    let path = test_set_path(setting, &spec, cache);
     if let Ok(d) = read_npz(&path) {
         if d.spec == spec {
             return Ok(d);
