@@ -1,8 +1,10 @@
 //! Helpers shared by the subcommands: scene loading, position parsing
 //! (checked against the scene), the atomic file writes of
-//! `aoba-experiments`, and streamed atomic output.
+//! `aoba-experiments`, streamed atomic output, and output folders (the
+//! lock of a long job's folder, the removal of killed runs' temporary files).
 
 use anyhow::{Context, Result};
+use aoba_channel::outdir::{remove_stale_temps, OutputLock};
 use aoba_channel::{positions, Scene, Vec3};
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -32,6 +34,7 @@ pub fn write_streamed(
         write(&mut w)?;
         return w.flush().context("writing to stdout");
     };
+    remove_stale_beside(path);
     let tmp = temp_sibling(path);
     let result = (|| {
         let file =
@@ -55,3 +58,31 @@ pub fn write_streamed(
 }
 
 pub use aoba_experiments::output::{commit, temp_sibling, write_atomic};
+
+/// Lock the output folder `dir` of a long job (created if needed) for this
+/// process, and remove the temporary files that killed runs left in it (down
+/// to `depth` sub-folders), saying so on stderr. Held until the guard drops.
+pub fn lock_output(dir: &Path, depth: usize) -> Result<OutputLock> {
+    let lock = OutputLock::acquire(dir)?;
+    if let Some(pid) = lock.taken_over() {
+        eprintln!(
+            "note: {} was locked by PID {pid}, which is no longer running; took the lock over",
+            dir.display()
+        );
+    }
+    for f in remove_stale_temps(dir, depth) {
+        eprintln!("note: removed {}, left by a killed run", f.display());
+    }
+    Ok(lock)
+}
+
+/// Remove the temporary files that killed runs left beside the output file `path`.
+pub fn remove_stale_beside(path: &Path) {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    for f in remove_stale_temps(dir, 0) {
+        eprintln!("note: removed {}, left by a killed run", f.display());
+    }
+}

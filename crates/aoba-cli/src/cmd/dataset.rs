@@ -1,7 +1,7 @@
 //! `aoba dataset`: generate a train / val / test / long set with a progress
 //! bar, write it as `.npz` (atomically) and print its summary.
 
-use crate::common::load_scene;
+use crate::common::{load_scene, remove_stale_beside};
 use anyhow::{bail, Context, Result};
 use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::{CodebookKind, LinkBudget, NoiseModel, PathSource, TraceConfig, Tracer};
@@ -183,6 +183,7 @@ pub fn run(a: DatasetArgs) -> Result<()> {
         eprintln!("warning: {w}");
     }
     let secs = t0.elapsed().as_secs_f64();
+    remove_stale_beside(&a.out);
     write_npz(&d, &a.out, a.compress)?;
     println!(
         "wrote {} ({} {} trajectories, {} periods x {} instants, {} beams) in {:.1} s ({:.0} trajectories/s)",

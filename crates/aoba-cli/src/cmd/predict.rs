@@ -3,7 +3,7 @@
 //! predicted beam, its probability, the true best beam and the normalised
 //! gain (CSV), plus a summary.
 
-use crate::common::write_atomic;
+use crate::common::{remove_stale_beside, write_atomic};
 use anyhow::{bail, Context, Result};
 use aoba_channel::{Codebook, Ula};
 use aoba_dataset::npz::read_npz;
@@ -159,7 +159,9 @@ pub fn run(a: PredictArgs) -> Result<()> {
         let genie = SampleGenie(s);
         let needs = aligner.needs_genie() || runner.predictor().needs_genie();
         let g: Option<&dyn aoba_protocol::Genie> = if needs { Some(&genie) } else { None };
-        let run = BeamAligner::new(aligner.clone(), runner.predictor()).run(&mut env, g)?;
+        let run = BeamAligner::new(aligner.clone(), runner.predictor())
+            .run(&mut env, g)
+            .with_context(|| format!("trajectory {i} of {}", a.dataset.display()))?;
         metrics.add(&run, &genie);
         let probs = runner.probabilities();
         for (n, p) in run.periods.iter().enumerate() {
@@ -176,6 +178,7 @@ pub fn run(a: PredictArgs) -> Result<()> {
         }
     }
     if let Some(out) = &a.out {
+        remove_stale_beside(out);
         write_atomic(out, rows.as_bytes())?;
     }
     println!(
@@ -224,7 +227,7 @@ fn model_runner(
         EngineArg::Burn => loaded.model.burn_predictor(device),
     };
     Ok((
-        Runner::Model(protocol_predictor(engine, view, kind)),
+        Runner::Model(protocol_predictor(engine, view, kind).from_folder(dir)),
         aligner,
     ))
 }

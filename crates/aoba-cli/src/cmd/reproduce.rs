@@ -3,6 +3,7 @@
 
 use crate::cmd::dataset::SourceArgs;
 use crate::cmd::train::DesignArgs;
+use crate::common::lock_output;
 use anyhow::Result;
 use aoba_experiments::learned::{train_models, TrainPlan};
 use aoba_experiments::reproduce::{reproduce, NoModels, ReproduceConfig, Setting};
@@ -14,7 +15,8 @@ use std::path::PathBuf;
 pub struct ReproduceArgs {
     #[command(flatten)]
     source: SourceArgs,
-    /// Output folder (figures, CSV, results.json, report.md; cache/ for resuming).
+    /// Output folder (figures, CSV, results.json, report.md; cache/ for resuming),
+    /// locked against a second run while this one writes it.
     #[arg(long, default_value = "aoba-out")]
     out: PathBuf,
     /// Reduced sizes, minutes on 2 cores (the default).
@@ -48,6 +50,8 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
         ReproduceConfig::quick()
     };
     cfg.seed = a.seed;
+    // OUT/models/data-KEY/DESIGN/MODEL/ is the deepest folder written.
+    let _lock = lock_output(&a.out, 4)?;
     let (source, grid) = a.source.build()?;
     let setting = Setting {
         description: source.describe(),

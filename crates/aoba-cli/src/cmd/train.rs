@@ -5,6 +5,7 @@
 //! PNG next to the model.
 
 use crate::cmd::dataset::SourceArgs;
+use crate::common::lock_output;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
@@ -169,10 +170,10 @@ pub struct TrainArgs {
     /// Epochs.
     #[arg(long, default_value_t = 60)]
     epochs: usize,
-    /// Initial learning rate (halved on validation plateau).
-    #[arg(long, default_value_t = 3e-5)]
+    /// Initial learning rate, in (0, 1] (halved on validation plateau).
+    #[arg(long, default_value_t = 3e-5, allow_hyphen_values = true)]
     lr: f64,
-    /// Batch size.
+    /// Batch size (>= 1).
     #[arg(long, default_value_t = 32)]
     batch: usize,
     /// Stop after this many epochs without a better validation loss and keep
@@ -182,10 +183,15 @@ pub struct TrainArgs {
     /// Seed of the data sets and of the training run.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Model directory (config.json, weights.bpk, checkpoint, curve).
+    /// Model directory (config.json, weights.bpk, checkpoint, curve), locked
+    /// against a second run while this one writes it.
     #[arg(long)]
     out: PathBuf,
-    /// Continue from the checkpoint in --out.
+    /// Continue from checkpoint.bin in --out. Every setting must be the one the
+    /// checkpoint was made with (data source, --model, design flags, --strategy,
+    /// --speed, --trajectories, --val-trajectories, --lr, --batch, --early-stop,
+    /// --seed), else the run stops naming the difference; only --epochs (the new
+    /// total) and --device may change.
     #[arg(long)]
     resume: bool,
     /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
@@ -193,16 +199,54 @@ pub struct TrainArgs {
     device: String,
 }
 
-/// Run `aoba train`.
-pub fn run(a: TrainArgs) -> Result<()> {
+/// The settings that need no data, checked before any is made.
+fn check_settings(a: &TrainArgs) -> Result<()> {
+    if !(a.lr.is_finite() && a.lr > 0.0 && a.lr <= 1.0) {
+        bail!(
+            "--lr {}: the learning rate must be finite and in (0, 1]",
+            a.lr
+        );
+    }
+    if a.batch == 0 {
+        bail!("--batch 0: the batch size must be at least 1");
+    }
     let ckpt = a.out.join("checkpoint.bin");
-    if !a.resume && (ckpt.exists() || a.out.join("weights.bpk").exists()) {
+    if a.resume {
+        if !ckpt.exists() {
+            bail!(
+                "--resume: {} holds no checkpoint.bin to continue (nothing was changed); \
+                 train without --resume into a new --out to start afresh",
+                a.out.display()
+            );
+        }
+        aoba_predict::train::check_checkpoint_file(&ckpt)
+            .context("--resume: the checkpoint cannot be used")?;
+    } else if ckpt.exists() || a.out.join("weights.bpk").exists() {
         bail!(
             "{} already holds a model or checkpoint: pass --resume to continue it, or choose another --out (nothing was overwritten)",
             a.out.display()
         );
     }
+    Ok(())
+}
+
+/// Run `aoba train`.
+pub fn run(a: TrainArgs) -> Result<()> {
+    check_settings(&a)?;
     let device = aoba_predict::device_named(&a.device).map_err(anyhow::Error::msg)?;
+    let created = !a.out.exists();
+    let lock = lock_output(&a.out, 0)?;
+    let result = train(&a, &device);
+    drop(lock);
+    if result.is_err() && created {
+        // Leave no empty folder behind (remove_dir fails on a non-empty one).
+        let _ = std::fs::remove_dir(&a.out);
+    }
+    result
+}
+
+/// Train into the locked `a.out`.
+fn train(a: &TrainArgs, device: &aoba_predict::burn::tensor::Device) -> Result<()> {
     let (source, grid) = a.source.build()?;
     let make = |kind, n, salt| -> Result<_> {
         let mut spec = DatasetSpec::new(kind, a.speed[0], a.seed * 7919 + salt);
@@ -233,11 +277,9 @@ pub fn run(a: TrainArgs) -> Result<()> {
     eprintln!("training {}", recipe.describe());
     let t0 = std::time::Instant::now();
     let mut log = TrainBar::new(a.epochs);
-    let trained = train_recipe(
-        &recipe, &train, &val, tc, a.batch, &a.out, &device, &mut log,
-    )
-    .map_err(anyhow::Error::msg)?
-    .report();
+    let trained = train_recipe(&recipe, &train, &val, tc, a.batch, &a.out, device, &mut log)
+        .map_err(anyhow::Error::msg)?
+        .report();
     let (history, kept_epoch) = trained;
     if let Some(e) = kept_epoch {
         if e + 1 < history.len() {

@@ -47,10 +47,10 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
         self
     }
 
-    fn fail(&mut self, period: usize, message: String) {
+    fn fail(&mut self, message: String) {
         self.failure = Some(match &self.origin {
-            Some(dir) => format!("the model in {dir} at period {period}: {message}"),
-            None => format!("the model at period {period}: {message}"),
+            Some(dir) => format!("the model in {dir}: {message}"),
+            None => message,
         });
     }
 
@@ -93,13 +93,10 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             PilotView::Tracking { .. } => ctx.beams >= need,
         };
         if !fits {
-            self.fail(
-                last.period,
-                format!(
-                    "it takes {need} beams per stage, which a codebook of Q = {} beams cannot give",
-                    ctx.beams
-                ),
-            );
+            self.fail(format!(
+                "it takes {need} beams per stage, which a codebook of Q = {} beams cannot give",
+                ctx.beams
+            ));
             self.history.push(vec![Vec::new(); ctx.taus.len()]);
             return hold;
         }
@@ -129,7 +126,6 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             return hold;
         };
         let taus: Vec<f32> = ctx.taus.iter().map(|&t| t as f32).collect();
-        let period = last.period;
         let result = self
             .inner
             .predict(&pilots, ctx.stages.len() - start, &taus)
@@ -138,7 +134,10 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
                     return Err("the model produced non-finite probabilities".into());
                 }
                 let out = p.global_beams(&beams).ok_or_else(|| {
-                    format!("a predicted beam lies outside the {} beams seen", beams.len())
+                    format!(
+                        "a predicted beam lies outside the {} beams seen",
+                        beams.len()
+                    )
                 })?;
                 Ok((out, p.probabilities))
             });
@@ -148,7 +147,7 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
                 out
             }
             Err(e) => {
-                self.fail(period, e);
+                self.fail(e);
                 self.history.push(vec![Vec::new(); ctx.taus.len()]);
                 hold
             }
