@@ -2,9 +2,7 @@
 //! one's, and the stale temporary files of dead writers are removed while
 //! those of live ones and every other file stay (issue 13).
 
-use aoba_channel::outdir::{
-    remove_stale_temps, temp_path, LockError, OutputLock, LOCK_FILE,
-};
+use aoba_channel::outdir::{remove_stale_temps, temp_path, LockError, OutputLock, LOCK_FILE};
 use std::path::PathBuf;
 
 fn dir(name: &str) -> PathBuf {
@@ -27,7 +25,10 @@ fn a_live_holder_is_refused_naming_folder_and_pid() {
     let me = std::process::id();
     std::fs::write(d.join(LOCK_FILE), format!("{me}\n")).unwrap();
     let err = OutputLock::acquire(&d).unwrap_err();
-    assert!(matches!(err, LockError::Held { pid, .. } if pid == me), "{err}");
+    assert!(
+        matches!(err, LockError::Held { pid, .. } if pid == me),
+        "{err}"
+    );
     let msg = err.to_string();
     assert!(msg.contains(&d.display().to_string()), "{msg}");
     assert!(msg.contains(&format!("PID {me}")), "{msg}");

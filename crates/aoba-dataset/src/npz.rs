@@ -234,7 +234,6 @@ pub fn read_npz(path: &Path) -> Result<Dataset> {
         source,
         samples,
     };
-    d.check_values()
-        .map_err(|e| DatasetError::file(path, e))?;
+    d.check_values().map_err(|e| DatasetError::file(path, e))?;
     Ok(d)
 }

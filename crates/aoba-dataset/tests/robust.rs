@@ -164,8 +164,16 @@ fn damaged_values_are_errors_naming_the_file_and_trajectory() {
     tiny_set(&path);
     let good = read_npz(&path).unwrap();
     let cases: [(&str, fn(&mut aoba_dataset::Dataset), &str); 5] = [
-        ("nan-pilot", |d| d.samples[1].pilots_im[2] = f32::NAN, "pilots (trajectory 1)"),
-        ("inf-gain", |d| d.samples[0].beam_gains[5] = f32::INFINITY, "beam_gains"),
+        (
+            "nan-pilot",
+            |d| d.samples[1].pilots_im[2] = f32::NAN,
+            "pilots (trajectory 1)",
+        ),
+        (
+            "inf-gain",
+            |d| d.samples[0].beam_gains[5] = f32::INFINITY,
+            "beam_gains",
+        ),
         ("tau", |d| d.samples[0].tau[3] = f64::NAN, "tau"),
         (
             "label",

@@ -46,7 +46,10 @@ fn keys_differ_by_base_station_scene_content_and_spec() {
     );
     let mut edited = o1();
     edited.buildings[0].height += 1.0;
-    assert_ne!(cache_key(&bs1, &spec), cache_key(&setting(edited, 1), &spec));
+    assert_ne!(
+        cache_key(&bs1, &spec),
+        cache_key(&setting(edited, 1), &spec)
+    );
     let other = DatasetSpec::new(DatasetKind::Test, 10.0, 8);
     assert_ne!(cache_key(&bs1, &spec), cache_key(&bs1, &other));
     let (train, val) = (empty(&spec), empty(&other));

@@ -105,7 +105,12 @@ mod tests {
         let file = encode([b"meta", b"weights", b"", b"best"]);
         assert_eq!(
             decode(path, &file).unwrap(),
-            vec![b"meta".to_vec(), b"weights".to_vec(), vec![], b"best".to_vec()]
+            vec![
+                b"meta".to_vec(),
+                b"weights".to_vec(),
+                vec![],
+                b"best".to_vec()
+            ]
         );
         for i in 0..file.len() {
             let mut f = file.clone();

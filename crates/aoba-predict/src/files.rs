@@ -311,7 +311,12 @@ impl FileSum {
 
     /// Checks `bytes`, read from `path`, against this record; `remedy` tells the user
     /// what to do when they differ.
-    pub fn check(&self, path: &Path, bytes: &[u8], remedy: &'static str) -> Result<(), ModelFileError> {
+    pub fn check(
+        &self,
+        path: &Path,
+        bytes: &[u8],
+        remedy: &'static str,
+    ) -> Result<(), ModelFileError> {
         let found = Self::of(bytes);
         if found.bytes != self.bytes {
             return Err(ModelFileError::Truncated {

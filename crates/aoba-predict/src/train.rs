@@ -835,13 +835,7 @@ impl<M: BeamPredictor> Trainer<M> {
         device: &Device,
         path: impl AsRef<Path>,
     ) -> Result<Self, TrainError> {
-        Self::load_checkpoint_in(
-            model_config,
-            config,
-            &serde_json::Value::Null,
-            device,
-            path,
-        )
+        Self::load_checkpoint_in(model_config, config, &serde_json::Value::Null, device, path)
     }
 
     /// [`Trainer::load_checkpoint`] of a run described by `context` (see

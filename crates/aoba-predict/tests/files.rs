@@ -188,7 +188,10 @@ fn folders_without_a_checksum_and_invalid_configs_are_refused_naming_the_file() 
     });
     let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
     let msg = err.to_string();
-    assert!(msg.contains(CONFIG_FILE) && msg.contains("bn_epsilon"), "{msg}");
+    assert!(
+        msg.contains(CONFIG_FILE) && msg.contains("bn_epsilon"),
+        "{msg}"
+    );
     edit(&|v| {
         v["config"]["extractor"]["bn_epsilon"] = 1e-5.into();
         v["config"]["hidden_size"] = 0.into();

@@ -71,7 +71,10 @@ fn run(engine: Broken, view: PilotView, q: usize) -> Result<(), AlignError> {
 #[test]
 fn a_model_with_nan_output_or_an_engine_error_stops_the_run_naming_its_folder() {
     let view = PilotView::tracking(11, CandidateStrategy::Uneven { j0: 2 });
-    for (nan, needle) in [(true, "non-finite probabilities"), (false, "engine exploded")] {
+    for (nan, needle) in [
+        (true, "non-finite probabilities"),
+        (false, "engine exploded"),
+    ] {
         let err = run(Broken { beams: 11, nan }, view, 64).unwrap_err();
         assert!(
             matches!(err, AlignError::PredictorFailed { period: 0, .. }),
@@ -86,11 +89,27 @@ fn a_model_with_nan_output_or_an_engine_error_stops_the_run_naming_its_folder() 
 fn a_codebook_too_small_for_the_model_is_an_error_not_a_hold() {
     let track = PilotView::tracking(11, CandidateStrategy::Even);
     for q in [1, 5] {
-        let err = run(Broken { beams: 11, nan: true }, track, q).unwrap_err();
+        let err = run(
+            Broken {
+                beams: 11,
+                nan: true,
+            },
+            track,
+            q,
+        )
+        .unwrap_err();
         assert!(err.to_string().contains(&format!("Q = {q}")), "{err}");
     }
     let scan = PilotView::scanning(64);
-    let err = run(Broken { beams: 64, nan: true }, scan, 32).unwrap_err();
+    let err = run(
+        Broken {
+            beams: 64,
+            nan: true,
+        },
+        scan,
+        32,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("Q = 32"), "{err}");
 }
 
@@ -147,7 +166,10 @@ fn protocol_files_out_of_range_name_field_value_and_range() {
     ];
     for (tag, edit, needle) in cases {
         let err = read_edited(tag, edit).unwrap_err();
-        assert!(matches!(err, ModelFileError::Invalid { .. }), "{tag}: {err}");
+        assert!(
+            matches!(err, ModelFileError::Invalid { .. }),
+            "{tag}: {err}"
+        );
         let msg = err.to_string();
         assert!(msg.contains(needle), "{tag}: {msg}");
         assert!(msg.contains(PROTOCOL_FILE), "{tag}: {msg}");

@@ -257,7 +257,8 @@ fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
         Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(1, 1), &device, &path).unwrap();
     t.fit(&mut data.source(16), None).unwrap();
     let good = std::fs::read(&path).unwrap();
-    let load = || Trainer::<OdeLstm>::load_checkpoint(&small_ode(), fast_train(2, 1), &device, &path);
+    let load =
+        || Trainer::<OdeLstm>::load_checkpoint(&small_ode(), fast_train(2, 1), &device, &path);
     // A flipped byte in the weights, then in the metadata, then a cut.
     for i in [good.len() / 2, 20] {
         let mut bad = good.clone();
@@ -268,12 +269,18 @@ fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
             matches!(err, TrainError::Checkpoint(ModelFileError::Checksum { .. })),
             "byte {i}: {err}"
         );
-        assert!(err.to_string().contains(&path.display().to_string()), "{err}");
+        assert!(
+            err.to_string().contains(&path.display().to_string()),
+            "{err}"
+        );
     }
     std::fs::write(&path, &good[..good.len() - 3]).unwrap();
     let err = load().err().unwrap();
     assert!(
-        matches!(err, TrainError::Checkpoint(ModelFileError::Truncated { .. })),
+        matches!(
+            err,
+            TrainError::Checkpoint(ModelFileError::Truncated { .. })
+        ),
         "{err}"
     );
     assert!(train::check_checkpoint_file(&path).is_err());
@@ -301,8 +308,14 @@ fn a_loss_that_diverges_mid_training_stops_the_run_naming_epoch_and_batch() {
         panic!("{err}")
     };
     assert!(epoch > 0 || batch > 0, "diverged at the very first batch");
-    assert!(err.to_string().contains(&format!("epoch {epoch}, batch {batch}")));
-    assert_eq!(t.state().epochs_done, epoch, "the failed epoch is not committed");
+    assert!(err
+        .to_string()
+        .contains(&format!("epoch {epoch}, batch {batch}")));
+    assert_eq!(
+        t.state().epochs_done,
+        epoch,
+        "the failed epoch is not committed"
+    );
 }
 
 #[test]

@@ -76,11 +76,19 @@ impl AlignerConfig {
             }
         }
         match self.switching {
-            SwitchingRule::Periodic { every: 0 } => {
-                bad("switching.every", "0".into(), ">= 1 (1: a scan every period)".into())
-            }
-            SwitchingRule::Triggered { drop_db, .. } if !(drop_db.is_finite() && drop_db >= 0.0) => {
-                bad("switching.drop_db", drop_db.to_string(), "finite, >= 0 dB".into())
+            SwitchingRule::Periodic { every: 0 } => bad(
+                "switching.every",
+                "0".into(),
+                ">= 1 (1: a scan every period)".into(),
+            ),
+            SwitchingRule::Triggered { drop_db, .. }
+                if !(drop_db.is_finite() && drop_db >= 0.0) =>
+            {
+                bad(
+                    "switching.drop_db",
+                    drop_db.to_string(),
+                    "finite, >= 0 dB".into(),
+                )
             }
             _ => Ok(()),
         }

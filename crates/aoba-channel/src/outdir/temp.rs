@@ -13,10 +13,7 @@ fn dir_of(path: &Path) -> &Path {
 
 /// The temporary sibling `.NAME.PID.tmp` of `path` for this process.
 pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .unwrap_or("out");
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
     dir_of(path).join(format!(".{name}.{}.tmp", std::process::id()))
 }
 

@@ -87,8 +87,7 @@ impl ProtocolFile {
         {
             return bad(&format!("aligner.{field}"), value, allowed);
         }
-        if matches!(self.view, PilotView::Tracking { .. }) && self.aligner.tracking_beams != beams
-        {
+        if matches!(self.view, PilotView::Tracking { .. }) && self.aligner.tracking_beams != beams {
             return bad(
                 "aligner.tracking_beams",
                 self.aligner.tracking_beams.to_string(),
