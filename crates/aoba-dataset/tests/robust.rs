@@ -163,7 +163,8 @@ fn damaged_values_are_errors_naming_the_file_and_trajectory() {
     let path = dir.join("set.npz");
     tiny_set(&path);
     let good = read_npz(&path).unwrap();
-    let cases: [(&str, fn(&mut aoba_dataset::Dataset), &str); 5] = [
+    type Damage = fn(&mut aoba_dataset::Dataset);
+    let cases: [(&str, Damage, &str); 5] = [
         (
             "nan-pilot",
             |d| d.samples[1].pilots_im[2] = f32::NAN,

@@ -137,7 +137,8 @@ fn read_edited(tag: &str, edit: impl Fn(&mut serde_json::Value)) -> Result<(), M
 #[test]
 fn protocol_files_out_of_range_name_field_value_and_range() {
     read_edited("ok", |_| {}).unwrap();
-    let cases: [(&str, fn(&mut serde_json::Value), &str); 5] = [
+    type Edit = fn(&mut serde_json::Value);
+    let cases: [(&str, Edit, &str); 5] = [
         (
             "every",
             |v| v["aligner"]["switching"] = serde_json::json!({"kind": "periodic", "every": 0}),
