@@ -4,6 +4,7 @@
 //! taken over with a notice. The lock is released when the guard drops.
 
 use super::pid::pid_alive;
+use super::temp::temp_path;
 use std::path::{Path, PathBuf};
 
 /// File name of the lock inside a locked folder.
@@ -78,9 +79,11 @@ impl OutputLock {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let path = dir.join(LOCK_FILE);
         let pid = std::process::id();
-        // The PID goes into a private file first, then is linked to the lock
-        // name: the lock appears whole or not at all, and linking fails if it exists.
-        let mine = dir.join(format!(".aoba.lock.{pid}"));
+        // The PID goes into a private file first (a temporary name, so a kill
+        // here leaves nothing that the next run does not remove), then is linked
+        // to the lock name: the lock appears whole or not at all, and linking
+        // fails if it exists.
+        let mine = temp_path(&path);
         std::fs::write(&mine, format!("{pid}\n")).map_err(io(&mine))?;
         let result = Self::link(dir, &path, &mine, pid);
         let _ = std::fs::remove_file(&mine);
