@@ -59,6 +59,68 @@ impl Default for AlignerConfig {
 }
 
 impl AlignerConfig {
+    /// Checks every setting: `tracking_beams` >= 1, `strategy`'s J0 in
+    /// `1..tracking_beams`, a periodic rule's `every` >= 1, a triggered rule's
+    /// `drop_db` finite and >= 0. The error names the field, value and range.
+    pub fn validate(&self) -> Result<(), AlignError> {
+        let bad = |field: &str, value: String, allowed: String| {
+            Err(AlignError::InvalidConfig {
+                field: field.into(),
+                value,
+                allowed,
+            })
+        };
+        if self.tracking_beams == 0 {
+            return bad("tracking_beams", "0".into(), ">= 1".into());
+        }
+        if let CandidateStrategy::Uneven { j0 } = self.strategy {
+            if j0 == 0 || j0 >= self.tracking_beams {
+                return bad(
+                    "strategy.j0",
+                    j0.to_string(),
+                    format!("1..={} (below tracking_beams)", self.tracking_beams - 1),
+                );
+            }
+        }
+        if let PilotReport::Rsrp {
+            tx_power_dbm,
+            resource_elements,
+        } = self.report
+        {
+            if !(tx_power_dbm.is_finite() && (-200.0..=200.0).contains(&tx_power_dbm)) {
+                return bad(
+                    "report.tx_power_dbm",
+                    tx_power_dbm.to_string(),
+                    "finite, -200..=200 dBm".into(),
+                );
+            }
+            if !(resource_elements.is_finite() && (1.0..=1e9).contains(&resource_elements)) {
+                return bad(
+                    "report.resource_elements",
+                    resource_elements.to_string(),
+                    "1..=1e9".into(),
+                );
+            }
+        }
+        match self.switching {
+            SwitchingRule::Periodic { every: 0 } => bad(
+                "switching.every",
+                "0".into(),
+                ">= 1 (1: a scan every period)".into(),
+            ),
+            SwitchingRule::Triggered { drop_db, .. }
+                if !(drop_db.is_finite() && drop_db >= 0.0) =>
+            {
+                bad(
+                    "switching.drop_db",
+                    drop_db.to_string(),
+                    "finite, >= 0 dB".into(),
+                )
+            }
+            _ => Ok(()),
+        }
+    }
+
     /// True when running this configuration reads ground truth.
     pub fn needs_genie(&self) -> bool {
         self.genie_candidates
@@ -135,6 +197,26 @@ pub enum AlignError {
         want: usize,
         /// Codebook size.
         q: usize,
+    },
+    /// The predictor could not predict (see [`BeamPredictor::failure`]).
+    #[error("predictor `{name}` failed at period {period}: {message}")]
+    PredictorFailed {
+        /// Predictor name.
+        name: String,
+        /// Period (0-based).
+        period: usize,
+        /// What went wrong.
+        message: String,
+    },
+    /// A setting of the aligner is out of its range.
+    #[error("aligner setting `{field}` = {value}: allowed {allowed}")]
+    InvalidConfig {
+        /// The setting, e.g. `switching.every`.
+        field: String,
+        /// Its value.
+        value: String,
+        /// The allowed values.
+        allowed: String,
     },
 }
 
@@ -238,6 +320,13 @@ impl<'a> BeamAligner<'a> {
                 },
                 genie.filter(|_| self.predictor.needs_genie()),
             );
+            if let Some(message) = self.predictor.failure() {
+                return Err(AlignError::PredictorFailed {
+                    name: self.predictor.name(),
+                    period: n,
+                    message,
+                });
+            }
             let beams: Vec<usize> = rankings.iter().filter_map(Ranking::best).collect();
             if beams.len() != taus.len()
                 || rankings.len() != taus.len()

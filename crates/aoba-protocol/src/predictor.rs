@@ -41,4 +41,11 @@ pub trait BeamPredictor {
             .map(|b| Ranking::around(b, ctx.beams))
             .collect()
     }
+    /// Why the last [`BeamPredictor::predict`] gave no real prediction, if it did not
+    /// (a learned model that failed or returned non-finite output). The aligner then
+    /// stops the run with [`crate::AlignError::PredictorFailed`]: a broken predictor
+    /// must never pass for a weak one. `None` by default.
+    fn failure(&self) -> Option<String> {
+        None
+    }
 }

@@ -456,3 +456,68 @@ fn magnitude_only_ekf_tracks_on_rsrp_reports() {
         "{magnitude} vs {complex}"
     );
 }
+
+#[test]
+fn aligner_settings_out_of_range_name_field_value_and_range() {
+    assert!(AlignerConfig::default().validate().is_ok());
+    let cases = [
+        (
+            AlignerConfig {
+                switching: SwitchingRule::Periodic { every: 0 },
+                ..AlignerConfig::default()
+            },
+            "`switching.every` = 0: allowed >= 1",
+        ),
+        (
+            AlignerConfig {
+                tracking_beams: 0,
+                ..AlignerConfig::default()
+            },
+            "`tracking_beams` = 0: allowed >= 1",
+        ),
+        (
+            AlignerConfig {
+                strategy: CandidateStrategy::Uneven { j0: 11 },
+                ..AlignerConfig::default()
+            },
+            "`strategy.j0` = 11: allowed 1..=10",
+        ),
+        (
+            AlignerConfig {
+                switching: SwitchingRule::Triggered {
+                    drop_db: f64::NAN,
+                    edge: false,
+                    max_track: 0,
+                },
+                ..AlignerConfig::default()
+            },
+            "`switching.drop_db` = NaN",
+        ),
+    ];
+    for (config, needle) in cases {
+        let err = config.validate().unwrap_err();
+        assert!(
+            matches!(err, AlignError::InvalidConfig { .. }),
+            "{needle}: {err}"
+        );
+        assert!(err.to_string().contains(needle), "{err}");
+    }
+    let bad_report = AlignerConfig {
+        report: PilotReport::Rsrp {
+            tx_power_dbm: f64::NAN,
+            resource_elements: 400.0,
+        },
+        ..AlignerConfig::default()
+    };
+    let e = bad_report.validate().unwrap_err().to_string();
+    assert!(e.contains("report.tx_power_dbm"), "{e}");
+    let bad_report = AlignerConfig {
+        report: PilotReport::Rsrp {
+            tx_power_dbm: 30.0,
+            resource_elements: 0.0,
+        },
+        ..AlignerConfig::default()
+    };
+    let e = bad_report.validate().unwrap_err().to_string();
+    assert!(e.contains("report.resource_elements"), "{e}");
+}

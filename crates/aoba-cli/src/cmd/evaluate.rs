@@ -142,6 +142,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         }
         (None, None) => bail!("pass --model DIR or --baseline NAME"),
     };
+    method.aligner.validate()?;
     let metrics = evaluate(&method, &set, a.seed)
         .with_context(|| format!("evaluating {} on {}", method.name, a.dataset.display()))?;
     let kpis = KpiSummary::of(&metrics);
@@ -296,9 +297,12 @@ fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
     let kind = loaded.model.kind();
     let native = loaded.model.native().map_err(anyhow::Error::msg)?;
     let name = format!("{kind} ({})", dir.display());
+    let folder = dir.to_path_buf();
     Ok(Method::new(
         name.clone(),
-        Arc::new(move || Box::new(protocol_predictor(native.clone(), view, name.clone()))),
+        Arc::new(move || {
+            Box::new(protocol_predictor(native.clone(), view, name.clone()).from_folder(&folder))
+        }),
         aligner,
     ))
 }
