@@ -127,6 +127,22 @@ fn evaluate_writes_kpis_that_agree_with_predict() {
         assert!(*cdf.last().unwrap() <= 1.0 + 1e-12);
         assert!(out.join("bpd_cdf.png").exists() && out.join("bpd_cdf.svg").exists());
     }
+    // A folder another live process writes is refused, naming the holder.
+    let busy = root.join("busy");
+    std::fs::create_dir_all(&busy).unwrap();
+    std::fs::write(busy.join(".aoba.lock"), std::process::id().to_string()).unwrap();
+    fail(
+        &[
+            "evaluate",
+            "--baseline",
+            "hold",
+            "--dataset",
+            s(&test),
+            "--out",
+            s(&busy),
+        ],
+        &std::process::id().to_string(),
+    );
     // RSRP reports: the probed beams arrive as 1 dB power reports.
     let out = root.join("rsrp");
     ok(&[

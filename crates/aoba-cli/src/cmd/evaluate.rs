@@ -6,6 +6,7 @@
 
 use crate::cmd::predict::BaselineArg;
 use crate::cmd::train::Strategy;
+use crate::common::lock_output;
 use anyhow::{bail, Context, Result};
 use aoba_channel::{Codebook, Ula};
 use aoba_dataset::npz::read_npz;
@@ -158,7 +159,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         spectral_efficiency: metrics.spectral_efficiency(),
         kpis: kpis.clone(),
     };
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    let _lock = lock_output(&a.out, 0)?;
     write_atomic(
         &a.out.join("kpis.json"),
         serde_json::to_string_pretty(&file)?.as_bytes(),
