@@ -4,7 +4,7 @@
 //! 1 dB, beam-power difference, DBA, RS overhead reduction) as JSON and CSV, and
 //! the beam-power-difference CDF as a figure and its CSV.
 
-use crate::cmd::predict::BaselineArg;
+use crate::cmd::predict::{BaselineArg, MethodArgs};
 use crate::cmd::train::Strategy;
 use crate::common::lock_output;
 use anyhow::{bail, Context, Result};
@@ -29,20 +29,8 @@ use std::sync::Arc;
 /// Arguments of `aoba evaluate`.
 #[derive(Args)]
 pub struct EvaluateArgs {
-    /// Model directory written by `aoba train` (its protocol is the default).
-    #[arg(
-        long,
-        required_unless_present = "baseline",
-        conflicts_with = "baseline"
-    )]
-    model: Option<PathBuf>,
-    /// A classical baseline instead of a model (default protocol: uneven
-    /// candidates, a scan every 4 periods).
-    #[arg(long, value_enum)]
-    baseline: Option<BaselineArg>,
-    /// Data set (.npz from `aoba dataset`).
-    #[arg(long)]
-    dataset: PathBuf,
+    #[command(flatten)]
+    method: MethodArgs,
     /// Candidate strategy when tracking (default: the model's, or uneven).
     #[arg(long, value_enum)]
     strategy: Option<Strategy>,
@@ -123,13 +111,16 @@ struct KpiFile<'a> {
 
 /// Run `aoba evaluate`.
 pub fn run(a: EvaluateArgs) -> Result<()> {
-    let set = read_npz(&a.dataset)?;
+    let set = read_npz(&a.method.dataset)?;
     if set.samples.is_empty() {
-        bail!("{}: the data set has no trajectories", a.dataset.display());
+        bail!(
+            "{}: the data set has no trajectories",
+            a.method.dataset.display()
+        );
     }
-    let method = match (&a.model, a.baseline) {
+    let method = match (&a.method.model, a.method.baseline) {
         (Some(dir), _) => {
-            let mut m = model_method(dir, &set, &a.dataset)?;
+            let mut m = model_method(dir, &set, &a.method.dataset)?;
             apply_protocol(&a, &set, &mut m.aligner)?;
             m
         }
@@ -144,12 +135,17 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         (None, None) => bail!("pass --model DIR or --baseline NAME"),
     };
     method.aligner.validate()?;
-    let metrics = evaluate(&method, &set, a.seed)
-        .with_context(|| format!("evaluating {} on {}", method.name, a.dataset.display()))?;
+    let metrics = evaluate(&method, &set, a.seed).with_context(|| {
+        format!(
+            "evaluating {} on {}",
+            method.name,
+            a.method.dataset.display()
+        )
+    })?;
     let kpis = KpiSummary::of(&metrics);
     let file = KpiFile {
         method: &method.name,
-        dataset: a.dataset.display().to_string(),
+        dataset: a.method.dataset.display().to_string(),
         trajectories: set.samples.len(),
         protocol: &method.aligner,
         genie: method.uses_genie(),
@@ -272,7 +268,7 @@ fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> R
         ReportArg::Rsrp => PilotReport::rsrp_for(&set.spec.noise).with_context(|| {
             format!(
                 "--report rsrp: {} has no link budget (its noise model is {:?}), so pilots have no dBm",
-                a.dataset.display(),
+                a.method.dataset.display(),
                 set.spec.noise
             )
         })?,

@@ -18,23 +18,31 @@ use aoba_protocol::{
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
-/// Arguments of `aoba predict`.
+/// What runs through the protocol, and on which data set: the options that
+/// `aoba predict` and `aoba evaluate` share.
 #[derive(Args)]
-pub struct PredictArgs {
-    /// Model directory written by `aoba train`.
+pub struct MethodArgs {
+    /// Model directory written by `aoba train` (its protocol is the default).
     #[arg(
         long,
         required_unless_present = "baseline",
         conflicts_with = "baseline"
     )]
-    model: Option<PathBuf>,
+    pub model: Option<PathBuf>,
     /// Run a classical baseline instead of a model, under the default protocol
-    /// (uneven candidates, a scan every 4 periods; see --scan-every).
+    /// (uneven candidates, a scan every 4 periods).
     #[arg(long, value_enum)]
-    baseline: Option<BaselineArg>,
+    pub baseline: Option<BaselineArg>,
     /// Data set (.npz from `aoba dataset`).
     #[arg(long)]
-    dataset: PathBuf,
+    pub dataset: PathBuf,
+}
+
+/// Arguments of `aoba predict`.
+#[derive(Args)]
+pub struct PredictArgs {
+    #[command(flatten)]
+    method: MethodArgs,
     /// Only this trajectory (default: all).
     #[arg(long)]
     trajectory: Option<usize>,
@@ -98,7 +106,7 @@ pub enum EngineArg {
 
 /// Run `aoba predict`.
 pub fn run(a: PredictArgs) -> Result<()> {
-    let set = read_npz(&a.dataset)?;
+    let set = read_npz(&a.method.dataset)?;
     let device = aoba_predict::cpu_device();
     let q = set.spec.beams;
     let indices: Vec<usize> = match a.trajectory {
@@ -109,7 +117,7 @@ pub fn run(a: PredictArgs) -> Result<()> {
         Some(i) => vec![i],
         None => (0..set.samples.len()).collect(),
     };
-    let (mut runner, mut aligner) = match (&a.model, a.baseline) {
+    let (mut runner, mut aligner) = match (&a.method.model, a.method.baseline) {
         (Some(model), _) => {
             let (runner, aligner) = model_runner(model, &a, q, &device)?;
             (runner, aligner)
@@ -161,7 +169,7 @@ pub fn run(a: PredictArgs) -> Result<()> {
         let g: Option<&dyn aoba_protocol::Genie> = if needs { Some(&genie) } else { None };
         let run = BeamAligner::new(aligner.clone(), runner.predictor())
             .run(&mut env, g)
-            .with_context(|| format!("trajectory {i} of {}", a.dataset.display()))?;
+            .with_context(|| format!("trajectory {i} of {}", a.method.dataset.display()))?;
         metrics.add(&run, &genie);
         let probs = runner.probabilities();
         for (n, p) in run.periods.iter().enumerate() {
@@ -206,14 +214,14 @@ fn model_runner(
         bail!(
             "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
             dir.display(),
-            a.dataset.display()
+            a.method.dataset.display()
         );
     }
     if beams > q {
         bail!(
             "{}: the model takes {beams} beams per pilot, more than the codebook of {} (Q = {q})",
             dir.display(),
-            a.dataset.display()
+            a.method.dataset.display()
         );
     }
     if matches!(view, PilotView::Scanning { .. }) && matches!(a.scan_every, Some(e) if e != 1) {
