@@ -4,7 +4,7 @@
 //! 1 dB, beam-power difference, DBA, RS overhead reduction) as JSON and CSV, and
 //! the beam-power-difference CDF as a figure and its CSV.
 
-use crate::cmd::predict::{BaselineArg, MethodArgs};
+use crate::cmd::predict::{load_fitting_model, BaselineArg, MethodArgs};
 use crate::cmd::train::Strategy;
 use crate::common::lock_output;
 use anyhow::{bail, Context, Result};
@@ -16,7 +16,7 @@ use aoba_experiments::kpis::{bpd_cdf, per_instant_rows, KpiSummary, PER_INSTANT_
 use aoba_experiments::methods::{self, Method};
 use aoba_experiments::output::{write_atomic, write_csv};
 use aoba_experiments::plot::{line_chart, Chart, Series};
-use aoba_predict::bridge::{protocol_predictor, ModelDir, PilotView};
+use aoba_predict::bridge::protocol_predictor;
 use aoba_protocol::baselines::WindowOracle;
 use aoba_protocol::{
     AlignerConfig, Environment, GainSource, PilotReport, SampleEnvironment, SwitchingRule,
@@ -278,19 +278,8 @@ fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> R
 
 /// A trained model folder as a method (native engine), under its own protocol.
 fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
-    let device = aoba_predict::cpu_device();
-    let loaded = ModelDir::load(dir, &device)
-        .with_context(|| format!("loading the model in {}", dir.display()))?;
+    let loaded = load_fitting_model(dir, path, set.spec.beams, &aoba_predict::cpu_device())?;
     let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
-    let q = set.spec.beams;
-    let beams = loaded.model.num_beams();
-    if (matches!(view, PilotView::Scanning { .. }) && beams != q) || beams > q {
-        bail!(
-            "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
-            dir.display(),
-            path.display()
-        );
-    }
     let kind = loaded.model.kind();
     let native = loaded.model.native().map_err(anyhow::Error::msg)?;
     let name = format!("{kind} ({})", dir.display());

@@ -199,6 +199,34 @@ pub fn run(a: PredictArgs) -> Result<()> {
     Ok(())
 }
 
+/// Loads the model folder `dir` and checks that its beams fit the codebook of
+/// `Q = q` beams of the data set at `dataset` (shared by `predict` and `evaluate`).
+pub fn load_fitting_model(
+    dir: &std::path::Path,
+    dataset: &std::path::Path,
+    q: usize,
+    device: &aoba_predict::burn::tensor::Device,
+) -> Result<ModelDir> {
+    let loaded = ModelDir::load(dir, device)
+        .with_context(|| format!("loading the model in {}", dir.display()))?;
+    let beams = loaded.model.num_beams();
+    if matches!(loaded.protocol.view, PilotView::Scanning { .. }) && beams != q {
+        bail!(
+            "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
+            dir.display(),
+            dataset.display()
+        );
+    }
+    if beams > q {
+        bail!(
+            "{}: the model takes {beams} beams per pilot, more than the codebook of {} (Q = {q})",
+            dir.display(),
+            dataset.display()
+        );
+    }
+    Ok(loaded)
+}
+
 /// The model of `dir` inside the protocol, and the protocol it was trained for.
 fn model_runner(
     dir: &std::path::Path,
@@ -206,24 +234,8 @@ fn model_runner(
     q: usize,
     device: &aoba_predict::burn::tensor::Device,
 ) -> Result<(Runner, AlignerConfig)> {
-    let loaded = ModelDir::load(dir, device)
-        .with_context(|| format!("loading the model in {}", dir.display()))?;
+    let loaded = load_fitting_model(dir, &a.method.dataset, q, device)?;
     let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
-    let beams = loaded.model.num_beams();
-    if matches!(view, PilotView::Scanning { .. }) && beams != q {
-        bail!(
-            "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
-            dir.display(),
-            a.method.dataset.display()
-        );
-    }
-    if beams > q {
-        bail!(
-            "{}: the model takes {beams} beams per pilot, more than the codebook of {} (Q = {q})",
-            dir.display(),
-            a.method.dataset.display()
-        );
-    }
     if matches!(view, PilotView::Scanning { .. }) && matches!(a.scan_every, Some(e) if e != 1) {
         eprintln!(
             "note: an all-beam model predicts only after scans; tracking periods hold the strongest probed beam"
