@@ -1,0 +1,66 @@
+//! The 4 s experiment with mode switching: every switching rule on the long
+//! set of each speed, collected into the series of Fig. 6 (gain per period and
+//! per speed, gain against overhead) and Table II (overhead).
+
+use super::lineup::Lineup;
+use super::results::Recorder;
+use super::sets::{test_set, Setting};
+use crate::evaluate::gain_per_period;
+use anyhow::Result;
+use aoba_dataset::{DatasetKind, DatasetSpec};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The series the 4 s experiment collects; each map is keyed by method name.
+#[derive(Default)]
+pub(super) struct Long {
+    /// Fig. 6a: (start of the period in s, mean gain) at the focus speed.
+    pub(super) per_period: BTreeMap<String, Vec<(f64, f64)>>,
+    /// Fig. 6b: (speed, mean gain).
+    pub(super) by_speed: BTreeMap<String, Vec<(f64, f64)>>,
+    /// Table II: (speed, training overhead).
+    pub(super) overhead: BTreeMap<String, Vec<(f64, f64)>>,
+}
+
+/// Run the 4 s experiment over the speeds of the run; every evaluation is
+/// recorded in `rec`.
+pub(super) fn run(
+    rec: &mut Recorder,
+    setting: &Setting,
+    lineup: &Lineup,
+    cache: &Path,
+) -> Result<Long> {
+    let cfg = rec.cfg;
+    let rules = lineup.long();
+    let mut out = Long::default();
+    for &v in &cfg.speeds_mps {
+        (rec.log)(&format!("4 s set at {v} m/s"));
+        let set = test_set(setting, cfg, DatasetKind::Long, v, cache)?;
+        for m in &rules {
+            let metrics = rec.eval("4s", m, &set, v)?;
+            out.by_speed
+                .entry(m.name.clone())
+                .or_default()
+                .push((v, metrics.mean_gain()));
+            out.overhead
+                .entry(m.name.clone())
+                .or_default()
+                .push((v, metrics.overhead()));
+            if v == cfg.focus_speed_mps {
+                let gains = gain_per_period(m, &set, cfg.seed)?;
+                out.per_period
+                    .insert(m.name.clone(), gain_vs_time(&set.spec, &gains));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The mean gain of each period against the time its pilot is sent, `n T`.
+fn gain_vs_time(spec: &DatasetSpec, gains: &[f64]) -> Vec<(f64, f64)> {
+    gains
+        .iter()
+        .enumerate()
+        .map(|(n, g)| (n as f64 * spec.period_s, *g))
+        .collect()
+}

@@ -1,0 +1,75 @@
+//! `reproduce`: the paper's experiments in one job. Builds the test sets
+//! (1 s and 4 s per speed), takes the learned predictors from a
+//! [`LearnedModels`] provider, runs every method on the same trajectories
+//! through the protocol, and writes figures (PNG + SVG), the numbers behind
+//! them (CSV), `results.json` and `report.md` into the output folder.
+//! Finished steps are cached in `OUT/cache` so an interrupted run resumes.
+
+mod config;
+mod figures;
+mod lineup;
+mod long;
+mod models;
+mod one_second;
+mod report;
+mod results;
+mod sets;
+
+pub use config::{ReproduceConfig, Scale};
+pub use lineup::triggered_rules;
+pub use models::{LearnedModels, NoModels};
+pub use results::ResultRow;
+pub use sets::{test_set, test_set_path, Setting};
+
+use anyhow::{Context, Result};
+use lineup::Lineup;
+use results::Recorder;
+use std::path::{Path, PathBuf};
+
+/// What `reproduce` produced.
+pub struct ReproduceOutput {
+    /// All result rows.
+    pub results: Vec<ResultRow>,
+    /// The report's path.
+    pub report: PathBuf,
+}
+
+/// Run the experiments: the 1 s comparison, the 4 s runs with mode
+/// switching, then the figures, Table II, `results.json` and `report.md`.
+pub fn reproduce(
+    setting: &Setting,
+    models: &dyn LearnedModels,
+    cfg: &ReproduceConfig,
+    out: &Path,
+    log: &(dyn Fn(&str) + Sync),
+) -> Result<ReproduceOutput> {
+    let cache = out.join("cache");
+    std::fs::create_dir_all(&cache).with_context(|| format!("creating {}", cache.display()))?;
+    let lineup = Lineup::new(cfg, models)?;
+    let mut rec = Recorder {
+        cfg,
+        results: Vec::new(),
+        log,
+    };
+    let one = one_second::run(&mut rec, setting, &lineup, &cache)?;
+    let long = long::run(&mut rec, setting, &lineup, &cache)?;
+
+    let figures = figures::draw_all(&out.join("figures"), cfg, &one, &long, &rec)?;
+    let sov = figures::table2_overhead(&out.join("table2_overhead.csv"), &long)?;
+    report::write_results_json(
+        &out.join("results.json"),
+        cfg,
+        setting,
+        models,
+        &rec.results,
+    )?;
+    let report = out.join("report.md");
+    crate::output::write_atomic(
+        &report,
+        report::report_md(cfg, setting, models, &figures, &sov, &rec.results).as_bytes(),
+    )?;
+    Ok(ReproduceOutput {
+        results: rec.results,
+        report,
+    })
+}

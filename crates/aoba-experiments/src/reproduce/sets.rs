@@ -1,0 +1,65 @@
+//! Where channels come from ([`Setting`]) and the test sets of `reproduce`:
+//! 1 s and 4 s per speed, generated once and cached under a key of
+//! everything that shaped them.
+
+use super::config::ReproduceConfig;
+use crate::cache_key::cache_key;
+use anyhow::Result;
+use aoba_channel::PathSource;
+use aoba_dataset::npz::{read_npz, write_npz};
+use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Where channels come from and who the users are.
+pub struct Setting {
+    /// Path source.
+    pub source: Arc<dyn PathSource>,
+    /// User grid.
+    pub grid: aoba_channel::scene::UserGrid,
+    /// Description for the report.
+    pub description: String,
+}
+
+fn set_seed(cfg: &ReproduceConfig, kind: DatasetKind, speed: f64) -> u64 {
+    cfg.seed * 1000 + (speed * 10.0) as u64 + if kind == DatasetKind::Long { 500 } else { 0 }
+}
+
+/// Where [`test_set`] caches the set of `spec` in `cache`: the file name carries
+/// the [`cache_key`] of the setting and spec, so a set made from another source
+/// (scene, base station, DeepMIMO folder) or spec is never reused.
+pub fn test_set_path(setting: &Setting, spec: &DatasetSpec, cache: &Path) -> PathBuf {
+    cache.join(format!(
+        "{}_{}mps_{}_{}.npz",
+        spec.kind,
+        spec.speeds_mps.first().copied().unwrap_or(f64::NAN),
+        spec.trajectories,
+        cache_key(setting, spec)
+    ))
+}
+
+/// A test set: loaded from the cache or generated and cached.
+pub fn test_set(
+    setting: &Setting,
+    cfg: &ReproduceConfig,
+    kind: DatasetKind,
+    speed: f64,
+    cache: &Path,
+) -> Result<Dataset> {
+    let mut spec = DatasetSpec::new(kind, speed, set_seed(cfg, kind, speed));
+    spec.trajectories = if kind == DatasetKind::Long {
+        cfg.long_trajectories
+    } else {
+        cfg.test_trajectories
+    };
+    let path = test_set_path(setting, &spec, cache);
+    if let Ok(d) = read_npz(&path) {
+        if d.spec == spec {
+            return Ok(d);
+        }
+    }
+    let gen = DatasetGenerator::new(spec, setting.source.clone(), setting.grid.clone())?;
+    let d = gen.generate(&|_| {})?;
+    write_npz(&d, &path, false)?;
+    Ok(d)
+}
