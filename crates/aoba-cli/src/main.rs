@@ -4,7 +4,6 @@
 mod cmd;
 mod common;
 mod progress;
-mod scene_plot;
 
 use clap::{Parser, Subcommand};
 

@@ -1,13 +1,11 @@
 //! `aoba scene`: a summary of a scene and its top-view picture.
 
 use crate::common::{load_scene, parse_at};
-use crate::scene_plot::{render, Overlay};
 use anyhow::{bail, Context, Result};
 use aoba_channel::{TraceConfig, Tracer};
 use aoba_dataset::limits::check_trajectory;
-use aoba_dataset::MobilityConfig;
+use aoba_experiments::plot::{example_trajectories, render, Overlay};
 use clap::Args;
-use rand::SeedableRng;
 use std::path::PathBuf;
 
 /// Most example trajectories `aoba scene` draws.
@@ -97,20 +95,7 @@ pub fn run(a: SceneArgs) -> Result<()> {
             .user_grid
             .as_ref()
             .context("--trajectories needs a scene with a [user_grid]")?;
-        let mobility = MobilityConfig::default();
-        mobility.validate(grid)?;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
-        for _ in 0..a.trajectories {
-            let t = mobility.draw(grid, a.speed, a.duration, &mut rng)?;
-            trajectories.push(
-                (0..=100)
-                    .map(|k| {
-                        let p = t.position(a.duration * k as f64 / 100.0);
-                        (p.x, p.y)
-                    })
-                    .collect(),
-            );
-        }
+        trajectories = example_trajectories(grid, a.speed, a.duration, a.trajectories, a.seed)?;
     }
     let prefix = a
         .out

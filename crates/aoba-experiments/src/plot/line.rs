@@ -1,26 +1,11 @@
-//! Line charts for the figures (PNG and SVG, atomically), with an embedded
-//! font so no system fonts are needed.
+//! Line charts for the figures and training curves (PNG and SVG, atomically).
 
+use super::font::ensure_font;
 use crate::output::{commit, temp_sibling};
 use anyhow::{anyhow, Result};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
-use std::sync::Once;
-
-static FONT: Once = Once::new();
-
-/// Register the embedded DejaVu Sans font under `sans-serif`.
-pub fn ensure_font() {
-    FONT.call_once(|| {
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
-    });
-}
 
 /// One line of a chart.
 pub struct Series {

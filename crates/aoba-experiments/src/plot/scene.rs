@@ -1,15 +1,17 @@
 //! Top-view picture of a scene: buildings shaded by height, base stations,
 //! the user grid, and optionally traced paths to one position and example
-//! trajectories. Written as PNG and SVG.
+//! trajectories (drawn by [`example_trajectories`]). Written as PNG and SVG.
 
-use crate::common::{commit, temp_sibling};
+use super::font::ensure_font;
+use crate::output::{commit, temp_sibling};
 use anyhow::{anyhow, Result};
+use aoba_channel::scene::UserGrid;
 use aoba_channel::{Path as RayPath, Scene};
+use aoba_dataset::MobilityConfig;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use rand::SeedableRng;
 use std::path::Path;
-
-use aoba_experiments::plot::ensure_font;
 
 /// What to draw on top of the scene.
 #[derive(Default)]
@@ -22,6 +24,34 @@ pub struct Overlay<'a> {
     pub trajectories: &'a [Vec<(f64, f64)>],
     /// Rows of the user grid to mark as the active region.
     pub active_rows: Option<(u32, u32)>,
+}
+
+/// `count` example trajectories on `grid` (the authors' mobility model) of
+/// `duration_s` at `speed_mps`, drawn from `seed`, each as 101 points
+/// evenly spaced in time.
+pub fn example_trajectories(
+    grid: &UserGrid,
+    speed_mps: f64,
+    duration_s: f64,
+    count: usize,
+    seed: u64,
+) -> Result<Vec<Vec<(f64, f64)>>> {
+    let mobility = MobilityConfig::default();
+    mobility.validate(grid)?;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut trajectories = Vec::new();
+    for _ in 0..count {
+        let t = mobility.draw(grid, speed_mps, duration_s, &mut rng)?;
+        trajectories.push(
+            (0..=100)
+                .map(|k| {
+                    let p = t.position(duration_s * k as f64 / 100.0);
+                    (p.x, p.y)
+                })
+                .collect(),
+        );
+    }
+    Ok(trajectories)
 }
 
 fn height_color(h: f64, hmax: f64) -> RGBColor {
