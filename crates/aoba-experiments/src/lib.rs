@@ -6,11 +6,18 @@
 
 #![deny(missing_docs)]
 
+pub mod baseline;
 pub mod cache_key;
 pub mod evaluate;
+pub mod kpi_files;
 pub mod kpis;
 pub mod learned;
 pub mod methods;
+pub mod model_dir;
 pub mod output;
 pub mod plot;
+pub mod predictions;
 pub mod reproduce;
+pub mod source;
+pub mod trace_report;
+pub mod training;

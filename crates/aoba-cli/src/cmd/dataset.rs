@@ -1,12 +1,12 @@
 //! `aoba dataset`: generate a train / val / test / long set with a progress
 //! bar, write it as `.npz` (atomically) and print its summary.
 
-use crate::common::{load_scene, remove_stale_beside};
-use anyhow::{bail, Context, Result};
-use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
-use aoba_channel::{CodebookKind, LinkBudget, NoiseModel, PathSource, TraceConfig, Tracer};
+use crate::common::remove_stale_beside;
+use anyhow::{bail, Result};
+use aoba_channel::{CodebookKind, LinkBudget, NoiseModel, PathSource};
 use aoba_dataset::npz::write_npz;
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, SpeedProfile, Summary};
+use aoba_experiments::source::SourceChoice;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -46,29 +46,14 @@ pub struct SourceArgs {
 impl SourceArgs {
     /// Build the path source and return it with the user grid.
     pub fn build(&self) -> Result<(Arc<dyn PathSource>, aoba_channel::scene::UserGrid)> {
-        let scene = load_scene(&self.scenario)?;
-        let grid = scene.user_grid.clone().with_context(|| {
-            format!("scene `{}` has no [user_grid] to move users on", scene.name)
-        })?;
-        let source: Arc<dyn PathSource> = match &self.deepmimo {
-            Some(dir) => Arc::new(DeepMimoScenario::open(
-                dir,
-                &DeepMimoSelection {
-                    max_paths: self.max_paths,
-                    ..DeepMimoSelection::default()
-                },
-            )?),
-            None => Arc::new(Tracer::new(
-                scene,
-                self.bs,
-                TraceConfig {
-                    max_paths: self.max_paths,
-                    max_order: self.max_order,
-                    ..TraceConfig::default()
-                },
-            )?),
-        };
-        Ok((source, grid))
+        SourceChoice {
+            scenario: self.scenario.clone(),
+            bs: self.bs,
+            deepmimo: self.deepmimo.clone(),
+            max_paths: self.max_paths,
+            max_order: self.max_order,
+        }
+        .build()
     }
 }
 

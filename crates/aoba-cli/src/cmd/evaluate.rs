@@ -4,27 +4,18 @@
 //! 1 dB, beam-power difference, DBA, RS overhead reduction) as JSON and CSV, and
 //! the beam-power-difference CDF as a figure and its CSV.
 
-use crate::cmd::predict::{load_fitting_model, BaselineArg, MethodArgs};
+use crate::cmd::predict::MethodArgs;
 use crate::cmd::train::Strategy;
 use crate::common::lock_output;
 use anyhow::{bail, Context, Result};
-use aoba_channel::{Codebook, Ula};
 use aoba_dataset::npz::read_npz;
 use aoba_dataset::Dataset;
-use aoba_experiments::evaluate::evaluate;
-use aoba_experiments::kpis::{bpd_cdf, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
-use aoba_experiments::methods::{self, Method};
-use aoba_experiments::output::{write_atomic, write_csv};
-use aoba_experiments::plot::{line_chart, Chart, Series};
-use aoba_predict::bridge::protocol_predictor;
-use aoba_protocol::baselines::WindowOracle;
-use aoba_protocol::{
-    AlignerConfig, Environment, GainSource, PilotReport, SampleEnvironment, SwitchingRule,
-};
+use aoba_experiments::baseline::Baseline;
+use aoba_experiments::kpi_files::{evaluate_method, write_kpi_files, KpiFile};
+use aoba_experiments::model_dir::model_method;
+use aoba_protocol::{AlignerConfig, GainSource, PilotReport, SwitchingRule};
 use clap::{Args, ValueEnum};
-use serde::Serialize;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// Arguments of `aoba evaluate`.
 #[derive(Args)]
@@ -93,22 +84,6 @@ pub enum ReportArg {
     Rsrp,
 }
 
-/// The contents of `kpis.json`.
-#[derive(Serialize)]
-struct KpiFile<'a> {
-    method: &'a str,
-    dataset: String,
-    trajectories: usize,
-    protocol: &'a AlignerConfig,
-    genie: bool,
-    normalized_gain: f64,
-    top1_accuracy: f64,
-    overhead: f64,
-    spectral_efficiency: f64,
-    #[serde(flatten)]
-    kpis: KpiSummary,
-}
-
 /// Run `aoba evaluate`.
 pub fn run(a: EvaluateArgs) -> Result<()> {
     let set = read_npz(&a.method.dataset)?;
@@ -125,70 +100,18 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
             m
         }
         (None, Some(b)) => {
-            let mut aligner = AlignerConfig::default();
-            if b == BaselineArg::WindowOracle {
-                aligner.genie_candidates = true;
-            }
+            let b = Baseline::from(b);
+            let mut aligner = b.default_aligner();
             apply_protocol(&a, &set, &mut aligner)?;
-            baseline_method(b, &set, aligner)?
+            b.method(&set.spec, aligner)?
         }
         (None, None) => bail!("pass --model DIR or --baseline NAME"),
     };
     method.aligner.validate()?;
-    let metrics = evaluate(&method, &set, a.seed).with_context(|| {
-        format!(
-            "evaluating {} on {}",
-            method.name,
-            a.method.dataset.display()
-        )
-    })?;
-    let kpis = KpiSummary::of(&metrics);
-    let file = KpiFile {
-        method: &method.name,
-        dataset: a.method.dataset.display().to_string(),
-        trajectories: set.samples.len(),
-        protocol: &method.aligner,
-        genie: method.uses_genie(),
-        normalized_gain: metrics.mean_gain(),
-        top1_accuracy: metrics.accuracy(),
-        overhead: metrics.overhead(),
-        spectral_efficiency: metrics.spectral_efficiency(),
-        kpis: kpis.clone(),
-    };
+    let evaluation = evaluate_method(&method, &set, &a.method.dataset, a.seed)?;
     let _lock = lock_output(&a.out, 0)?;
-    write_atomic(
-        &a.out.join("kpis.json"),
-        serde_json::to_string_pretty(&file)?.as_bytes(),
-    )?;
-    write_csv(
-        &a.out.join("kpis_per_tau.csv"),
-        &PER_INSTANT_HEADER,
-        &per_instant_rows(
-            &metrics,
-            &SampleEnvironment::new(&set.samples[0], 0).query_taus(0),
-        ),
-    )?;
-    let cdf = bpd_cdf(&metrics, 0.1, 40.0);
-    let rows: Vec<Vec<String>> = cdf
-        .iter()
-        .map(|(x, y)| vec![format!("{x:.1}"), format!("{y:.6}")])
-        .collect();
-    write_csv(&a.out.join("bpd_cdf.csv"), &["bpd_db", "cdf"], &rows)?;
-    let shown: Vec<(f64, f64)> = cdf.into_iter().filter(|p| p.0 <= 20.0).collect();
-    line_chart(
-        &a.out.join("bpd_cdf"),
-        &Chart {
-            title: &format!("Beam-power difference CDF: {}", method.name),
-            x_label: "beam-power difference, best over used beam (dB)",
-            y_label: "CDF",
-            y_range: (0.0, 1.02),
-            series: &[Series {
-                label: method.name.clone(),
-                points: shown,
-            }],
-        },
-    )?;
-    print_summary(&file, &a.out);
+    write_kpi_files(&a.out, &evaluation, &set)?;
+    print_summary(&evaluation.file, &a.out);
     Ok(())
 }
 
@@ -274,42 +197,4 @@ fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> R
         })?,
     };
     Ok(())
-}
-
-/// A trained model folder as a method (native engine), under its own protocol.
-fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
-    let loaded = load_fitting_model(dir, path, set.spec.beams, &aoba_predict::cpu_device())?;
-    let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
-    let kind = loaded.model.kind();
-    let native = loaded.model.native().map_err(anyhow::Error::msg)?;
-    let name = format!("{kind} ({})", dir.display());
-    let folder = dir.to_path_buf();
-    Ok(Method::new(
-        name.clone(),
-        Arc::new(move || {
-            Box::new(protocol_predictor(native.clone(), view, name.clone()).from_folder(&folder))
-        }),
-        aligner,
-    ))
-}
-
-/// A classical baseline as a method, under `aligner`.
-fn baseline_method(b: BaselineArg, set: &Dataset, aligner: AlignerConfig) -> Result<Method> {
-    let spec = &set.spec;
-    let cb = Codebook::dft(spec.codebook, spec.beams, spec.elements)?;
-    let ula = Ula {
-        elements: spec.elements,
-        spacing_wavelengths: spec.spacing_wavelengths,
-    };
-    Ok(match b {
-        BaselineArg::Hold => methods::hold_last_beam(aligner),
-        BaselineArg::Ekf => methods::ekf(cb, ula, spec.period_s, aligner),
-        BaselineArg::Arima => methods::arima(aligner),
-        BaselineArg::Drift => methods::drift(aligner),
-        BaselineArg::WindowOracle => Method::new(
-            "window oracle (genie)",
-            Arc::new(|| Box::new(WindowOracle)),
-            aligner,
-        ),
-    })
 }

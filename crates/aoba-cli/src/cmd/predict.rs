@@ -4,17 +4,14 @@
 //! gain (CSV), plus a summary.
 
 use crate::common::{remove_stale_beside, write_atomic};
-use anyhow::{bail, Context, Result};
-use aoba_channel::{Codebook, Ula};
+use anyhow::{bail, Result};
 use aoba_dataset::npz::read_npz;
-use aoba_predict::bridge::{protocol_predictor, ModelDir, PilotView, ProtocolPredictor};
+use aoba_experiments::baseline::Baseline;
+use aoba_experiments::model_dir::load_fitting_model;
+use aoba_experiments::predictions::{predict, Runner};
+use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::UserPredictor;
-use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
-use aoba_protocol::baselines::{ArimaPredictor, DriftTracker, HoldLastBeam, WindowOracle};
-use aoba_protocol::{
-    AlignerConfig, BeamAligner, BeamPredictor, Metrics, SampleEnvironment, SampleGenie,
-    SwitchingRule,
-};
+use aoba_protocol::{AlignerConfig, SwitchingRule};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -74,23 +71,14 @@ pub enum BaselineArg {
     WindowOracle,
 }
 
-/// What runs through the protocol: a model (with its probabilities) or a baseline.
-enum Runner {
-    Model(ProtocolPredictor<Box<dyn UserPredictor>>),
-    Baseline(Box<dyn BeamPredictor>),
-}
-
-impl Runner {
-    fn predictor(&mut self) -> &mut dyn BeamPredictor {
-        match self {
-            Self::Model(p) => p,
-            Self::Baseline(b) => b.as_mut(),
-        }
-    }
-    fn probabilities(&self) -> Vec<Vec<f32>> {
-        match self {
-            Self::Model(p) => p.chosen_probabilities(),
-            Self::Baseline(_) => Vec::new(),
+impl From<BaselineArg> for Baseline {
+    fn from(b: BaselineArg) -> Self {
+        match b {
+            BaselineArg::Hold => Self::Hold,
+            BaselineArg::Ekf => Self::Ekf,
+            BaselineArg::Arima => Self::Arima,
+            BaselineArg::Drift => Self::Drift,
+            BaselineArg::WindowOracle => Self::WindowOracle,
         }
     }
 }
@@ -123,31 +111,9 @@ pub fn run(a: PredictArgs) -> Result<()> {
             (runner, aligner)
         }
         (None, Some(b)) => {
-            let spec = &set.spec;
-            let cb = Codebook::dft(spec.codebook, spec.beams, spec.elements)?;
-            let ula = Ula {
-                elements: spec.elements,
-                spacing_wavelengths: spec.spacing_wavelengths,
-            };
-            let mut aligner = AlignerConfig::default();
-            let p: Box<dyn BeamPredictor> = match b {
-                BaselineArg::Hold => Box::new(HoldLastBeam),
-                BaselineArg::Ekf => Box::new(EkfPredictor::new(
-                    cb,
-                    ula,
-                    EkfConfig {
-                        period_s: spec.period_s,
-                        ..EkfConfig::default()
-                    },
-                )),
-                BaselineArg::Arima => Box::new(ArimaPredictor::default()),
-                BaselineArg::Drift => Box::new(DriftTracker),
-                BaselineArg::WindowOracle => {
-                    aligner.genie_candidates = true;
-                    Box::new(WindowOracle)
-                }
-            };
-            (Runner::Baseline(p), aligner)
+            let b = Baseline::from(b);
+            let m = b.method(&set.spec, b.default_aligner())?;
+            (Runner::Baseline((m.factory)()), m.aligner)
         }
         (None, None) => bail!("pass --model DIR or --baseline NAME"),
     };
@@ -157,74 +123,19 @@ pub fn run(a: PredictArgs) -> Result<()> {
         Some(1) => aligner.switching = SwitchingRule::AlwaysScan,
         Some(every) => aligner.switching = SwitchingRule::Periodic { every },
     }
-    let mut metrics = Metrics::default();
-    let mut rows = String::from(
-        "trajectory,period,mode,tau,predicted_beam,probability,best_beam,normalized_gain\n",
-    );
-    for &i in &indices {
-        let s = &set.samples[i];
-        let mut env = SampleEnvironment::new(s, 0);
-        let genie = SampleGenie(s);
-        let needs = aligner.needs_genie() || runner.predictor().needs_genie();
-        let g: Option<&dyn aoba_protocol::Genie> = if needs { Some(&genie) } else { None };
-        let run = BeamAligner::new(aligner.clone(), runner.predictor())
-            .run(&mut env, g)
-            .with_context(|| format!("trajectory {i} of {}", a.method.dataset.display()))?;
-        metrics.add(&run, &genie);
-        let probs = runner.probabilities();
-        for (n, p) in run.periods.iter().enumerate() {
-            for (k, (&b, tau)) in p.beams.iter().zip(&p.taus).enumerate() {
-                use aoba_protocol::Genie;
-                rows += &format!(
-                    "{i},{n},{:?},{tau:.4},{b},{:.4},{},{:.5}\n",
-                    p.mode,
-                    probs.get(n).and_then(|r| r.get(k)).copied().unwrap_or(0.0),
-                    genie.best_beam(n, Some(k)),
-                    genie.normalized_gain(n, k, b)
-                );
-            }
-        }
-    }
+    let p = predict(&mut runner, &aligner, &set, &indices, &a.method.dataset)?;
     if let Some(out) = &a.out {
         remove_stale_beside(out);
-        write_atomic(out, rows.as_bytes())?;
+        write_atomic(out, p.csv.as_bytes())?;
     }
     println!(
         "{} trajectories: mean normalised gain {:.3}, top-1 accuracy {:.3}, overhead {:.3}",
         indices.len(),
-        metrics.mean_gain(),
-        metrics.accuracy(),
-        metrics.overhead()
+        p.metrics.mean_gain(),
+        p.metrics.accuracy(),
+        p.metrics.overhead()
     );
     Ok(())
-}
-
-/// Loads the model folder `dir` and checks that its beams fit the codebook of
-/// `Q = q` beams of the data set at `dataset` (shared by `predict` and `evaluate`).
-pub fn load_fitting_model(
-    dir: &std::path::Path,
-    dataset: &std::path::Path,
-    q: usize,
-    device: &aoba_predict::burn::tensor::Device,
-) -> Result<ModelDir> {
-    let loaded = ModelDir::load(dir, device)
-        .with_context(|| format!("loading the model in {}", dir.display()))?;
-    let beams = loaded.model.num_beams();
-    if matches!(loaded.protocol.view, PilotView::Scanning { .. }) && beams != q {
-        bail!(
-            "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
-            dir.display(),
-            dataset.display()
-        );
-    }
-    if beams > q {
-        bail!(
-            "{}: the model takes {beams} beams per pilot, more than the codebook of {} (Q = {q})",
-            dir.display(),
-            dataset.display()
-        );
-    }
-    Ok(loaded)
 }
 
 /// The model of `dir` inside the protocol, and the protocol it was trained for.

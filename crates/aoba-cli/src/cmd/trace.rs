@@ -1,24 +1,15 @@
 //! `aoba trace`: paths, best beam and beam gains at given positions.
 //! Positions are checked against the scene when read (naming the line or
-//! the `--at` value); output is traced and written in chunks, streamed to
-//! stdout or atomically to `--out`, so its size is bounded by the chunk.
-//! A position with no path gets one CSV row with empty path fields and is
+//! the `--at` value); the output (aoba-experiments' `write_trace`) is
+//! streamed to stdout or atomically to `--out`. A position with no path is
 //! counted in a notice on stderr.
 
 use crate::common::{load_scene, parse_at, write_streamed};
 use anyhow::{bail, Result};
-use aoba_channel::report::{PositionRecord, ReportWriter};
 use aoba_channel::{positions, Codebook, CodebookKind, TraceConfig, Tracer, Ula, Vec3};
+use aoba_experiments::trace_report::{write_trace, TraceFormat, TraceSetup};
 use clap::{Args, ValueEnum};
-use rayon::prelude::*;
-use std::io::Write;
 use std::path::PathBuf;
-
-/// Positions traced (in parallel) and written per step.
-const CHUNK: usize = 4096;
-
-/// Header of the CSV format.
-const CSV_HEADER: &str = "position_index,x,y,z,path_index,interactions,delay_s,aod_az_deg,aod_zen_deg,aoa_az_deg,aoa_zen_deg,gain_re,gain_im,power_db,best_beam\n";
 
 /// Output format.
 #[derive(Clone, Copy, ValueEnum)]
@@ -96,48 +87,31 @@ pub fn run(a: TraceArgs) -> Result<()> {
         ..Ula::default()
     };
     let codebook = Codebook::dft(a.codebook, a.beams, a.elements)?;
-    let trace_chunk = |chunk: &[Vec3]| -> Result<Vec<PositionRecord>> {
-        Ok(chunk
-            .par_iter()
-            .map(|&p| Ok(PositionRecord::new(p, &tracer.trace(p)?, &ula, &codebook)))
-            .collect::<aoba_channel::Result<_>>()?)
+    let generator = serde_json::json!({
+        "tool": "aoba",
+        "version": env!("CARGO_PKG_VERSION"),
+        "scenario": scene.name,
+        "bs": a.bs,
+        "bs_position": tracer.source().to_array(),
+        "frequency_hz": cfg.frequency_hz,
+        "max_order": cfg.max_order,
+        "max_paths": cfg.max_paths,
+        "codebook": a.codebook.to_string(),
+        "beams": a.beams,
+        "elements": a.elements,
+    });
+    let format = match a.format {
+        Format::Json => TraceFormat::Json,
+        Format::Csv => TraceFormat::Csv,
+    };
+    let setup = TraceSetup {
+        tracer: &tracer,
+        ula: &ula,
+        codebook: &codebook,
     };
     let mut pathless = 0usize;
     write_streamed(a.out.as_deref(), |w| {
-        match a.format {
-            Format::Json => {
-                let generator = serde_json::json!({
-                    "tool": "aoba",
-                    "version": env!("CARGO_PKG_VERSION"),
-                    "scenario": scene.name,
-                    "bs": a.bs,
-                    "bs_position": tracer.source().to_array(),
-                    "frequency_hz": cfg.frequency_hz,
-                    "max_order": cfg.max_order,
-                    "max_paths": cfg.max_paths,
-                    "codebook": a.codebook.to_string(),
-                    "beams": a.beams,
-                    "elements": a.elements,
-                });
-                let mut report = ReportWriter::new(w, Some(&generator))?;
-                for chunk in pts.chunks(CHUNK) {
-                    for r in trace_chunk(chunk)? {
-                        pathless += r.paths.is_empty() as usize;
-                        report.record(&r)?;
-                    }
-                }
-                report.finish()?;
-            }
-            Format::Csv => {
-                w.write_all(CSV_HEADER.as_bytes())?;
-                for (c, chunk) in pts.chunks(CHUNK).enumerate() {
-                    for (k, r) in trace_chunk(chunk)?.iter().enumerate() {
-                        pathless += r.paths.is_empty() as usize;
-                        write_csv_rows(w, c * CHUNK + k, r)?;
-                    }
-                }
-            }
-        }
+        pathless = write_trace(w, format, &pts, &setup, &generator)?;
         Ok(())
     })?;
     if pathless > 0 {
@@ -150,32 +124,6 @@ pub fn run(a: TraceArgs) -> Result<()> {
                 Format::Json => " (their `paths` are empty)",
             }
         );
-    }
-    Ok(())
-}
-
-/// The CSV rows of position `i`: one per path, or one with empty path
-/// fields when it has none.
-fn write_csv_rows(w: &mut dyn Write, i: usize, r: &PositionRecord) -> std::io::Result<()> {
-    let [x, y, z] = r.position;
-    if r.paths.is_empty() {
-        return writeln!(w, "{i},{x},{y},{z},,,,,,,,,,,");
-    }
-    for (j, p) in r.paths.iter().enumerate() {
-        writeln!(
-            w,
-            "{i},{x},{y},{z},{j},{},{:e},{},{},{},{},{:e},{:e},{},{}",
-            p.interactions,
-            p.delay_s,
-            p.aod_az_deg,
-            p.aod_zen_deg,
-            p.aoa_az_deg,
-            p.aoa_zen_deg,
-            p.gain_re,
-            p.gain_im,
-            p.power_db,
-            r.best_beam.unwrap_or(0)
-        )?;
     }
     Ok(())
 }

@@ -8,13 +8,11 @@ use crate::cmd::dataset::SourceArgs;
 use crate::common::lock_output;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
-use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
-use aoba_experiments::output::write_csv;
-use aoba_experiments::plot::{line_chart, Chart, Series};
+use aoba_experiments::training::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{
     train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements,
 };
-use aoba_predict::{EarlyStopConfig, EpochStats, TrainConfig};
+use aoba_predict::{EarlyStopConfig, TrainConfig};
 use aoba_protocol::CandidateStrategy;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -258,18 +256,17 @@ pub fn run(a: TrainArgs) -> Result<()> {
 /// Train into the locked `a.out`.
 fn train(a: &TrainArgs, device: &aoba_predict::burn::tensor::Device) -> Result<()> {
     let (source, grid) = a.source.build()?;
-    let make = |kind, n, salt| -> Result<_> {
-        let mut spec = DatasetSpec::new(kind, a.speed[0], a.seed * 7919 + salt);
-        spec.speeds_mps = a.speed.clone();
-        spec.trajectories = n;
-        Ok(DatasetGenerator::new(spec, source.clone(), grid.clone())?.generate(&|_| {})?)
-    };
     eprintln!(
         "generating {} training and {} validation trajectories ...",
         a.trajectories, a.val_trajectories
     );
-    let train = make(DatasetKind::Train, a.trajectories, 1)?;
-    let val = make(DatasetKind::Val, a.val_trajectories, 2)?;
+    let sizes = TrainingSets {
+        speeds_mps: &a.speed,
+        train_trajectories: a.trajectories,
+        val_trajectories: a.val_trajectories,
+        seed: a.seed,
+    };
+    let (train, val) = training_sets(&sizes, &source, &grid)?;
     let tc = TrainConfig {
         epochs: a.epochs,
         lr: a.lr,
@@ -300,63 +297,7 @@ fn train(a: &TrainArgs, device: &aoba_predict::burn::tensor::Device) -> Result<(
             );
         }
     }
-    let rows: Vec<Vec<String>> = history
-        .iter()
-        .map(|e| {
-            vec![
-                (e.epoch + 1).to_string(),
-                format!("{:e}", e.lr),
-                format!("{:.6}", e.train.loss),
-                format!("{:.6}", e.train.accuracy),
-                e.valid
-                    .map(|v| format!("{:.6}", v.loss))
-                    .unwrap_or_default(),
-                e.valid
-                    .map(|v| format!("{:.6}", v.accuracy))
-                    .unwrap_or_default(),
-                format!("{:.3}", e.seconds),
-            ]
-        })
-        .collect();
-    write_csv(
-        &a.out.join("curve.csv"),
-        &[
-            "epoch",
-            "lr",
-            "train_loss",
-            "train_accuracy",
-            "val_loss",
-            "val_accuracy",
-            "seconds",
-        ],
-        &rows,
-    )
-    .context("writing the training curve")?;
-    let acc = |f: fn(&EpochStats) -> f64| {
-        history
-            .iter()
-            .map(|e| ((e.epoch + 1) as f64, f(e)))
-            .collect::<Vec<_>>()
-    };
-    line_chart(
-        &a.out.join("curve"),
-        &Chart {
-            title: "training curve",
-            x_label: "epoch",
-            y_label: "top-1 accuracy",
-            y_range: (0.0, 1.0),
-            series: &[
-                Series {
-                    label: "train".into(),
-                    points: acc(|e| e.train.accuracy),
-                },
-                Series {
-                    label: "validation".into(),
-                    points: acc(|e| e.valid.map(|v| v.accuracy).unwrap_or(0.0)),
-                },
-            ],
-        },
-    )?;
+    write_curve(&a.out, &history)?;
     println!(
         "model in {} ({:.0} s); curve in curve.csv / curve.png",
         a.out.display(),

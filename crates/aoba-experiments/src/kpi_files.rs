@@ -1,0 +1,112 @@
+//! The files of `aoba evaluate`: one method on one data set, its industry
+//! KPIs as `kpis.json` ([`KpiFile`]) and `kpis_per_tau.csv`, and the
+//! beam-power-difference CDF as `bpd_cdf.csv` and a figure.
+
+use crate::evaluate::evaluate;
+use crate::kpis::{bpd_cdf, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
+use crate::methods::Method;
+use crate::output::{write_atomic, write_csv};
+use crate::plot::{line_chart, Chart, Series};
+use anyhow::{Context, Result};
+use aoba_dataset::Dataset;
+use aoba_protocol::{AlignerConfig, Environment, Metrics, SampleEnvironment};
+use serde::Serialize;
+use std::path::Path;
+
+/// The contents of `kpis.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct KpiFile {
+    /// Method name.
+    pub method: String,
+    /// The data set, as the user named it.
+    pub dataset: String,
+    /// Trajectories evaluated.
+    pub trajectories: usize,
+    /// The protocol the method ran under.
+    pub protocol: AlignerConfig,
+    /// Reads ground truth (oracle or genie ablation).
+    pub genie: bool,
+    /// Mean normalised gain.
+    pub normalized_gain: f64,
+    /// Top-1 accuracy.
+    pub top1_accuracy: f64,
+    /// Training overhead (1 = full scan every T).
+    pub overhead: f64,
+    /// Spectral efficiency (bit/s/Hz).
+    pub spectral_efficiency: f64,
+    /// The industry KPIs.
+    #[serde(flatten)]
+    pub kpis: KpiSummary,
+}
+
+/// A method's evaluation on a set: the contents of `kpis.json` and the
+/// metrics behind the other files.
+pub struct Evaluation {
+    /// The contents of `kpis.json`.
+    pub file: KpiFile,
+    /// The accumulated metrics.
+    pub metrics: Metrics,
+}
+
+/// Evaluate `method` on `set` (named `dataset`); `seed` drives the
+/// power-measurement noise.
+pub fn evaluate_method(
+    method: &Method,
+    set: &Dataset,
+    dataset: &Path,
+    seed: u64,
+) -> Result<Evaluation> {
+    let metrics = evaluate(method, set, seed)
+        .with_context(|| format!("evaluating {} on {}", method.name, dataset.display()))?;
+    let file = KpiFile {
+        method: method.name.clone(),
+        dataset: dataset.display().to_string(),
+        trajectories: set.samples.len(),
+        protocol: method.aligner.clone(),
+        genie: method.uses_genie(),
+        normalized_gain: metrics.mean_gain(),
+        top1_accuracy: metrics.accuracy(),
+        overhead: metrics.overhead(),
+        spectral_efficiency: metrics.spectral_efficiency(),
+        kpis: KpiSummary::of(&metrics),
+    };
+    Ok(Evaluation { file, metrics })
+}
+
+/// Write `kpis.json`, `kpis_per_tau.csv` (the query instants of the first
+/// trajectory of `set`), `bpd_cdf.csv` and `bpd_cdf.png`/`.svg` into `out`.
+pub fn write_kpi_files(out: &Path, e: &Evaluation, set: &Dataset) -> Result<()> {
+    write_atomic(
+        &out.join("kpis.json"),
+        serde_json::to_string_pretty(&e.file)?.as_bytes(),
+    )?;
+    write_csv(
+        &out.join("kpis_per_tau.csv"),
+        &PER_INSTANT_HEADER,
+        &per_instant_rows(
+            &e.metrics,
+            &SampleEnvironment::new(&set.samples[0], 0).query_taus(0),
+        ),
+    )?;
+    let cdf = bpd_cdf(&e.metrics, 0.1, 40.0);
+    let rows: Vec<Vec<String>> = cdf
+        .iter()
+        .map(|(x, y)| vec![format!("{x:.1}"), format!("{y:.6}")])
+        .collect();
+    write_csv(&out.join("bpd_cdf.csv"), &["bpd_db", "cdf"], &rows)?;
+    let shown: Vec<(f64, f64)> = cdf.into_iter().filter(|p| p.0 <= 20.0).collect();
+    line_chart(
+        &out.join("bpd_cdf"),
+        &Chart {
+            title: &format!("Beam-power difference CDF: {}", e.file.method),
+            x_label: "beam-power difference, best over used beam (dB)",
+            y_label: "CDF",
+            y_range: (0.0, 1.02),
+            series: &[Series {
+                label: e.file.method.clone(),
+                points: shown,
+            }],
+        },
+    )?;
+    Ok(())
+}

@@ -1,0 +1,56 @@
+//! A model folder written by `aoba train`, loaded for a data set: its beams
+//! checked against the set's codebook, and run as a [`Method`] under the
+//! protocol it was trained for.
+
+use crate::methods::Method;
+use anyhow::{bail, Context, Result};
+use aoba_dataset::Dataset;
+use aoba_predict::bridge::{protocol_predictor, ModelDir, PilotView};
+use std::path::Path;
+use std::sync::Arc;
+
+/// Loads the model folder `dir` and checks that its beams fit the codebook of
+/// `Q = q` beams of the data set at `dataset` (shared by `predict` and `evaluate`).
+pub fn load_fitting_model(
+    dir: &Path,
+    dataset: &Path,
+    q: usize,
+    device: &aoba_predict::burn::tensor::Device,
+) -> Result<ModelDir> {
+    let loaded = ModelDir::load(dir, device)
+        .with_context(|| format!("loading the model in {}", dir.display()))?;
+    let beams = loaded.model.num_beams();
+    if matches!(loaded.protocol.view, PilotView::Scanning { .. }) && beams != q {
+        bail!(
+            "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
+            dir.display(),
+            dataset.display()
+        );
+    }
+    if beams > q {
+        bail!(
+            "{}: the model takes {beams} beams per pilot, more than the codebook of {} (Q = {q})",
+            dir.display(),
+            dataset.display()
+        );
+    }
+    Ok(loaded)
+}
+
+/// The model folder `dir` as a method (native engine) on `set` (the data set
+/// at `path`), under the protocol it was trained for.
+pub fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
+    let loaded = load_fitting_model(dir, path, set.spec.beams, &aoba_predict::cpu_device())?;
+    let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
+    let kind = loaded.model.kind();
+    let native = loaded.model.native().map_err(anyhow::Error::msg)?;
+    let name = format!("{kind} ({})", dir.display());
+    let folder = dir.to_path_buf();
+    Ok(Method::new(
+        name.clone(),
+        Arc::new(move || {
+            Box::new(protocol_predictor(native.clone(), view, name.clone()).from_folder(&folder))
+        }),
+        aligner,
+    ))
+}

@@ -1,0 +1,110 @@
+//! `aoba trace`'s output: positions traced in parallel, a chunk at a time,
+//! and written as they come as one JSON document or as CSV rows (one per
+//! path; a position with no path gets one row with empty path fields), so
+//! memory is bounded by the chunk.
+
+use anyhow::Result;
+use aoba_channel::report::{PositionRecord, ReportWriter};
+use aoba_channel::{Codebook, Tracer, Ula, Vec3};
+use rayon::prelude::*;
+use std::io::Write;
+
+/// Positions traced (in parallel) and written per step.
+const CHUNK: usize = 4096;
+
+/// Header of the CSV format.
+const CSV_HEADER: &str = "position_index,x,y,z,path_index,interactions,delay_s,aod_az_deg,aod_zen_deg,aoa_az_deg,aoa_zen_deg,gain_re,gain_im,power_db,best_beam\n";
+
+/// How traced positions are written.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TraceFormat {
+    /// One JSON document (see the README for the schema) with a `generator` header.
+    Json,
+    /// One CSV row per path; a position with no path gets one row whose
+    /// path fields (and best_beam) are empty.
+    Csv,
+}
+
+/// What a trace is made with: the tracer, and the array and codebook of the
+/// beam gains and best beam of each position.
+pub struct TraceSetup<'a> {
+    /// The tracer.
+    pub tracer: &'a Tracer,
+    /// The base station's array.
+    pub ula: &'a Ula,
+    /// The codebook.
+    pub codebook: &'a Codebook,
+}
+
+/// Trace `positions` and write them to `w` in `format` (JSON with the
+/// `generator` header); returns how many positions have no path.
+pub fn write_trace(
+    w: &mut dyn Write,
+    format: TraceFormat,
+    positions: &[Vec3],
+    setup: &TraceSetup,
+    generator: &serde_json::Value,
+) -> Result<usize> {
+    let trace_chunk = |chunk: &[Vec3]| -> Result<Vec<PositionRecord>> {
+        Ok(chunk
+            .par_iter()
+            .map(|&p| {
+                Ok(PositionRecord::new(
+                    p,
+                    &setup.tracer.trace(p)?,
+                    setup.ula,
+                    setup.codebook,
+                ))
+            })
+            .collect::<aoba_channel::Result<_>>()?)
+    };
+    let mut pathless = 0usize;
+    match format {
+        TraceFormat::Json => {
+            let mut report = ReportWriter::new(w, Some(generator))?;
+            for chunk in positions.chunks(CHUNK) {
+                for r in trace_chunk(chunk)? {
+                    pathless += r.paths.is_empty() as usize;
+                    report.record(&r)?;
+                }
+            }
+            report.finish()?;
+        }
+        TraceFormat::Csv => {
+            w.write_all(CSV_HEADER.as_bytes())?;
+            for (c, chunk) in positions.chunks(CHUNK).enumerate() {
+                for (k, r) in trace_chunk(chunk)?.iter().enumerate() {
+                    pathless += r.paths.is_empty() as usize;
+                    write_csv_rows(w, c * CHUNK + k, r)?;
+                }
+            }
+        }
+    }
+    Ok(pathless)
+}
+
+/// The CSV rows of position `i`: one per path, or one with empty path
+/// fields when it has none.
+fn write_csv_rows(w: &mut dyn Write, i: usize, r: &PositionRecord) -> std::io::Result<()> {
+    let [x, y, z] = r.position;
+    if r.paths.is_empty() {
+        return writeln!(w, "{i},{x},{y},{z},,,,,,,,,,,");
+    }
+    for (j, p) in r.paths.iter().enumerate() {
+        writeln!(
+            w,
+            "{i},{x},{y},{z},{j},{},{:e},{},{},{},{},{:e},{:e},{},{}",
+            p.interactions,
+            p.delay_s,
+            p.aod_az_deg,
+            p.aod_zen_deg,
+            p.aoa_az_deg,
+            p.aoa_zen_deg,
+            p.gain_re,
+            p.gain_im,
+            p.power_db,
+            r.best_beam.unwrap_or(0)
+        )?;
+    }
+    Ok(())
+}
