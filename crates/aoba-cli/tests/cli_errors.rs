@@ -1,37 +1,18 @@
 //! Bad input to `aoba trace` and `aoba scene`: each gives a clear error that
 //! names what is wrong, a non-zero exit code and no panic.
 
-use std::process::{Command, Output};
+mod common;
 
-fn aoba(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aoba"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use common::{aoba, fail, file_in, scratch};
 
-fn expect_error(args: &[&str], needle: &str) {
-    let out = aoba(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "args {args:?}: stderr {err}");
-    assert!(
-        err.contains(needle),
-        "args {args:?}: expected `{needle}` in: {err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-}
-
+/// Write `text` to `name` in this process's scratch folder.
 fn temp(name: &str, text: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("aoba-cli-test-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
+    file_in(&scratch("test"), name, text.as_bytes())
 }
 
 #[test]
 fn unreadable_positions_file() {
-    expect_error(
+    fail(
         &["trace", "--positions", "/nonexistent/pos.csv"],
         "/nonexistent/pos.csv",
     );
@@ -41,17 +22,17 @@ fn unreadable_positions_file() {
 fn malformed_positions_file() {
     let p = temp("bad.csv", "250,400,2\n250;401;2\n");
     let s = p.to_str().unwrap();
-    expect_error(&["trace", "--positions", s], &format!("{s}:2"));
+    fail(&["trace", "--positions", s], &format!("{s}:2"));
 }
 
 #[test]
 fn position_inside_a_building() {
-    expect_error(&["trace", "--at", "200,320,2"], "inside building `S1`");
+    fail(&["trace", "--at", "200,320,2"], "inside building `S1`");
 }
 
 #[test]
 fn unknown_base_station() {
-    expect_error(
+    fail(
         &["trace", "--bs", "42", "--at", "250,400,2"],
         "unknown base station 42",
     );
@@ -59,7 +40,7 @@ fn unknown_base_station() {
 
 #[test]
 fn unknown_scenario_and_invalid_scene_file() {
-    expect_error(
+    fail(
         &["trace", "--scenario", "o2", "--at", "250,400,2"],
         "unknown scenario `o2`",
     );
@@ -68,13 +49,13 @@ fn unknown_scenario_and_invalid_scene_file() {
         "name = \"x\"\n[ground]\nx = [0.0, 10.0]\ny = [0.0, 10.0]\n[[buildings]]\nname = \"A\"\nx = [1.0, 2.0]\ny = [1.0, 2.0]\nheight = 0.0\n",
     );
     let s = p.to_str().unwrap();
-    expect_error(
+    fail(
         &["trace", "--scenario", s, "--at", "5,5,2"],
         "buildings[0] (A).height",
     );
     let p = temp("broken.toml", "name = \"x\"\n[ground\n");
     let s = p.to_str().unwrap();
-    expect_error(&["scene", "--scenario", s], "broken.toml");
+    fail(&["scene", "--scenario", s], "broken.toml");
 }
 
 #[test]

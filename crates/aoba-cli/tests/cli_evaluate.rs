@@ -2,64 +2,25 @@
 //! on the same run, the KPI files are complete and consistent, RSRP reports need a
 //! link budget, and bad protocol options are clear errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
-fn aoba(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aoba"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use common::{fail, json, s, scratch, test_set};
+use std::path::PathBuf;
 
+/// Run `aoba`, assert it succeeded; its stdout.
 fn ok(args: &[&str]) -> String {
-    let out = aoba(args);
-    let se = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "args {args:?}: {se}");
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn fail(args: &[&str], needle: &str) {
-    let out = aoba(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "args {args:?}: {err}");
-    assert!(err.contains(needle), "expected `{needle}` in: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-fn json(p: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    common::ok(args).0
 }
 
 #[test]
 fn evaluate_writes_kpis_that_agree_with_predict() {
-    let root: PathBuf =
-        std::env::temp_dir().join(format!("aoba-cli-evaluate-{}", std::process::id()));
+    let root: PathBuf = scratch("evaluate");
     let _ = std::fs::remove_dir_all(&root);
     std::fs::create_dir_all(&root).unwrap();
     let test = root.join("test.npz");
     let snr = root.join("snr.npz");
-    for (path, extra) in [(&test, None), (&snr, Some("20"))] {
-        let mut args = vec![
-            "dataset",
-            "--kind",
-            "test",
-            "--speed",
-            "20",
-            "--trajectories",
-            "3",
-            "--out",
-            s(path),
-        ];
-        if let Some(db) = extra {
-            args.extend(["--snr", db]);
-        }
-        ok(&args);
-    }
+    test_set(&test, "3", &["--speed", "20"]);
+    test_set(&snr, "3", &["--speed", "20", "--snr", "20"]);
     for baseline in ["drift", "ekf"] {
         let out = root.join(baseline);
         let printed = ok(&[

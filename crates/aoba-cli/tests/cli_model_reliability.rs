@@ -4,44 +4,21 @@
 //! temporary files, out-of-range protocol files, damaged data sets and a
 //! model whose output is NaN. One tiny model is trained once and copied.
 
+mod common;
+
 use aoba_dataset::npz::{read_npz, write_npz};
 use aoba_predict::files::FileSum;
+use common::{aoba, fail, s, scratch, test_set};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use std::sync::OnceLock;
 
-fn aoba(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aoba"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
+/// Run `aoba`, assert it succeeded; its stderr.
 fn ok(args: &[&str]) -> String {
-    let out = aoba(args);
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "args {args:?}: {err}");
-    err
-}
-
-fn fail(args: &[&str], needle: &str) -> String {
-    let out = aoba(args);
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(1), "args {args:?}: {err}");
-    assert!(
-        err.contains(needle),
-        "args {args:?}: expected `{needle}` in: {err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    err
+    common::ok(args).1
 }
 
 fn root() -> PathBuf {
-    std::env::temp_dir().join(format!("aoba-cli-model-rel-{}", std::process::id()))
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    scratch("model-rel")
 }
 
 const TINY: [&str; 10] = [
@@ -74,15 +51,7 @@ fn base() -> &'static (PathBuf, PathBuf) {
         let model = root().join("base");
         ok(&train_args(&model, "1", false));
         let test = root().join("test.npz");
-        ok(&[
-            "dataset",
-            "--kind",
-            "test",
-            "--trajectories",
-            "2",
-            "--out",
-            s(&test),
-        ]);
+        test_set(&test, "2", &[]);
         (model, test)
     })
 }

@@ -2,50 +2,24 @@
 //! dataset` and `aoba bench trace`: each hostile input is a clear error
 //! (exit 1, no panic) or a right, loud result.
 
+mod common;
+
+use common::{fail, file_in, ok, scratch};
 use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn aoba(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aoba"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn expect_error(args: &[&str], needle: &str) -> String {
-    let out = aoba(args);
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert_eq!(out.status.code(), Some(1), "args {args:?}: stderr {err}");
-    assert!(
-        err.contains(needle),
-        "args {args:?}: expected `{needle}` in: {err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-    err
-}
-
-fn expect_ok(args: &[&str]) -> (String, String) {
-    let out = aoba(args);
-    let err = String::from_utf8_lossy(&out.stderr).to_string();
-    assert!(out.status.success(), "args {args:?}: stderr {err}");
-    (String::from_utf8_lossy(&out.stdout).to_string(), err)
-}
 
 fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aoba-cli-rel-{}", std::process::id()));
+    let d = scratch("rel");
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
 fn temp(name: &str, bytes: &[u8]) -> String {
-    let p = dir().join(name);
-    std::fs::write(&p, bytes).unwrap();
-    p.to_str().unwrap().to_string()
+    file_in(&dir(), name, bytes).to_str().unwrap().to_string()
 }
 
 /// o1 with one `[user_grid]` line replaced.
 fn o1_with(key: &str, value: &str) -> String {
-    let (o1, _) = expect_ok(&["scene", "--toml"]);
+    let (o1, _) = ok(&["scene", "--toml"]);
     let (head, tail) = o1.split_once("[user_grid]").unwrap();
     let line = tail
         .lines()
@@ -64,12 +38,12 @@ const WALL: &str = "name = \"wall\"\n[ground]\nx = [0.0, 100.0]\ny = [0.0, 100.0
 
 #[test]
 fn absurd_positions_are_errors_naming_the_value_or_line() {
-    let e = expect_error(&["trace", "--at", "1e300,1e300,1e300"], "--at");
+    let e = fail(&["trace", "--at", "1e300,1e300,1e300"], "--at");
     assert!(e.contains("allowed range"), "{e}");
-    expect_error(&["trace", "--at", "5e5,400,2"], "outside the scene");
+    fail(&["trace", "--at", "5e5,400,2"], "outside the scene");
     let f = temp("far.csv", b"250,400,2\n250,4e5,2\n");
-    expect_error(&["trace", "--positions", &f], &format!("{f}:2"));
-    expect_error(
+    fail(&["trace", "--positions", &f], &format!("{f}:2"));
+    fail(
         &["scene", "--paths-to", "nan,1,2", "--out", &temp("x", b"")],
         "--paths-to",
     );
@@ -78,7 +52,7 @@ fn absurd_positions_are_errors_naming_the_value_or_line() {
 #[test]
 fn invalid_utf8_says_so_once() {
     let f = temp("bin.csv", b"250,400,2\n\xff\xfe\n");
-    let e = expect_error(&["trace", "--positions", &f], "valid UTF-8");
+    let e = fail(&["trace", "--positions", &f], "valid UTF-8");
     assert_eq!(e.matches("valid UTF-8").count(), 1, "{e}");
 }
 
@@ -100,14 +74,14 @@ fn positions_without_paths_are_kept_in_csv_and_json() {
             fmt,
         ]
     };
-    let (csv, err) = expect_ok(&args("csv"));
+    let (csv, err) = ok(&args("csv"));
     let rows: Vec<&str> = csv.lines().collect();
     assert_eq!(rows.len(), 3, "{csv}");
     assert!(rows[1].starts_with("0,20,50,2,0,LoS,"), "{csv}");
     assert_eq!(rows[2], "1,90,50,2,,,,,,,,,,,");
     assert_eq!(rows[2].split(',').count(), rows[0].split(',').count());
     assert!(err.contains("1 of 2 positions have no path"), "{err}");
-    let (json, err) = expect_ok(&args("json"));
+    let (json, err) = ok(&args("json"));
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["positions"].as_array().unwrap().len(), 2);
     assert!(v["positions"][1]["paths"].as_array().unwrap().is_empty());
@@ -118,8 +92,8 @@ fn positions_without_paths_are_kept_in_csv_and_json() {
 fn streamed_json_to_a_file_equals_stdout() {
     let out = dir().join("trace.json");
     let at = ["--at", "250,420,2", "--at", "260,330,2"];
-    let (stdout, _) = expect_ok(&[&["trace"][..], &at[..]].concat());
-    expect_ok(&[&["trace", "--out", out.to_str().unwrap()][..], &at[..]].concat());
+    let (stdout, _) = ok(&[&["trace"][..], &at[..]].concat());
+    ok(&[&["trace", "--out", out.to_str().unwrap()][..], &at[..]].concat());
     assert_eq!(std::fs::read_to_string(&out).unwrap(), stdout);
     // Nothing is left beside the output.
     let leftovers: Vec<_> = std::fs::read_dir(dir())
@@ -135,12 +109,12 @@ fn scene_trajectories_with_bad_speed_are_errors_not_panics() {
     let out = dir().join("pic");
     let out = out.to_str().unwrap();
     for v in ["--speed=-5", "--speed=NaN", "--speed=inf", "--duration=-1"] {
-        expect_error(
+        fail(
             &["scene", "--trajectories", "1", v, "--out", out],
             "must lie in",
         );
     }
-    expect_error(&["scene", "--width", "5", "--out", out], "--width 5");
+    fail(&["scene", "--width", "5", "--out", out], "--width 5");
 }
 
 #[test]
@@ -157,7 +131,7 @@ fn non_finite_or_absurd_grids_are_errors_naming_the_field() {
             o1_with(key, value).as_bytes(),
         );
         let out = dir().join("set.npz");
-        expect_error(
+        fail(
             &[
                 "dataset",
                 "--scenario",
@@ -178,7 +152,7 @@ fn scene_without_base_stations_says_so() {
         "nobs.toml",
         b"name = \"empty\"\n[ground]\nx = [0.0, 10.0]\ny = [0.0, 10.0]\n",
     );
-    expect_error(
+    fail(
         &["trace", "--scenario", &scene, "--at", "5,5,2"],
         "(it has: no base stations)",
     );
@@ -186,7 +160,7 @@ fn scene_without_base_stations_says_so() {
 
 #[test]
 fn bench_trace_rejects_zero_positions() {
-    expect_error(&["bench", "trace", "--positions", "0"], "--positions 0");
+    fail(&["bench", "trace", "--positions", "0"], "--positions 0");
 }
 
 #[test]
@@ -199,7 +173,7 @@ fn deepmimo_far_from_the_grid_is_fast_and_warned_about() {
     );
     let out = dir().join("dm.npz");
     let t = std::time::Instant::now();
-    let (_, err) = expect_ok(&[
+    let (_, err) = ok(&[
         "dataset",
         "--deepmimo",
         fixture,

@@ -2,42 +2,15 @@
 //! tiny run: the files a model directory holds, resuming, refusing to
 //! overwrite, a beam-count mismatch, and the benchmark lines.
 
+mod common;
+
+use common::{aoba, fail, ok, s, scratch, test_set};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn aoba(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_aoba"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
-
-fn ok(args: &[&str]) -> (String, String) {
-    let out = aoba(args);
-    let (so, se) = (
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    );
-    assert!(out.status.success(), "args {args:?}: {se}");
-    (so, se)
-}
-
-fn fail(args: &[&str], needle: &str) {
-    let out = aoba(args);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "args {args:?}: {err}");
-    assert!(err.contains(needle), "expected `{needle}` in: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-}
 
 fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aoba-cli-train-{}-{name}", std::process::id()));
+    let d = scratch(&format!("train-{name}"));
     let _ = std::fs::remove_dir_all(&d);
     d
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 #[test]
@@ -89,15 +62,7 @@ fn train_resume_refuse_and_predict() {
 
     // Predict on a small test set; the CSV has one row per query instant.
     let test = root.join("test.npz");
-    ok(&[
-        "dataset",
-        "--kind",
-        "test",
-        "--trajectories",
-        "2",
-        "--out",
-        s(&test),
-    ]);
+    test_set(&test, "2", &[]);
     let csv = root.join("pred.csv");
     let (out, _) = ok(&[
         "predict",
@@ -228,17 +193,7 @@ fn baselines_through_predict() {
     let root = dir("baselines");
     std::fs::create_dir_all(&root).unwrap();
     let test = root.join("test.npz");
-    ok(&[
-        "dataset",
-        "--kind",
-        "test",
-        "--speed",
-        "20",
-        "--trajectories",
-        "3",
-        "--out",
-        s(&test),
-    ]);
+    test_set(&test, "3", &["--speed", "20"]);
     let gain = |baseline: &str, every: &str| {
         let (out, _) = ok(&[
             "predict",
