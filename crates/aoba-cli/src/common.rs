@@ -57,7 +57,7 @@ pub fn write_streamed(
     }
 }
 
-pub use aoba_experiments::output::{commit, temp_sibling, write_atomic};
+pub use aoba_experiments::{commit, temp_sibling, write_atomic};
 
 /// Lock the output folder `dir` of a long job (created if needed) for this
 /// process, and remove the temporary files that killed runs left in it (down

@@ -2,22 +2,69 @@
 //!
 //! The paper's experiments: the methods compared, their evaluation on data
 //! sets through the alignment protocol, figures (PNG/SVG) and tables (CSV),
-//! and the `reproduce` job.
+//! and the `reproduce` job; and the jobs behind the `aoba` subcommands
+//! (predictions, KPI files, training curves, traces), so the command line
+//! only parses arguments and prints.
+//!
+//! Every module is private; what the crate offers is the list below.
+//!
+//! - Methods: [`Method`] (a predictor [`Factory`] under an aligner
+//!   configuration) and its constructors [`oracle`], [`window_oracle`],
+//!   [`scan_every_period`], [`hold_last_beam`], [`ekf`], [`drift`], [`arima`];
+//!   the classical baselines by name, [`Baseline`]; a trained model folder,
+//!   [`load_fitting_model`] and [`model_method`].
+//! - Evaluation: [`evaluate`] (the [`Metrics`](aoba_protocol::Metrics) of a
+//!   method on a set), [`gain_per_period`], the industry KPIs ([`KpiSummary`],
+//!   [`per_instant_rows`], [`bpd_cdf`], [`legend`]), the files of `aoba evaluate`
+//!   ([`evaluate_method`], [`write_kpi_files`]) and the table of `aoba predict`
+//!   ([`predict`]).
+//! - `reproduce`: [`reproduce`] with its [`ReproduceConfig`], [`Setting`] and
+//!   [`LearnedModels`] (trained by [`train_models`] after a [`TrainPlan`]), its
+//!   caches ([`cache_key`], [`test_set`], [`models_dir`]) and its rows
+//!   ([`ResultRow`]).
+//! - Channels and training: [`SourceChoice`] (ray tracer or DeepMIMO),
+//!   [`training_sets`], [`write_curve`], and traces ([`write_trace`]).
+//! - Output: figures ([`line_chart`], the scene's top view [`render`]) and
+//!   atomic files ([`write_atomic`], [`write_csv`]).
 
 #![deny(missing_docs)]
 
-pub mod baseline;
-pub mod cache_key;
-pub mod evaluate;
-pub mod kpi_files;
-pub mod kpis;
-pub mod learned;
-pub mod methods;
-pub mod model_dir;
-pub mod output;
-pub mod plot;
-pub mod predictions;
-pub mod reproduce;
-pub mod source;
-pub mod trace_report;
-pub mod training;
+mod baseline;
+mod cache_key;
+mod evaluate;
+mod kpi_files;
+mod kpis;
+mod learned;
+mod methods;
+mod model_dir;
+mod output;
+mod plot;
+mod predictions;
+mod reproduce;
+mod source;
+mod trace_report;
+mod training;
+
+pub use baseline::Baseline;
+pub use cache_key::cache_key;
+pub use evaluate::{evaluate, gain_per_period};
+pub use kpi_files::{evaluate_method, write_kpi_files, Evaluation, KpiFile};
+pub use kpis::{bpd_cdf, legend, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
+pub use learned::{models_dir, train_models, TrainPlan, TrainedModels};
+pub use methods::{
+    arima, drift, ekf, hold_last_beam, oracle, scan_every_period, window_oracle, Factory, Method,
+};
+pub use model_dir::{load_fitting_model, model_method};
+pub use output::{commit, temp_sibling, write_atomic, write_csv};
+pub use plot::{
+    ensure_font, example_trajectories, line_chart, picture_size, render, Chart, Overlay, Series,
+    MAX_HEIGHT, WIDTH_RANGE,
+};
+pub use predictions::{predict, Predictions, Runner, PREDICTIONS_HEADER};
+pub use reproduce::{
+    reproduce, test_set, test_set_path, triggered_rules, LearnedModels, NoModels, ReproduceConfig,
+    ReproduceOutput, ResultRow, Scale, Setting,
+};
+pub use source::SourceChoice;
+pub use trace_report::{write_trace, TraceFormat, TraceSetup};
+pub use training::{training_sets, write_curve, TrainingSets};

@@ -4,8 +4,7 @@
 
 use aoba_channel::{Codebook, Scene, TraceConfig, Tracer, Ula};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
-use aoba_experiments::evaluate::evaluate;
-use aoba_experiments::methods;
+use aoba_experiments::{self as methods, evaluate};
 use aoba_protocol::{AlignerConfig, SwitchingRule};
 use std::sync::Arc;
 

@@ -4,9 +4,7 @@
 
 use aoba_channel::{PathSource, Scene, TraceConfig, Tracer};
 use aoba_dataset::{Dataset, DatasetKind, DatasetSpec};
-use aoba_experiments::cache_key::cache_key;
-use aoba_experiments::learned::models_dir;
-use aoba_experiments::reproduce::{test_set, test_set_path, ReproduceConfig, Setting};
+use aoba_experiments::{cache_key, models_dir, test_set, test_set_path, ReproduceConfig, Setting};
 use std::path::Path;
 use std::sync::Arc;
 

@@ -6,7 +6,7 @@ use anyhow::{bail, Result};
 use aoba_channel::{CodebookKind, LinkBudget, NoiseModel, PathSource};
 use aoba_dataset::npz::write_npz;
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, SpeedProfile, Summary};
-use aoba_experiments::source::SourceChoice;
+use aoba_experiments::SourceChoice;
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;

@@ -6,9 +6,7 @@
 use crate::common::{remove_stale_beside, write_atomic};
 use anyhow::{bail, Result};
 use aoba_dataset::npz::read_npz;
-use aoba_experiments::baseline::Baseline;
-use aoba_experiments::model_dir::load_fitting_model;
-use aoba_experiments::predictions::{predict, Runner};
+use aoba_experiments::{load_fitting_model, predict, Baseline, Runner};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::UserPredictor;
 use aoba_protocol::{AlignerConfig, SwitchingRule};

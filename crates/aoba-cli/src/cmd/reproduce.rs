@@ -5,8 +5,7 @@ use crate::cmd::dataset::SourceArgs;
 use crate::cmd::train::DesignArgs;
 use crate::common::lock_output;
 use anyhow::Result;
-use aoba_experiments::learned::{train_models, TrainPlan};
-use aoba_experiments::reproduce::{reproduce, NoModels, ReproduceConfig, Setting};
+use aoba_experiments::{reproduce, train_models, NoModels, ReproduceConfig, Setting, TrainPlan};
 use clap::Args;
 use std::path::PathBuf;
 

@@ -4,7 +4,7 @@ use crate::common::{load_scene, parse_at};
 use anyhow::{bail, Context, Result};
 use aoba_channel::{TraceConfig, Tracer};
 use aoba_dataset::limits::check_trajectory;
-use aoba_experiments::plot::{example_trajectories, render, Overlay};
+use aoba_experiments::{example_trajectories, render, Overlay};
 use clap::Args;
 use std::path::PathBuf;
 

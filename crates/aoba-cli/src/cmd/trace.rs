@@ -7,7 +7,7 @@
 use crate::common::{load_scene, parse_at, write_streamed};
 use anyhow::{bail, Result};
 use aoba_channel::{positions, Codebook, CodebookKind, TraceConfig, Tracer, Ula, Vec3};
-use aoba_experiments::trace_report::{write_trace, TraceFormat, TraceSetup};
+use aoba_experiments::{write_trace, TraceFormat, TraceSetup};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 

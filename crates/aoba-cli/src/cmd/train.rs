@@ -8,7 +8,7 @@ use crate::cmd::dataset::SourceArgs;
 use crate::common::lock_output;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
-use aoba_experiments::training::{training_sets, write_curve, TrainingSets};
+use aoba_experiments::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{
     train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements,
 };
