@@ -23,13 +23,15 @@
 //!   caches ([`cache_key`], [`test_set`], [`models_dir`]) and its rows
 //!   ([`ResultRow`]).
 //! - Channels and training: [`SourceChoice`] (ray tracer or DeepMIMO),
-//!   [`training_sets`], [`write_curve`], and traces ([`write_trace`]).
+//!   [`training_sets`], [`write_curve`], traces ([`write_trace`]) and the
+//!   measurements of `aoba bench` ([`trace_throughput`], [`dataset_generation_time`]).
 //! - Output: figures ([`line_chart`], the scene's top view [`render`]) and
 //!   atomic files ([`write_atomic`], [`write_csv`]).
 
 #![deny(missing_docs)]
 
 mod baseline;
+mod bench;
 mod cache_key;
 mod evaluate;
 mod kpi_files;
@@ -46,6 +48,7 @@ mod trace_report;
 mod training;
 
 pub use baseline::Baseline;
+pub use bench::{dataset_generation_time, trace_throughput, TraceBench};
 pub use cache_key::cache_key;
 pub use evaluate::{evaluate, gain_per_period};
 pub use kpi_files::{evaluate_method, write_kpi_files, Evaluation, KpiFile};

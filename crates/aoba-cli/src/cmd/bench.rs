@@ -6,13 +6,10 @@
 use crate::cmd::dataset::SourceArgs;
 use crate::common::load_scene;
 use anyhow::{bail, Result};
-use aoba_channel::{TraceConfig, Tracer, Vec3};
-use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
+use aoba_dataset::{DatasetKind, DatasetSpec};
+use aoba_experiments::{dataset_generation_time, trace_throughput};
 use aoba_predict::bench::{infer_latency, train_speed, BenchModel, Engine};
 use clap::{Args, Subcommand, ValueEnum};
-use rand::{Rng, SeedableRng};
-use rayon::prelude::*;
-use std::time::Instant;
 
 /// Most positions of `aoba bench trace`.
 const MAX_BENCH_POSITIONS: usize = 10_000_000;
@@ -213,11 +210,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
     }
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
 fn bench_trace(
     scenario: &str,
     bs: u32,
@@ -227,64 +219,25 @@ fn bench_trace(
     seed: u64,
 ) -> Result<()> {
     let scene = load_scene(scenario)?;
-    let Some(ug) = scene.user_grid.clone() else {
-        bail!(
-            "scene `{}` has no user grid to draw positions from",
-            scene.name
-        );
-    };
-    let (xr, yr) = ug.region(100.min(ug.rows), 900.min(ug.rows));
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let pts: Vec<Vec3> = (0..n)
-        .map(|_| {
-            Vec3::new(
-                rng.random_range(xr[0]..=xr[1]),
-                rng.random_range(yr[0]..=yr[1]),
-                ug.height,
-            )
-        })
-        .collect();
-    let cfg = TraceConfig {
-        max_order,
-        ..TraceConfig::default()
-    };
-    let t = Instant::now();
-    let tracer = Tracer::new(scene.clone(), bs, cfg)?;
-    let build = t.elapsed().as_secs_f64();
-    // First pass fills the per-cell candidate cache.
-    let t = Instant::now();
-    let paths: usize = pts.par_iter().map(|&p| tracer.trace_all(p).len()).sum();
-    let cold = t.elapsed().as_secs_f64();
-    let mut single = Vec::new();
-    let mut multi = Vec::new();
-    for _ in 0..repeats {
-        let t = Instant::now();
-        let s: usize = pts.iter().map(|&p| tracer.trace_all(p).len()).sum();
-        single.push(t.elapsed().as_secs_f64());
-        std::hint::black_box(s);
-        let t = Instant::now();
-        let s: usize = pts.par_iter().map(|&p| tracer.trace_all(p).len()).sum();
-        multi.push(t.elapsed().as_secs_f64());
-        std::hint::black_box(s);
-    }
-    let (s, m) = (median(single), median(multi));
+    let name = scene.name.clone();
+    let b = trace_throughput(scene, bs, max_order, n, repeats, seed)?;
+    let (s, m) = (b.single_s, b.multi_s);
     println!(
-        "aoba bench trace: scene {} BS{bs}, order {max_order}, {n} positions (seed {seed})",
-        scene.name
+        "aoba bench trace: scene {name} BS{bs}, order {max_order}, {n} positions (seed {seed})"
     );
     println!(
         "  image tree: {} face sequences, built in {:.1} ms",
-        tracer.tree_size(),
-        build * 1e3
+        b.tree_size,
+        b.build_s * 1e3
     );
     println!(
         "  mean paths per position (all, untruncated): {:.2}",
-        paths as f64 / n as f64
+        b.paths as f64 / n as f64
     );
     println!(
         "  first pass (fills the cell cache), {} threads: {:.1} us/position",
         rayon::current_num_threads(),
-        cold / n as f64 * 1e6
+        b.cold_s / n as f64 * 1e6
     );
     println!(
         "  warm, 1 thread:   {:>10.0} positions/s  ({:.2} us/position)  median of {repeats}",
@@ -308,16 +261,7 @@ fn bench_dataset(source: &SourceArgs, n: usize, speed: f64, repeats: usize) -> R
         src.describe()
     );
     for kind in [DatasetKind::Train, DatasetKind::Test] {
-        let mut times = Vec::new();
-        for r in 0..repeats {
-            let mut spec = DatasetSpec::new(kind, speed, 1000 + r as u64);
-            spec.trajectories = n;
-            let gen = DatasetGenerator::new(spec.clone(), src.clone(), grid.clone())?;
-            let t = Instant::now();
-            std::hint::black_box(gen.generate(&|_| {})?);
-            times.push(t.elapsed().as_secs_f64());
-        }
-        let m = median(times);
+        let m = dataset_generation_time(&src, &grid, kind, n, speed, repeats)?;
         let spec = DatasetSpec::new(kind, speed, 0);
         println!(
             "  {kind:<5}: {:>8.1} trajectories/s ({} periods x {} instants); the paper's {} trajectories: ~{:.0} s",
