@@ -5,7 +5,7 @@
 //! model whose output is NaN. One tiny model is trained once and copied.
 
 use aoba_dataset::npz::{read_npz, write_npz};
-use aoba_predict::files::FileSum;
+use aoba_predict::FileSum;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;

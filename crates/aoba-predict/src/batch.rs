@@ -1,6 +1,7 @@
 //! Host-side batches and the [`BatchSource`] trait through which a caller feeds training
 //! and validation data, plus [`InMemorySource`], a shuffling source over samples in memory.
 
+use crate::error::BatchShapeError;
 use crate::rng::SeedRng;
 use burn::tensor::{Device, Int, Tensor, TensorData};
 
@@ -30,7 +31,7 @@ impl HostBatch {
         offsets: Vec<f32>,
         labels: Vec<i64>,
         queries: usize,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, BatchShapeError> {
         let b = Self {
             pilots,
             pilots_shape,
@@ -53,32 +54,33 @@ impl HostBatch {
     }
 
     /// Checks shapes and label range.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), BatchShapeError> {
         let [b, c, p, n] = self.pilots_shape;
         if b == 0 || c == 0 || p == 0 || n == 0 || self.queries == 0 {
-            return Err(format!(
-                "empty dimension in batch: pilots {:?}, K {}",
-                self.pilots_shape, self.queries
-            ));
+            return Err(BatchShapeError::EmptyDimension {
+                pilots_shape: self.pilots_shape,
+                queries: self.queries,
+            });
         }
         if self.pilots.len() != b * c * p * n {
-            return Err(format!(
-                "pilots: {} values for shape {:?}",
-                self.pilots.len(),
-                self.pilots_shape
-            ));
+            return Err(BatchShapeError::Pilots {
+                values: self.pilots.len(),
+                pilots_shape: self.pilots_shape,
+            });
         }
         let q = b * p * self.queries;
         if self.offsets.len() != q || self.labels.len() != q {
-            return Err(format!(
-                "offsets/labels: {}/{} values, expected {q} for [{b}, {p}, {}]",
-                self.offsets.len(),
-                self.labels.len(),
-                self.queries
-            ));
+            return Err(BatchShapeError::Queries {
+                offsets: self.offsets.len(),
+                labels: self.labels.len(),
+                expected: q,
+                batch: b,
+                periods: p,
+                queries: self.queries,
+            });
         }
-        if let Some(l) = self.labels.iter().find(|&&l| l < 0 || l as usize >= n) {
-            return Err(format!("label {l} outside 0..{n}"));
+        if let Some(&l) = self.labels.iter().find(|&&l| l < 0 || l as usize >= n) {
+            return Err(BatchShapeError::Label { label: l, beams: n });
         }
         Ok(())
     }
@@ -135,7 +137,7 @@ impl InMemorySource {
         labels: Vec<i64>,
         queries: usize,
         batch_size: usize,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, BatchShapeError> {
         HostBatch {
             pilots: pilots.clone(),
             pilots_shape,
@@ -145,7 +147,7 @@ impl InMemorySource {
         }
         .validate()?;
         if batch_size == 0 {
-            return Err("batch_size must be > 0".into());
+            return Err(BatchShapeError::ZeroBatchSize);
         }
         let [n, c, p, b] = pilots_shape;
         Ok(Self {

@@ -5,12 +5,16 @@
 //! warm-up runs.
 
 use crate::batch::HostBatch;
-use crate::infer::{SingleUserPredictor, UserPredictor};
+use crate::beam_model::{BeamModel, BeamModelConfig};
+use crate::error::BenchError;
+use crate::infer::SingleUserPredictor;
 use crate::loss::query_cross_entropy;
-use crate::predictor::{BeamPredictor, PredictorConfig};
+use crate::lstm_baseline::LstmBaselineConfig;
+use crate::model::OdeLstmConfig;
+use crate::native::ToNative;
+use crate::prediction::UserPredictor;
 use crate::rng::SeedRng;
 use crate::train::init_seeded;
-use crate::{LstmBaselineConfig, OdeLstmConfig};
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::Device;
 use std::fmt;
@@ -63,7 +67,7 @@ impl fmt::Display for BenchModel {
 pub enum Engine {
     /// The burn model ([`SingleUserPredictor`]).
     Burn,
-    /// The frozen native copy ([`crate::native::NativeModel`]).
+    /// The frozen native copy ([`crate::NativeModel`]).
     Native,
 }
 
@@ -95,12 +99,12 @@ pub struct InferLatency {
 
 /// A random batch: `b` samples of `p` pilots on `beams` beams (standard normal, real and
 /// imaginary part), `k` sorted offsets in `[0, 1)` per period, uniform labels.
-pub fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBatch {
+fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBatch {
     random_batch_channels(2, beams, b, p, k, seed)
 }
 
 /// [`random_batch`] with `channels` input channels per beam.
-pub fn random_batch_channels(
+fn random_batch_channels(
     channels: usize,
     beams: usize,
     b: usize,
@@ -125,7 +129,12 @@ pub fn random_batch_channels(
         .expect("random batch is consistent")
 }
 
-fn median(mut v: Vec<f64>) -> f64 {
+/// The median of `v`: its middle value once sorted by [`f64::total_cmp`] (the upper of
+/// the two middle values for an even count).
+///
+/// # Panics
+/// If `v` is empty.
+pub fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
@@ -143,7 +152,7 @@ fn timed(runs: usize, mut f: impl FnMut()) -> f64 {
     median(times)
 }
 
-fn train_config<C: PredictorConfig>(
+fn train_config<C: BeamModelConfig>(
     cfg: &C,
     model: BenchModel,
     batch: usize,
@@ -189,11 +198,14 @@ pub fn train_speed(model: BenchModel, batch: usize, steps: usize, device: &Devic
     }
 }
 
-fn engine_for<C: PredictorConfig>(
+fn engine_for<C: BeamModelConfig>(
     cfg: &C,
     engine: Engine,
     device: &Device,
-) -> Result<Box<dyn UserPredictor>, String> {
+) -> Result<Box<dyn UserPredictor>, BenchError>
+where
+    C::Model: ToNative,
+{
     let net: C::Model = init_seeded(cfg, device, 1);
     Ok(match engine {
         Engine::Burn => Box::new(SingleUserPredictor::new(net, device)),
@@ -209,7 +221,7 @@ pub fn infer_latency(
     instants: usize,
     runs: usize,
     device: &Device,
-) -> Result<InferLatency, String> {
+) -> Result<InferLatency, BenchError> {
     let pred = match model {
         BenchModel::OdeTrack => engine_for(&OdeLstmConfig::tracking(), engine, device)?,
         BenchModel::OdeScan => engine_for(&OdeLstmConfig::scanning(), engine, device)?,
@@ -230,7 +242,7 @@ pub fn infer_latency(
         };
     });
     if let Some(e) = failure {
-        return Err(e);
+        return Err(e.into());
     }
     Ok(InferLatency {
         model,

@@ -19,6 +19,7 @@
 //! Running variance is updated with the biased batch variance (PyTorch uses the unbiased
 //! one); with batches of 32 x 10 x beams elements the difference is negligible.
 
+use crate::error::ConfigError;
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::{BatchNorm, BatchNormConfig, Linear, LinearConfig, PaddingConfig2d};
@@ -129,34 +130,29 @@ impl ExtractorConfig {
     }
 
     /// Checks the sizes; returns a description of the first problem found.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         if self.num_beams == 0 || self.in_channels == 0 {
-            return Err("num_beams and in_channels must be > 0".into());
+            return Err(ConfigError::NoBeamsOrChannels);
         }
         if self.kernel == 0 || self.stride == 0 {
-            return Err("kernel and stride must be > 0".into());
+            return Err(ConfigError::NoKernelOrStride);
         }
         if self.pooling == (Pooling::Flatten { features: 0 }) {
-            return Err("pooling.features must be > 0".into());
+            return Err(ConfigError::NoPoolingFeatures);
         }
         if !(self.bn_epsilon.is_finite() && self.bn_epsilon > 0.0) {
-            return Err(format!("bn_epsilon must be > 0, got {}", self.bn_epsilon));
+            return Err(ConfigError::BnEpsilon(self.bn_epsilon));
         }
         if !(0.0..=1.0).contains(&self.bn_momentum) {
-            return Err(format!(
-                "bn_momentum must be in [0, 1], got {}",
-                self.bn_momentum
-            ));
+            return Err(ConfigError::BnMomentum(self.bn_momentum));
         }
         let mut w = self.num_beams;
         for (i, &c) in self.conv_channels.iter().enumerate() {
             if c == 0 {
-                return Err(format!("conv_channels[{i}] must be > 0"));
+                return Err(ConfigError::NoConvChannels(i));
             }
             if w + 2 * self.padding < self.kernel {
-                return Err(format!(
-                    "conv layer {i}: beam width {w} + 2*padding is smaller than the kernel"
-                ));
+                return Err(ConfigError::KernelWiderThanBeams { layer: i, width: w });
             }
             w = (w + 2 * self.padding - self.kernel) / self.stride + 1;
         }

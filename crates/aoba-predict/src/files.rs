@@ -11,7 +11,7 @@
 //! Folders of format version 1 carry no checksum: they are refused with a message to
 //! retrain ([`ModelFileError::Version`]) rather than trusted unchecked.
 
-use crate::predictor::{BeamPredictor, PredictorConfig};
+use crate::beam_model::{BeamModel, BeamModelConfig};
 use burn::module::Module;
 use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device};
@@ -48,7 +48,8 @@ impl fmt::Display for FieldDiff {
     }
 }
 
-/// Errors of model files (and of checkpoints, which reuse them).
+/// Errors of model files (a checkpoint's weights reuse them, see
+/// [`crate::CheckpointError::Model`]).
 #[derive(Debug)]
 pub enum ModelFileError {
     /// Reading or writing a file failed.
@@ -101,13 +102,6 @@ pub enum ModelFileError {
         value: String,
         /// The allowed values.
         allowed: String,
-    },
-    /// A file is not a checkpoint of this aoba (bad magic, or an older layout).
-    NotCheckpoint {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        reason: String,
     },
     /// A file is shorter (or longer) than recorded.
     Truncated {
@@ -172,9 +166,6 @@ impl fmt::Display for ModelFileError {
                 "{}: `{field}` = {value}: allowed {allowed}",
                 path.display()
             ),
-            ModelFileError::NotCheckpoint { path, reason } => {
-                write!(f, "{}: {reason}", path.display())
-            }
             ModelFileError::Truncated {
                 path,
                 expected,
@@ -363,7 +354,7 @@ pub fn model_from_bytes<M: Module>(model: M, bytes: Vec<u8>) -> Result<M, ModelF
 }
 
 /// Saves `model` into directory `dir` (created if needed): `config.json` + `weights.bpk`.
-pub fn save_model<M: BeamPredictor>(model: &M, dir: &Path) -> Result<(), ModelFileError> {
+pub fn save_model<M: BeamModel>(model: &M, dir: &Path) -> Result<(), ModelFileError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
     let weights = model_to_bytes(model)?;
     write_atomic(&dir.join(WEIGHTS_FILE), &weights)?;
@@ -391,7 +382,7 @@ fn read_config_file(dir: &Path) -> Result<(ConfigFile, PathBuf), ModelFileError>
 }
 
 /// Reads the kind and configuration stored in a model directory.
-pub fn read_model_config<C: PredictorConfig>(dir: &Path) -> Result<(String, C), ModelFileError> {
+pub fn read_model_config<C: BeamModelConfig>(dir: &Path) -> Result<(String, C), ModelFileError> {
     let (file, path) = read_config_file(dir)?;
     let config: C = serde_json::from_value(file.config).map_err(|e| ModelFileError::Json {
         path,
@@ -405,7 +396,7 @@ pub fn read_model_kind(dir: &Path) -> Result<String, ModelFileError> {
     Ok(read_config_file(dir)?.0.kind)
 }
 
-fn read_config_of<M: BeamPredictor>(
+fn read_config_of<M: BeamModel>(
     dir: &Path,
 ) -> Result<(M::Config, Option<FileSum>), ModelFileError> {
     let (file, path) = read_config_file(dir)?;
@@ -424,7 +415,7 @@ fn read_config_of<M: BeamPredictor>(
 
 /// Loads a model from `dir`, checking that the stored kind and configuration equal
 /// `expected`; a difference is reported as [`ModelFileError::ConfigMismatch`].
-pub fn load_model<M: BeamPredictor>(
+pub fn load_model<M: BeamModel>(
     dir: &Path,
     expected: &M::Config,
     device: &Device,
@@ -438,12 +429,12 @@ pub fn load_model<M: BeamPredictor>(
 }
 
 /// Loads a model from `dir` using the configuration stored there.
-pub fn load_model_any<M: BeamPredictor>(dir: &Path, device: &Device) -> Result<M, ModelFileError> {
+pub fn load_model_any<M: BeamModel>(dir: &Path, device: &Device) -> Result<M, ModelFileError> {
     let (stored, sum) = read_config_of::<M>(dir)?;
     load_weights(dir, &stored, sum, device)
 }
 
-fn load_weights<C: PredictorConfig>(
+fn load_weights<C: BeamModelConfig>(
     dir: &Path,
     config: &C,
     sum: Option<FileSum>,

@@ -8,7 +8,7 @@
 //! - query offsets `[batch, P, K]`: instants inside each period as fractions of the period
 //!   `T`, in `(0, 1)`, increasing along `K`;
 //! - labels `[batch, P, K]`: index of the best beam within the probed set
-//!   ([`labels::candidate_label`]);
+//!   ([`candidate_label`]);
 //! - logits `[batch, P, K, beams]`.
 //!
 //! Devices: [`cpu_device`] (burn's pure-Rust `flex` backend) is the default; with the cargo
@@ -17,43 +17,64 @@
 
 #![warn(missing_docs)]
 
-pub mod act;
-pub mod batch;
+mod act;
+mod batch;
+mod beam_model;
 pub mod bench;
 pub mod bridge;
-pub mod bump;
-pub mod cell;
-mod checkpoint;
-pub mod dropout;
-pub mod extractor;
-pub mod files;
-pub mod infer;
-pub mod labels;
-pub mod loss;
-pub mod lstm_baseline;
-pub mod model;
-pub mod native;
-pub mod ode;
-pub mod predictor;
-pub mod rng;
-pub mod train;
+mod bump;
+mod cell;
+mod dropout;
+mod error;
+mod extractor;
+mod files;
+mod infer;
+mod labels;
+mod loss;
+mod lstm_baseline;
+mod model;
+mod native;
+mod ode;
+mod prediction;
+mod rng;
+mod train;
 
-pub use batch::{BatchError, BatchSource, HostBatch, InMemorySource};
+// The models and their shared interface.
+pub use beam_model::{BeamModel, BeamModelConfig};
 pub use cell::{LstmCell, LstmCellConfig, LstmState};
 pub use extractor::{ExtractorConfig, FeatureExtractor, Pooling};
-pub use files::{load_model, load_model_any, save_model, FieldDiff, ModelFileError};
-pub use infer::{Prediction, SingleUserPredictor, UserPredictor};
 pub use lstm_baseline::{LstmBaseline, LstmBaselineConfig};
 pub use model::{OdeLstm, OdeLstmConfig};
-pub use native::NativeModel;
-pub use ode::{OdeFunc, OdeFuncConfig, OdeSolver};
-pub use predictor::{BeamPredictor, PredictorConfig};
-pub use rng::SeedRng;
-pub use train::{
-    evaluate, init_seeded, BatchProgress, EarlyStopConfig, EarlyStopState, EpochStats, EvalStats,
-    GradClip, OnEpoch, PlateauConfig, PlateauState, TrainConfig, TrainError, TrainObserver,
-    TrainState, Trainer,
+pub use ode::{
+    chained_intervals, integrate_queries, FnField, OdeFunc, OdeFuncConfig, OdeSolver, VectorField,
 };
+
+// Data, labels and loss.
+pub use batch::{BatchError, BatchSource, HostBatch, InMemorySource};
+pub use labels::{candidate_label, candidate_to_global, label_is_exact, period_labels};
+pub use loss::query_cross_entropy;
+pub use rng::{with_backend_seed, SeedRng};
+
+// Training.
+pub use train::{
+    check_checkpoint_file, evaluate, init_seeded, BatchProgress, CheckpointError, EarlyStopConfig,
+    EarlyStopState, EpochStats, EvalStats, GradClip, OnEpoch, PlateauConfig, PlateauState,
+    TrainConfig, TrainError, TrainObserver, TrainState, Trainer,
+};
+
+// Model files.
+pub use files::{
+    config_diff, load_model, load_model_any, read_model_config, save_model, FieldDiff, FileSum,
+    ModelFileError, CONFIG_FILE, MODEL_FORMAT_VERSION, WEIGHTS_FILE,
+};
+
+// Single-user inference, with burn or natively.
+pub use infer::SingleUserPredictor;
+pub use native::{detect_simd, NativeModel, Simd, ToNative};
+pub use prediction::{check_request, Prediction, UserPredictor};
+
+// Errors outside training and model files.
+pub use error::{BatchShapeError, BenchError, ConfigError, DeviceError, NativeError, PredictError};
 
 /// Re-export of the burn crate this library is built on (pinned to 0.22.1).
 pub use burn;
@@ -65,19 +86,14 @@ pub fn cpu_device() -> burn::tensor::Device {
 
 /// The training device called `name`: `cpu` (burn's flex backend) or `wgpu` (burn's wgpu
 /// backend, only in builds with the `wgpu` cargo feature; the error says how to get one).
-pub fn device_named(name: &str) -> Result<burn::tensor::Device, String> {
+pub fn device_named(name: &str) -> Result<burn::tensor::Device, DeviceError> {
     match name {
         "cpu" | "flex" => Ok(cpu_device()),
         #[cfg(feature = "wgpu")]
         "wgpu" => Ok(wgpu_device()),
         #[cfg(not(feature = "wgpu"))]
-        "wgpu" => Err("this build has no wgpu backend: rebuild with \
-             `cargo build --release -p aoba-cli --features wgpu` \
-             (or `cargo run --release -p aoba-cli --features wgpu -- ...`)"
-            .into()),
-        other => Err(format!(
-            "unknown device `{other}` (expected `cpu` or `wgpu`)"
-        )),
+        "wgpu" => Err(DeviceError::NoWgpu),
+        other => Err(DeviceError::Unknown(other.to_string())),
     }
 }
 

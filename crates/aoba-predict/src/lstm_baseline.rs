@@ -5,9 +5,10 @@
 //! hidden 256 even for S = 11; [`LstmBaselineConfig::tracking`] uses the tracking-size CNN
 //! like the ODE-LSTM preset. Both are configurable.)
 
+use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::cell::{LstmCell, LstmCellConfig};
+use crate::error::ConfigError;
 use crate::extractor::{ExtractorConfig, FeatureExtractor};
-use crate::predictor::{BeamPredictor, PredictorConfig};
 use burn::module::Module;
 use burn::nn::{Dropout, DropoutConfig, Linear, LinearConfig};
 use burn::tensor::{Device, Tensor};
@@ -50,11 +51,11 @@ impl LstmBaselineConfig {
     }
 }
 
-impl PredictorConfig for LstmBaselineConfig {
+impl BeamModelConfig for LstmBaselineConfig {
     type Model = LstmBaseline;
 
     fn init(&self, device: &Device) -> LstmBaseline {
-        if let Err(e) = PredictorConfig::validate(self) {
+        if let Err(e) = BeamModelConfig::validate(self) {
             panic!("invalid LstmBaselineConfig: {e}");
         }
         LstmBaseline {
@@ -66,13 +67,13 @@ impl PredictorConfig for LstmBaselineConfig {
         }
     }
 
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), ConfigError> {
         self.extractor.validate()?;
         if self.hidden_size == 0 {
-            return Err("hidden_size must be > 0".into());
+            return Err(ConfigError::NoHiddenSize);
         }
         if !(0.0..1.0).contains(&self.dropout) {
-            return Err(format!("dropout must be in [0, 1), got {}", self.dropout));
+            return Err(ConfigError::Dropout(self.dropout));
         }
         Ok(())
     }
@@ -104,7 +105,7 @@ impl LstmBaseline {
     }
 }
 
-impl BeamPredictor for LstmBaseline {
+impl BeamModel for LstmBaseline {
     type Config = LstmBaselineConfig;
     const KIND: &'static str = "lstm_baseline";
 
@@ -142,9 +143,5 @@ impl BeamPredictor for LstmBaseline {
             .head
             .forward(crate::dropout::dropout(&self.dropout, last.hidden)); // [b, n]
         logits.unsqueeze_dim::<3>(1).expand([b, k, n])
-    }
-
-    fn native(&self) -> Result<crate::native::NativeModel, String> {
-        crate::native::NativeModel::from_lstm_baseline(self)
     }
 }

@@ -18,11 +18,12 @@
 //! hidden state after its pilot, and the ODE-evolved state is never fed back into the LSTM.
 //! That makes all periods of a batch one ODE problem of `batch * P` rows, integrated together.
 
+use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::bump::{BumpHead, PilotChannels};
 use crate::cell::{LstmCell, LstmCellConfig};
+use crate::error::ConfigError;
 use crate::extractor::{ExtractorConfig, FeatureExtractor, Pooling};
 use crate::ode::{integrate_queries, OdeFunc, OdeFuncConfig, OdeSolver};
-use crate::predictor::{BeamPredictor, PredictorConfig};
 use burn::module::{Module, Param};
 use burn::nn::{Dropout, DropoutConfig, Initializer, Linear, LinearConfig};
 use burn::tensor::{Device, Tensor};
@@ -47,7 +48,7 @@ pub struct OdeLstmConfig {
     /// older files: no skip, the authors' model).
     #[serde(default)]
     pub pilot_skip: bool,
-    /// Add the bump head's physical prior ([`crate::bump`]; needs the physics input
+    /// Add the bump head's physical prior (a bump around the measured peak; needs the physics input
     /// encoding, 5 channels). Absent in older files: no bump.
     #[serde(default)]
     pub bump_head: bool,
@@ -131,11 +132,11 @@ impl OdeLstmConfig {
     }
 }
 
-impl PredictorConfig for OdeLstmConfig {
+impl BeamModelConfig for OdeLstmConfig {
     type Model = OdeLstm;
 
     fn init(&self, device: &Device) -> OdeLstm {
-        if let Err(e) = PredictorConfig::validate(self) {
+        if let Err(e) = BeamModelConfig::validate(self) {
             panic!("invalid OdeLstmConfig: {e}");
         }
         let features = self.extractor.feature_size();
@@ -176,25 +177,22 @@ impl PredictorConfig for OdeLstmConfig {
         }
     }
 
-    fn validate(&self) -> Result<(), String> {
+    fn validate(&self) -> Result<(), ConfigError> {
         self.extractor.validate()?;
         if self.hidden_size == 0 || self.ode_hidden_size == 0 {
-            return Err("hidden_size and ode_hidden_size must be > 0".into());
+            return Err(ConfigError::NoHiddenUnits);
         }
         if self.sub_steps == 0 {
-            return Err("sub_steps must be > 0".into());
+            return Err(ConfigError::NoSubSteps);
         }
         if self.bump_head && self.extractor.in_channels <= crate::bump::DRIFT_CHANNEL {
-            return Err(format!(
-                "bump_head needs the physics encoding (5 input channels), got {}",
-                self.extractor.in_channels
-            ));
+            return Err(ConfigError::BumpHeadChannels(self.extractor.in_channels));
         }
         if self.anchored && !self.bump_head {
-            return Err("anchored needs the bump head (bump_head = true)".into());
+            return Err(ConfigError::AnchoredWithoutBump);
         }
         if !(0.0..1.0).contains(&self.dropout) {
-            return Err(format!("dropout must be in [0, 1), got {}", self.dropout));
+            return Err(ConfigError::Dropout(self.dropout));
         }
         Ok(())
     }
@@ -215,7 +213,7 @@ pub struct OdeLstm {
     pub head: Linear,
     /// Dense map from a pilot's input `[channels * beams]` to its period's logits.
     pub skip: Option<Linear>,
-    /// The physical prior on the logits ([`crate::bump`]).
+    /// The physical prior on the logits (the bump head).
     pub bump: Option<BumpHead>,
     /// `ln tau0` of the anchor gate `1 - exp(-t / tau0)` on the learned logits.
     pub anchor: Option<Param<Tensor<1>>>,
@@ -238,7 +236,7 @@ fn anchor_gate<const D: usize>(log_tau0: &Param<Tensor<1>>, offsets: Tensor<D>) 
 }
 
 impl OdeLstm {
-    /// Logits `[batch, P, K, beams]`; see [`BeamPredictor::forward_queries`].
+    /// Logits `[batch, P, K, beams]`; see [`BeamModel::forward_queries`].
     pub fn forward(&self, pilots: Tensor<4>, offsets: Tensor<3>) -> Tensor<4> {
         let [b, _, p, _] = pilots.dims();
         let [bo, po, k] = offsets.dims();
@@ -332,7 +330,7 @@ impl OdeLstm {
     }
 }
 
-impl BeamPredictor for OdeLstm {
+impl BeamModel for OdeLstm {
     type Config = OdeLstmConfig;
     const KIND: &'static str = "ode_lstm";
 
@@ -382,9 +380,5 @@ impl BeamPredictor for OdeLstm {
             Some(bump) => learned + bump.logits(PilotChannels::of(last), offsets, start, states),
             None => learned,
         }
-    }
-
-    fn native(&self) -> Result<crate::native::NativeModel, String> {
-        crate::native::NativeModel::from_ode_lstm(self)
     }
 }

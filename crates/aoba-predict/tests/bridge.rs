@@ -5,7 +5,7 @@
 use aoba_channel::{Scene, TraceConfig, Tracer};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bridge::{protocol_samples, PilotEncoding, PilotView, ProtocolPredictor};
-use aoba_predict::{BatchSource, OdeLstmConfig, PredictorConfig, SeedRng, SingleUserPredictor};
+use aoba_predict::{BatchSource, BeamModelConfig, OdeLstmConfig, SeedRng, SingleUserPredictor};
 use aoba_protocol::{
     candidate_set, AlignerConfig, BeamAligner, CandidateStrategy, Direction, Mode,
     SampleEnvironment, Stage,

@@ -4,8 +4,8 @@
 
 mod common;
 
-use aoba_predict::files::{config_diff, CONFIG_FILE, WEIGHTS_FILE};
 use aoba_predict::*;
+use aoba_predict::{config_diff, CONFIG_FILE, WEIGHTS_FILE};
 use common::synthetic;
 
 fn tmpdir(tag: &str) -> std::path::PathBuf {
@@ -15,7 +15,7 @@ fn tmpdir(tag: &str) -> std::path::PathBuf {
 }
 
 /// Trains one short epoch so BatchNorm running statistics are not at their initial values.
-fn trained<C: PredictorConfig>(cfg: &C) -> C::Model {
+fn trained<C: BeamModelConfig>(cfg: &C) -> C::Model {
     let data = synthetic(64, 2, 3, 1);
     let mut t = Trainer::<C::Model>::new(
         cfg,
@@ -27,11 +27,11 @@ fn trained<C: PredictorConfig>(cfg: &C) -> C::Model {
         },
         &cpu_device(),
     );
-    t.fit(&mut data.source(32), None).unwrap();
+    t.fit(&mut data.source(32), None, &mut ()).unwrap();
     t.into_valid_model()
 }
 
-fn outputs<M: BeamPredictor>(m: &M) -> Vec<f32> {
+fn outputs<M: BeamModel>(m: &M) -> Vec<f32> {
     let data = synthetic(8, 2, 3, 9).batch();
     let (x, o, _) = data.to_tensors(&cpu_device());
     m.valid()

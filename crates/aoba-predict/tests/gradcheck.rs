@@ -6,8 +6,8 @@
 
 use aoba_predict::burn::module::{Module, ModuleMapper, ModuleVisitor, Param, ParamId};
 use aoba_predict::burn::tensor::{Device, FloatDType, Int, Tensor, TensorData};
-use aoba_predict::extractor::ExtractorConfig;
-use aoba_predict::loss::query_cross_entropy;
+use aoba_predict::query_cross_entropy;
+use aoba_predict::ExtractorConfig;
 use aoba_predict::*;
 
 struct Collect(Vec<(ParamId, usize, usize)>);

@@ -5,7 +5,7 @@ mod common;
 use aoba_predict::*;
 use common::{synthetic, BEAMS};
 
-fn check_matches_batched<M: BeamPredictor>(model: M) {
+fn check_matches_batched<M: BeamModel>(model: M) {
     let device = cpu_device();
     let data = synthetic(3, 3, 4, 2);
     let (x, o, _) = data.batch().to_tensors(&device);

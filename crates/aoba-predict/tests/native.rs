@@ -3,14 +3,15 @@
 //! statistics, on every instruction-set path this CPU has; and it rejects bad requests
 //! like burn's.
 
-use aoba_predict::bench::{random_batch, random_batch_channels};
-use aoba_predict::extractor::ExtractorConfig;
-use aoba_predict::native::Simd;
+mod common;
+
+use aoba_predict::burn::tensor::Tensor;
 use aoba_predict::*;
+use common::{random_batch, random_batch_channels};
 
 /// A model after one short epoch on random data, so that the BatchNorm running statistics
 /// and the weights are not their initial values.
-fn trained<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
+fn trained<C: BeamModelConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
     let c = channels_of(cfg);
     let hb = random_batch_channels(c, beams, 48, 4, 3, seed);
     let mut src =
@@ -22,12 +23,12 @@ fn trained<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
         ..TrainConfig::default()
     };
     let mut t = Trainer::<C::Model>::new(cfg, tc, &cpu_device());
-    t.fit(&mut src, None).unwrap();
+    t.fit(&mut src, None, &mut ()).unwrap();
     t.into_valid_model()
 }
 
 /// Input channels of a configuration (read back from its serialised extractor).
-fn channels_of<C: PredictorConfig>(cfg: &C) -> usize {
+fn channels_of<C: BeamModelConfig>(cfg: &C) -> usize {
     let v = serde_json::to_value(cfg).unwrap();
     v["extractor"]["in_channels"].as_u64().unwrap() as usize
 }
@@ -52,7 +53,10 @@ fn user_pilots(c: usize, beams: usize, pilots: usize, seed: u64) -> Vec<f32> {
     x
 }
 
-fn check<C: PredictorConfig>(cfg: &C, beams: usize, seed: u64) {
+fn check<C: BeamModelConfig>(cfg: &C, beams: usize, seed: u64)
+where
+    C::Model: ToNative,
+{
     let c = channels_of(cfg);
     let device = cpu_device();
     let model = trained(cfg, beams, seed);
@@ -158,10 +162,13 @@ fn anchored_models_start_each_period_at_the_measured_peak() {
             "user {user}: peak {peak}, positions {pos:?}"
         );
         // Exactly the prior at the pilot: the softmax of the (trained) bump alone.
-        let b = native.bump.as_ref().unwrap();
+        let b = model.bump.as_ref().unwrap();
+        let scalar = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().unwrap()[0];
+        let kappa = scalar(b.log_kappa.val()).exp();
+        let alpha = scalar(b.log_alpha.val()).exp();
         let logits: Vec<f32> = pos
             .iter()
-            .map(|&q| -b.alpha * (1.0 + b.kappa * (q - peak) * (q - peak)).ln())
+            .map(|&q| -alpha * (1.0 + kappa * (q - peak) * (q - peak)).ln())
             .collect();
         let top = logits.iter().cloned().fold(f32::NEG_INFINITY, f32::max);
         let z: f32 = logits.iter().map(|l| (l - top).exp()).sum();
@@ -203,5 +210,5 @@ fn native_rejects_bad_requests() {
     let mut bad = x.pilots.clone();
     bad[5] = f32::INFINITY;
     let err = native.predict(&bad, 3, &[0.5]).unwrap_err();
-    assert!(err.contains("value 5"), "{err}");
+    assert!(err.to_string().contains("value 5"), "{err}");
 }

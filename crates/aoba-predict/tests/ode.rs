@@ -7,7 +7,7 @@
 use aoba_predict::burn::module::Param;
 use aoba_predict::burn::nn::Linear;
 use aoba_predict::burn::tensor::{DType, Device, Tensor, TensorData};
-use aoba_predict::ode::{chained_intervals, integrate_queries, FnField, OdeFuncConfig, OdeSolver};
+use aoba_predict::{chained_intervals, integrate_queries, FnField, OdeFuncConfig, OdeSolver};
 use aoba_predict::{cpu_device, SeedRng};
 
 const A: f64 = 0.5;
@@ -102,7 +102,7 @@ fn zero_interval_leaves_the_state_and_intervals_chain() {
         assert!((a - b).abs() < 1e-6, "{d:?}");
     }
     // The MLP field: two equal offsets give two equal states.
-    let f = aoba_predict::rng::with_backend_seed(&device, 3, || {
+    let f = aoba_predict::with_backend_seed(&device, 3, || {
         OdeFuncConfig {
             state_size: 3,
             hidden_size: 5,

@@ -7,7 +7,7 @@
 use aoba_predict::bridge::{
     ModelKind, ModelRecipe, PilotView, Preset, ProtocolFile, ProtocolPredictor, PROTOCOL_FILE,
 };
-use aoba_predict::{ModelFileError, Prediction, UserPredictor};
+use aoba_predict::{ModelFileError, PredictError, Prediction, UserPredictor};
 use aoba_protocol::{AlignError, AlignerConfig, BeamAligner, CandidateStrategy, Environment};
 use num_complex::Complex32;
 use std::path::Path;
@@ -51,9 +51,9 @@ impl UserPredictor for Broken {
     fn num_beams(&self) -> usize {
         self.beams
     }
-    fn predict(&self, _: &[f32], _: usize, offsets: &[f32]) -> Result<Prediction, String> {
+    fn predict(&self, _: &[f32], _: usize, offsets: &[f32]) -> Result<Prediction, PredictError> {
         if !self.nan {
-            return Err("engine exploded".into());
+            return Err(PredictError::Engine("engine exploded".into()));
         }
         let probs = vec![f32::NAN; offsets.len() * self.beams];
         Ok(Prediction::from_probabilities(offsets, probs, self.beams))

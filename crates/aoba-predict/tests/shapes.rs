@@ -3,11 +3,10 @@
 
 mod common;
 
-use aoba_predict::bench::random_batch;
 use aoba_predict::burn::module::Module;
 use aoba_predict::burn::tensor::{Device, Tensor, TensorData};
 use aoba_predict::*;
-use common::max_abs_diff;
+use common::{max_abs_diff, random_batch};
 
 fn random_inputs(
     device: &Device,
@@ -132,7 +131,7 @@ fn lstm_sequence_matches_single_steps() {
 }
 
 fn init_seeded_cell(device: &Device) -> LstmCell {
-    aoba_predict::rng::with_backend_seed(device, 9, || LstmCellConfig::new(6, 5).init(device))
+    aoba_predict::with_backend_seed(device, 9, || LstmCellConfig::new(6, 5).init(device))
 }
 
 #[test]

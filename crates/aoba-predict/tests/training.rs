@@ -4,7 +4,7 @@
 
 mod common;
 
-use aoba_predict::extractor::ExtractorConfig;
+use aoba_predict::ExtractorConfig;
 use aoba_predict::*;
 use common::{synthetic, FailAt};
 
@@ -46,7 +46,7 @@ fn ode_lstm_learns_a_task_that_needs_time_and_lstm_cannot() {
     let start = std::time::Instant::now();
     let mut trainer = Trainer::<OdeLstm>::new(&small_ode(), fast_train(EPOCHS, 7), &device);
     trainer
-        .fit(&mut data.source(32), Some(&mut val.source(80)))
+        .fit(&mut data.source(32), Some(&mut val.source(80)), &mut ())
         .unwrap();
     let h = trainer.history();
     let first = h[0].train.loss;
@@ -67,7 +67,7 @@ fn ode_lstm_learns_a_task_that_needs_time_and_lstm_cannot() {
     // The time-blind baseline, same budget: half of every period's instants change label
     // at tau = 0.5, so it stays well below.
     let mut base = Trainer::<LstmBaseline>::new(&small_lstm(), fast_train(EPOCHS, 7), &device);
-    base.fit(&mut data.source(32), Some(&mut val.source(80)))
+    base.fit(&mut data.source(32), Some(&mut val.source(80)), &mut ())
         .unwrap();
     let base_acc = base.history().last().unwrap().valid.unwrap().accuracy;
     eprintln!("lstm baseline valid acc {base_acc:.3}");
@@ -84,7 +84,7 @@ fn same_seed_same_loss_curve_other_seed_differs() {
     let device = cpu_device();
     let run = |seed| {
         let mut t = Trainer::<OdeLstm>::new(&small_ode(), fast_train(3, seed), &device);
-        t.fit(&mut data.source(16), Some(&mut val.source(32)))
+        t.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
             .unwrap();
         losses(t.history())
     };
@@ -110,7 +110,7 @@ fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
     // Uninterrupted, 4 epochs.
     let mut a =
         Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_a).unwrap();
-    a.fit(&mut data.source(16), Some(&mut val.source(32)))
+    a.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
 
     // Killed in epoch 2 (0-based) at batch 3: epochs 0 and 1 are checkpointed.
@@ -120,6 +120,7 @@ fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
         .fit(
             &mut FailAt::new(data.source(16), 2, 3),
             Some(&mut val.source(32)),
+            &mut (),
         )
         .unwrap_err();
     assert!(
@@ -139,7 +140,7 @@ fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
     let mut b =
         Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_b).unwrap();
     assert_eq!(b.state().epochs_done, 2);
-    b.fit(&mut data.source(16), Some(&mut val.source(32)))
+    b.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
     assert_eq!(losses(a.history()), losses(b.history()));
     assert_eq!(a.state().lr, b.state().lr);
@@ -162,7 +163,7 @@ fn checkpoint_of_another_config_or_seed_is_refused_naming_the_field() {
     let _ = std::fs::remove_file(&path);
     let mut t =
         Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(1, 1), &device, &path).unwrap();
-    t.fit(&mut data.source(16), None).unwrap();
+    t.fit(&mut data.source(16), None, &mut ()).unwrap();
 
     let mut other = small_ode();
     other.hidden_size = 24;
@@ -204,7 +205,7 @@ fn resume_with_other_training_settings_or_context_names_the_field() {
         &path,
     )
     .unwrap();
-    t.fit(&mut data.source(16), None).unwrap();
+    t.fit(&mut data.source(16), None, &mut ()).unwrap();
     let resume = |config: TrainConfig, ctx: &serde_json::Value| {
         Trainer::<OdeLstm>::resume_or_new_in(&small_ode(), config, ctx.clone(), &device, &path)
     };
@@ -255,7 +256,7 @@ fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
     let _ = std::fs::remove_file(&path);
     let mut t =
         Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(1, 1), &device, &path).unwrap();
-    t.fit(&mut data.source(16), None).unwrap();
+    t.fit(&mut data.source(16), None, &mut ()).unwrap();
     let good = std::fs::read(&path).unwrap();
     let load =
         || Trainer::<OdeLstm>::load_checkpoint(&small_ode(), fast_train(2, 1), &device, &path);
@@ -266,7 +267,10 @@ fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
         std::fs::write(&path, &bad).unwrap();
         let err = load().err().unwrap();
         assert!(
-            matches!(err, TrainError::Checkpoint(ModelFileError::Checksum { .. })),
+            matches!(
+                err,
+                TrainError::Checkpoint(CheckpointError::Checksum { .. })
+            ),
             "byte {i}: {err}"
         );
         assert!(
@@ -279,13 +283,13 @@ fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
     assert!(
         matches!(
             err,
-            TrainError::Checkpoint(ModelFileError::Truncated { .. })
+            TrainError::Checkpoint(CheckpointError::Truncated { .. })
         ),
         "{err}"
     );
-    assert!(train::check_checkpoint_file(&path).is_err());
+    assert!(check_checkpoint_file(&path).is_err());
     std::fs::write(&path, &good).unwrap();
-    assert!(train::check_checkpoint_file(&path).is_ok());
+    assert!(check_checkpoint_file(&path).is_ok());
     assert!(load().is_ok());
     std::fs::remove_file(&path).unwrap();
 }
@@ -302,7 +306,7 @@ fn a_loss_that_diverges_mid_training_stops_the_run_naming_epoch_and_batch() {
     };
     let mut t = Trainer::<OdeLstm>::new(&small_ode(), config, &device);
     let err = t
-        .fit(&mut data.source(16).with_shuffle(false), None)
+        .fit(&mut data.source(16).with_shuffle(false), None, &mut ())
         .unwrap_err();
     let TrainError::NonFiniteLoss { epoch, batch, .. } = err else {
         panic!("{err}")
@@ -325,7 +329,7 @@ fn non_finite_loss_is_a_clear_error() {
     let device = cpu_device();
     let mut t = Trainer::<OdeLstm>::new(&small_ode(), fast_train(1, 1), &device);
     let err = t
-        .fit(&mut data.source(32).with_shuffle(false), None)
+        .fit(&mut data.source(32).with_shuffle(false), None, &mut ())
         .unwrap_err();
     assert!(
         matches!(
@@ -392,7 +396,7 @@ fn early_config(patience: usize) -> TrainConfig {
 }
 
 /// Validation loss of `model` on `val` (validation mode).
-fn val_loss<M: BeamPredictor>(model: &M, val: &common::Synthetic) -> f64 {
+fn val_loss<M: BeamModel>(model: &M, val: &common::Synthetic) -> f64 {
     evaluate(
         model,
         &mut val.source(64).with_shuffle(false),
@@ -422,7 +426,7 @@ fn early_stopping_ends_the_run_at_patience_and_returns_the_best_epoch() {
     let val = synthetic(64, 2, 3, 12).with_random_labels(13);
     let mut t = Trainer::<OdeLstm>::new(&small_ode(), early_config(3), &cpu_device());
     let mut rec = Recorder::default();
-    t.fit_observed(&mut data.source(16), Some(&mut val.source(32)), &mut rec)
+    t.fit(&mut data.source(16), Some(&mut val.source(32)), &mut rec)
         .unwrap();
     let h = t.history().to_vec();
     let best = expected_best(&h);
@@ -485,7 +489,7 @@ fn early_stopped_run_resumed_after_a_kill_stops_and_restores_identically() {
         Trainer::<OdeLstm>::resume_or_new(&small_ode(), early_config(3), &device, path).unwrap()
     };
     let mut a = new(&ck_a);
-    a.fit(&mut data.source(16), Some(&mut val.source(32)))
+    a.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
     let best = a.returned_epoch().unwrap();
     let stop = a.history().len() - 1;
@@ -497,13 +501,14 @@ fn early_stopped_run_resumed_after_a_kill_stops_and_restores_identically() {
     assert!(b
         .fit(
             &mut FailAt::new(data.source(16), stop, 1),
-            Some(&mut val.source(32))
+            Some(&mut val.source(32)),
+            &mut ()
         )
         .is_err());
     drop(b);
     let mut b = new(&ck_b);
     assert_eq!(b.state().epochs_done, stop);
-    b.fit(&mut data.source(16), Some(&mut val.source(32)))
+    b.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
     assert_eq!(losses(a.history()), losses(b.history()));
     assert_eq!(b.returned_epoch(), Some(best));
@@ -520,7 +525,7 @@ fn early_stopped_run_resumed_after_a_kill_stops_and_restores_identically() {
     // A finished run resumed does nothing more.
     let mut c = new(&ck_b);
     assert!(c.finished());
-    c.fit(&mut data.source(16), Some(&mut val.source(32)))
+    c.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
     assert_eq!(c.history().len(), stop + 1);
     std::fs::remove_dir_all(&dir).unwrap();

@@ -8,7 +8,7 @@ use crate::common::load_scene;
 use anyhow::{bail, Result};
 use aoba_channel::{TraceConfig, Tracer, Vec3};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
-use aoba_predict::bench::{infer_latency, train_speed, BenchModel, Engine};
+use aoba_predict::bench::{infer_latency, median, train_speed, BenchModel, Engine};
 use clap::{Args, Subcommand, ValueEnum};
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
@@ -196,8 +196,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let device = aoba_predict::cpu_device();
             for m in Preset::models(model) {
                 for &e in &engines {
-                    let l =
-                        infer_latency(m, e, instants, runs, &device).map_err(anyhow::Error::msg)?;
+                    let l = infer_latency(m, e, instants, runs, &device)?;
                     let tag = match e {
                         Engine::Burn => "infer",
                         Engine::Native => "infer-native",
@@ -211,11 +210,6 @@ pub fn run(a: BenchArgs) -> Result<()> {
             Ok(())
         }
     }
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 fn bench_trace(

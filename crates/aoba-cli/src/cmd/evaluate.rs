@@ -281,7 +281,7 @@ fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
     let loaded = load_fitting_model(dir, path, set.spec.beams, &aoba_predict::cpu_device())?;
     let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
     let kind = loaded.model.kind();
-    let native = loaded.model.native().map_err(anyhow::Error::msg)?;
+    let native = loaded.model.native()?;
     let name = format!("{kind} ({})", dir.display());
     let folder = dir.to_path_buf();
     Ok(Method::new(

@@ -243,7 +243,7 @@ fn model_runner(
     }
     let kind = loaded.model.kind();
     let engine: Box<dyn UserPredictor> = match a.engine {
-        EngineArg::Native => Box::new(loaded.model.native().map_err(anyhow::Error::msg)?),
+        EngineArg::Native => Box::new(loaded.model.native()?),
         EngineArg::Burn => loaded.model.burn_predictor(device),
     };
     Ok((

@@ -43,7 +43,7 @@ pub struct ReproduceArgs {
 
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
-    let device = aoba_predict::device_named(&a.device).map_err(anyhow::Error::msg)?;
+    let device = aoba_predict::device_named(&a.device)?;
     let mut cfg = if a.full {
         ReproduceConfig::full()
     } else {

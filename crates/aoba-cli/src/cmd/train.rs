@@ -229,7 +229,7 @@ fn check_settings(a: &TrainArgs) -> Result<()> {
                 a.out.display()
             );
         }
-        aoba_predict::train::check_checkpoint_file(&ckpt)
+        aoba_predict::check_checkpoint_file(&ckpt)
             .context("--resume: the checkpoint cannot be used")?;
     } else if ckpt.exists() || a.out.join("weights.bpk").exists() {
         bail!(
@@ -243,7 +243,7 @@ fn check_settings(a: &TrainArgs) -> Result<()> {
 /// Run `aoba train`.
 pub fn run(a: TrainArgs) -> Result<()> {
     check_settings(&a)?;
-    let device = aoba_predict::device_named(&a.device).map_err(anyhow::Error::msg)?;
+    let device = aoba_predict::device_named(&a.device)?;
     let created = !a.out.exists();
     let lock = lock_output(&a.out, 0)?;
     let result = train(&a, &device);
@@ -287,9 +287,8 @@ fn train(a: &TrainArgs, device: &aoba_predict::burn::tensor::Device) -> Result<(
     eprintln!("training {}", recipe.describe());
     let t0 = std::time::Instant::now();
     let mut log = TrainBar::new(a.epochs);
-    let trained = train_recipe(&recipe, &train, &val, tc, a.batch, &a.out, device, &mut log)
-        .map_err(anyhow::Error::msg)?
-        .report();
+    let trained =
+        train_recipe(&recipe, &train, &val, tc, a.batch, &a.out, device, &mut log)?.report();
     let (history, kept_epoch) = trained;
     if let Some(e) = kept_epoch {
         if e + 1 < history.len() {

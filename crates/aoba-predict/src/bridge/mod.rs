@@ -1,16 +1,19 @@
 //! The predictor inside the alignment protocol: which beams of each stage a
-//! model sees ([`view`]), training sets built by running the protocol over a
-//! data set ([`samples`]), training on them ([`training`]), a model as an
-//! `aoba_protocol::BeamPredictor` ([`online`]), one recipe per model kind
-//! ([`recipe`]) and the model folder as a whole ([`model_dir`]).
+//! model sees ([`PilotView`]), training sets built by running the protocol over
+//! a data set ([`protocol_samples`]), training on them ([`train_on_sets`]), a
+//! model as an `aoba_protocol::BeamPredictor` ([`ProtocolPredictor`]), one
+//! recipe per model kind ([`ModelRecipe`]) and the model folder as a whole
+//! ([`ModelDir`]).
 
-pub mod model_dir;
-pub mod online;
-pub mod recipe;
-pub mod samples;
-pub mod training;
-pub mod view;
+mod error;
+mod model_dir;
+mod online;
+mod recipe;
+mod samples;
+mod training;
+mod view;
 
+pub use error::{SamplesError, TrainModelError};
 pub use model_dir::{
     protocol_predictor, train_recipe, AnyModel, ModelDir, ProtocolFile, PROTOCOL_FILE,
 };

@@ -1,19 +1,23 @@
 //! A model folder as a whole: `config.json` and `weights.bpk` (the model, see
-//! [`crate::files`]) and `protocol.json` ([`ProtocolFile`]: how the model sees
+//! [`crate::save_model`]) and `protocol.json` ([`ProtocolFile`]: how the model sees
 //! the stages and the protocol it was trained for). Every path that trains a
 //! model ([`train_recipe`]) writes all three; [`ModelDir::load`] reads them back
 //! and fails with a clear message when one is missing.
 
+use super::error::TrainModelError;
 use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
 use super::training::{train_on_sets, TrainedModel};
 use super::view::PilotView;
 use super::ProtocolPredictor;
+use crate::beam_model::BeamModel;
+use crate::error::NativeError;
 use crate::files::{config_diff, load_model_any, read_model_kind, write_atomic, ModelFileError};
-use crate::infer::{SingleUserPredictor, UserPredictor};
+use crate::infer::SingleUserPredictor;
 use crate::lstm_baseline::LstmBaseline;
 use crate::model::OdeLstm;
 use crate::native::NativeModel;
-use crate::predictor::BeamPredictor;
+use crate::native::ToNative;
+use crate::prediction::UserPredictor;
 use crate::train::{TrainConfig, TrainObserver};
 use aoba_dataset::Dataset;
 use aoba_protocol::{AlignError, AlignerConfig, CandidateStrategy};
@@ -155,7 +159,7 @@ impl AnyModel {
     }
 
     /// The frozen native copy.
-    pub fn native(&self) -> Result<NativeModel, String> {
+    pub fn native(&self) -> Result<NativeModel, NativeError> {
         match self {
             Self::OdeLstm(m) => m.native(),
             Self::Lstm(m) => m.native(),
@@ -238,21 +242,18 @@ pub fn train_recipe(
     dir: &Path,
     device: &Device,
     observer: &mut dyn TrainObserver,
-) -> Result<TrainedModel<AnyModel>, String> {
+) -> Result<TrainedModel<AnyModel>, TrainModelError> {
     let (view, aligner) = (recipe.view(), recipe.aligner());
     let protocol = ProtocolFile::of(recipe, &train.spec.speeds_mps);
     if dir.join(PROTOCOL_FILE).exists() {
         // A finished model of another recipe is neither resumed nor overwritten.
-        let existing = ProtocolFile::read(dir).map_err(|e| e.to_string())?;
+        let existing = ProtocolFile::read(dir)?;
         let diffs = config_diff(&protocol, &existing);
         if !diffs.is_empty() {
-            let list: Vec<String> = diffs.iter().map(|d| d.to_string()).collect();
-            return Err(format!(
-                "{}: the model there was trained for another recipe (expected: this run, \
-                 found: the file): {}; train into another folder",
-                dir.join(PROTOCOL_FILE).display(),
-                list.join("; ")
-            ));
+            return Err(TrainModelError::OtherRecipe {
+                path: dir.join(PROTOCOL_FILE),
+                diffs,
+            });
         }
     }
     let out = match recipe.config() {
@@ -283,6 +284,6 @@ pub fn train_recipe(
         )?
         .map(|m| AnyModel::Lstm(Box::new(m))),
     };
-    protocol.write(dir).map_err(|e| e.to_string())?;
+    protocol.write(dir)?;
     Ok(out)
 }

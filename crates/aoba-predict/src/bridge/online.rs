@@ -10,7 +10,7 @@
 //! use (a tracking stage for an all-beam model) holds the strongest beam, by design.
 
 use super::view::PilotView;
-use crate::infer::UserPredictor;
+use crate::prediction::UserPredictor;
 use aoba_protocol::{Genie, PredictionContext, Ranking};
 
 /// A model inside the protocol.
@@ -137,6 +137,7 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
         let result = self
             .inner
             .predict(&pilots, ctx.stages.len() - start, &taus)
+            .map_err(|e| e.to_string())
             .and_then(|p| {
                 if p.probabilities.iter().flatten().any(|v| !v.is_finite()) {
                     return Err("the model produced non-finite probabilities".into());

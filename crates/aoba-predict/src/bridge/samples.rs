@@ -3,6 +3,7 @@
 //! measured pilots, never from labels), seen through the model's view, with
 //! candidate-relative labels at every query instant.
 
+use super::error::SamplesError;
 use super::view::PilotView;
 use crate::batch::InMemorySource;
 use crate::labels::candidate_label;
@@ -36,7 +37,7 @@ pub fn protocol_samples(
     aligner: &AlignerConfig,
     batch_size: usize,
     seed: u64,
-) -> Result<InMemorySource, String> {
+) -> Result<InMemorySource, SamplesError> {
     let q = set.spec.beams;
     let periods = set.spec.periods;
     let k = set.spec.queries.count();
@@ -44,7 +45,7 @@ pub fn protocol_samples(
     let rows: Vec<(Vec<f32>, Vec<f32>, Vec<i64>)> = set
         .samples
         .par_iter()
-        .map(|s| -> Result<_, String> {
+        .map(|s| -> Result<_, SamplesError> {
             let mut cfg = aligner.clone();
             cfg.genie_candidates = false;
             cfg.switching = match view {
@@ -59,12 +60,8 @@ pub fn protocol_samples(
             };
             let mut rec = Recorder(Vec::new());
             let mut env = SampleEnvironment::new(s, seed);
-            BeamAligner::new(cfg, &mut rec)
-                .run(&mut env, None)
-                .map_err(|e| e.to_string())?;
-            let (pilots, _) = view
-                .window(&rec.0, None, q)
-                .ok_or_else(|| "a stage has no view for this model".to_string())?;
+            BeamAligner::new(cfg, &mut rec).run(&mut env, None)?;
+            let (pilots, _) = view.window(&rec.0, None, q).ok_or(SamplesError::NoView)?;
             let mut offsets = Vec::with_capacity(periods * k);
             let mut labels = Vec::with_capacity(periods * k);
             for (p, st) in rec.0.iter().enumerate() {
@@ -89,12 +86,12 @@ pub fn protocol_samples(
         offsets.extend(o);
         labels.extend(l);
     }
-    InMemorySource::new(
+    Ok(InMemorySource::new(
         pilots,
         [count, c, periods, n],
         offsets,
         labels,
         k,
         batch_size,
-    )
+    )?)
 }

@@ -2,10 +2,11 @@
 //! with a checkpoint every epoch (an interrupted run resumes from it) and the
 //! finished model saved as a model directory that later runs reuse.
 
+use super::error::TrainModelError;
 use super::samples::protocol_samples;
 use super::view::PilotView;
+use crate::beam_model::BeamModelConfig;
 use crate::files::{load_model, save_model};
-use crate::predictor::PredictorConfig;
 use crate::train::{EpochStats, TrainConfig, TrainObserver, Trainer};
 use aoba_dataset::Dataset;
 use aoba_protocol::AlignerConfig;
@@ -75,7 +76,7 @@ fn run_context(
 /// the same.
 /// Progress (every batch and epoch) goes to `observer`.
 #[allow(clippy::too_many_arguments)]
-pub fn train_on_sets<C: PredictorConfig>(
+pub fn train_on_sets<C: BeamModelConfig>(
     config: &C,
     train: &Dataset,
     val: &Dataset,
@@ -86,7 +87,7 @@ pub fn train_on_sets<C: PredictorConfig>(
     dir: &Path,
     device: &Device,
     observer: &mut dyn TrainObserver,
-) -> Result<TrainedModel<C::Model>, String> {
+) -> Result<TrainedModel<C::Model>, TrainModelError> {
     let ckpt = dir.join("checkpoint.bin");
     if !ckpt.exists() && dir.join("weights.bpk").exists() {
         if let Ok(model) = load_model::<C::Model>(dir, config, device) {
@@ -98,25 +99,25 @@ pub fn train_on_sets<C: PredictorConfig>(
             });
         }
     }
-    std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir).map_err(|cause| TrainModelError::CreateDir {
+        path: dir.to_path_buf(),
+        cause,
+    })?;
     let seed = train_config.seed;
     let context = run_context(train, val, view, aligner, batch_size);
     let mut trainer =
-        Trainer::<C::Model>::resume_or_new_in(config, train_config, context, device, &ckpt)
-            .map_err(|e| e.to_string())?;
+        Trainer::<C::Model>::resume_or_new_in(config, train_config, context, device, &ckpt)?;
     let reused = trainer.finished();
     if !reused {
         let mut tr = protocol_samples(train, view, aligner, batch_size, seed)?;
         let mut va =
             protocol_samples(val, view, aligner, batch_size, seed + 1)?.with_shuffle(false);
-        trainer
-            .fit_observed(&mut tr, Some(&mut va), observer)
-            .map_err(|e| e.to_string())?;
+        trainer.fit(&mut tr, Some(&mut va), observer)?;
     }
     let history = trainer.history().to_vec();
     let epoch = trainer.returned_epoch();
     let model = trainer.into_valid_model();
-    save_model(&model, dir).map_err(|e| e.to_string())?;
+    save_model(&model, dir)?;
     Ok(TrainedModel {
         model,
         history,

@@ -30,7 +30,7 @@ pub enum PilotEncoding {
     /// The three [`PilotEncoding::Power`] channels and two physical ones, the same
     /// on every beam of the stage: the fractional beam of the power peak
     /// ([`Stage::fractional_peak`]) over `Q - 1`, and its change since the previous stage in
-    /// the same unit times [`crate::bump::DRIFT_GAIN`] (0 without one). Also phase-free.
+    /// the same unit times the bump head's drift gain (0 without one). Also phase-free.
     Physics,
 }
 

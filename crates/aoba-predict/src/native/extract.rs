@@ -3,6 +3,7 @@
 
 use super::kernels::Dense;
 use super::{detect_simd, NativeBump, NativeConv, NativeModel, NativeOde};
+use crate::error::NativeError;
 use crate::extractor::{ExtractorConfig, FeatureExtractor};
 use crate::lstm_baseline::LstmBaseline;
 use crate::model::OdeLstm;
@@ -10,14 +11,14 @@ use burn::nn::conv::Conv2d;
 use burn::nn::{BatchNorm, Linear, PaddingConfig2d};
 use burn::tensor::Tensor;
 
-fn host<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>, String> {
+fn host<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>, NativeError> {
     t.into_data()
         .convert::<f32>()
         .try_into_vec::<f32>()
-        .map_err(|e| format!("reading a parameter: {e:?}"))
+        .map_err(|e| NativeError::Readback(format!("{e:?}")))
 }
 
-fn dense(l: &Linear) -> Result<Dense, String> {
+fn dense(l: &Linear) -> Result<Dense, NativeError> {
     let [inputs, outputs] = l.weight.val().dims();
     let bias = match &l.bias {
         Some(b) => Some(host(b.val())?),
@@ -27,7 +28,7 @@ fn dense(l: &Linear) -> Result<Dense, String> {
 }
 
 /// Per-channel `(scale, shift)` of a BatchNorm in validation mode.
-fn batch_norm(bn: &BatchNorm) -> Result<Vec<(f32, f32)>, String> {
+fn batch_norm(bn: &BatchNorm) -> Result<Vec<(f32, f32)>, NativeError> {
     let gamma = host(bn.gamma.val())?;
     let beta = host(bn.beta.val())?;
     let mean = host(bn.running_mean.value())?;
@@ -40,17 +41,15 @@ fn batch_norm(bn: &BatchNorm) -> Result<Vec<(f32, f32)>, String> {
         .collect())
 }
 
-fn conv(c: &Conv2d, norm: Option<&BatchNorm>) -> Result<NativeConv, String> {
+fn conv(c: &Conv2d, norm: Option<&BatchNorm>) -> Result<NativeConv, NativeError> {
     let [cout, cin, kh, k] = c.weight.val().dims();
     if kh != 1 || c.groups != 1 || c.dilation != [1, 1] || c.stride[0] != 1 {
-        return Err(
-            "native inference supports (1, k) convolutions along the beam axis only".into(),
-        );
+        return Err(NativeError::ConvShape);
     }
     let padding = match c.padding {
         PaddingConfig2d::Explicit(0, left, 0, right) if left == right => left,
         PaddingConfig2d::Valid => 0,
-        ref p => return Err(format!("native inference: unsupported conv padding {p:?}")),
+        ref p => return Err(NativeError::ConvPadding(format!("{p:?}"))),
     };
     let w = host(c.weight.val())?; // [cout][cin][1][k]
     let mut bias = match &c.bias {
@@ -86,13 +85,14 @@ type Affine = Vec<(f32, f32)>;
 
 /// The flattening projection with its input rows reordered from burn's `[channel][width]`
 /// to the native `[width][channel]` layout.
-fn projection(l: &Linear, channels: usize, width: usize) -> Result<Dense, String> {
+fn projection(l: &Linear, channels: usize, width: usize) -> Result<Dense, NativeError> {
     let d = dense(l)?;
     if d.inputs != channels * width {
-        return Err(format!(
-            "projection takes {} inputs, the conv map has {channels} x {width}",
-            d.inputs
-        ));
+        return Err(NativeError::Projection {
+            inputs: d.inputs,
+            channels,
+            width,
+        });
     }
     let cols = d.outputs;
     let mut weight = vec![0.0f32; d.inputs * cols];
@@ -108,7 +108,7 @@ fn projection(l: &Linear, channels: usize, width: usize) -> Result<Dense, String
 
 type Extracted = (Option<Affine>, Vec<NativeConv>, Option<Dense>);
 
-fn extractor(e: &FeatureExtractor, cfg: &ExtractorConfig) -> Result<Extracted, String> {
+fn extractor(e: &FeatureExtractor, cfg: &ExtractorConfig) -> Result<Extracted, NativeError> {
     let input_norm = match &e.input_norm {
         Some(bn) => Some(batch_norm(bn)?),
         None => None,
@@ -128,7 +128,7 @@ fn extractor(e: &FeatureExtractor, cfg: &ExtractorConfig) -> Result<Extracted, S
 }
 
 /// The LSTM cell's fused gate projection split into its input and recurrent parts.
-fn lstm(l: &crate::cell::LstmCell) -> Result<(Dense, Dense), String> {
+fn lstm(l: &crate::cell::LstmCell) -> Result<(Dense, Dense), NativeError> {
     let gates = dense(&l.gates)?;
     let (input, hidden) = (l.input_size, l.hidden_size);
     let cols = gates.outputs;
@@ -141,7 +141,7 @@ fn lstm(l: &crate::cell::LstmCell) -> Result<(Dense, Dense), String> {
 
 impl NativeModel {
     /// Freezes an ODE-LSTM (its running statistics and weights as they are now).
-    pub fn from_ode_lstm(m: &OdeLstm) -> Result<Self, String> {
+    pub fn from_ode_lstm(m: &OdeLstm) -> Result<Self, NativeError> {
         let (input_norm, convs, project) = extractor(&m.extractor, &m.config.extractor)?;
         let (lstm_input, lstm_recurrent) = lstm(&m.lstm)?;
         Ok(Self {
@@ -181,7 +181,7 @@ impl NativeModel {
     }
 
     /// Freezes a one-step LSTM baseline.
-    pub fn from_lstm_baseline(m: &LstmBaseline) -> Result<Self, String> {
+    pub fn from_lstm_baseline(m: &LstmBaseline) -> Result<Self, NativeError> {
         let (input_norm, convs, project) = extractor(&m.extractor, &m.config.extractor)?;
         let (lstm_input, lstm_recurrent) = lstm(&m.lstm)?;
         Ok(Self {
@@ -199,5 +199,24 @@ impl NativeModel {
             in_channels: m.config.extractor.in_channels,
             simd: detect_simd(),
         })
+    }
+}
+
+/// A burn model that can be frozen into a [`NativeModel`] for fast single-user inference
+/// on the CPU (validation mode: BatchNorm running statistics, no dropout).
+pub trait ToNative {
+    /// A frozen copy of the model's weights and running statistics as they are now.
+    fn native(&self) -> Result<NativeModel, NativeError>;
+}
+
+impl ToNative for OdeLstm {
+    fn native(&self) -> Result<NativeModel, NativeError> {
+        NativeModel::from_ode_lstm(self)
+    }
+}
+
+impl ToNative for LstmBaseline {
+    fn native(&self) -> Result<NativeModel, NativeError> {
+        NativeModel::from_lstm_baseline(self)
     }
 }

@@ -6,7 +6,7 @@
 /// A dense layer `y = x W + b` with `W` row-major `[inputs][outputs]` (burn's `Linear`
 /// layout), so that the product is a sequence of contiguous `axpy`s over the outputs.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Dense {
+pub(crate) struct Dense {
     /// Weights, `inputs * outputs` values, row `i` multiplies input `i` (64-byte aligned,
     /// so that rows of a multiple of 16 outputs start on a cache line).
     pub weight: Aligned,

@@ -9,19 +9,22 @@
 //! (AVX-512 or AVX2 with FMA when the CPU has them, detected at run time). Its probabilities agree with
 //! burn's to about 1e-6 (`tests/native.rs`).
 //!
-//! Build one with [`crate::BeamPredictor::native`] from a trained model.
+//! Build one with [`ToNative::native`] from a trained model.
 
 mod extract;
-pub mod kernels;
 
-use crate::infer::{check_request, Prediction};
+pub use extract::ToNative;
+mod kernels;
+
+use crate::error::PredictError;
 use crate::ode::OdeSolver;
+use crate::prediction::{check_request, Prediction, UserPredictor};
 use kernels::{sigmoid, softmax, tanh, tanh_all, Dense, AVX2, AVX512, PORTABLE};
 
 /// A convolution along the beam axis (kernel `(1, k)`), with the BatchNorm that follows it
 /// folded into its weights, as a dense layer over the flattened `[channel][tap]` patch.
 #[derive(Clone, Debug, PartialEq)]
-pub struct NativeConv {
+pub(crate) struct NativeConv {
     /// Patch `[in_channels * kernel]` to `[out_channels]`.
     pub dense: Dense,
     /// Input channels.
@@ -34,9 +37,9 @@ pub struct NativeConv {
     pub padding: usize,
 }
 
-/// The bump head of [`crate::bump`], frozen.
+/// The bump head, frozen.
 #[derive(Clone, Debug, PartialEq)]
-pub struct NativeBump {
+pub(crate) struct NativeBump {
     /// ODE state to displacement.
     pub shift: Dense,
     /// `exp(log_kappa)`.
@@ -49,7 +52,7 @@ pub struct NativeBump {
 
 /// The neural ODE part: `f(s) = outer(tanh(inner(s)))`, its solver and sub-steps.
 #[derive(Clone, Debug, PartialEq)]
-pub struct NativeOde {
+pub(crate) struct NativeOde {
     /// First layer of `f`.
     pub inner: Dense,
     /// Second layer of `f`.
@@ -60,34 +63,54 @@ pub struct NativeOde {
     pub sub_steps: usize,
 }
 
-/// A frozen predictor for one user at a time; see the module documentation.
+/// A trained model frozen into plain `f32` arrays, predicting for one user at a time on
+/// the CPU: the same function as the burn model in validation mode (BatchNorm running
+/// statistics folded into the convolutions, no dropout), without burn's per-op overhead
+/// and with vectorised dense layers (AVX-512 or AVX2 with FMA when the CPU has them).
+/// Its probabilities agree with burn's to about 1e-6. Build one with
+/// [`ToNative::native`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct NativeModel {
     /// Number of probed beams (input width and output classes).
-    pub num_beams: usize,
+    pub(crate) num_beams: usize,
     /// Per input channel `(scale, shift)` of the input BatchNorm, if any.
-    pub input_norm: Option<Vec<(f32, f32)>>,
+    pub(crate) input_norm: Option<Vec<(f32, f32)>>,
     /// Convolutions (BatchNorm folded), each followed by ReLU.
-    pub convs: Vec<NativeConv>,
+    pub(crate) convs: Vec<NativeConv>,
     /// Projection of the flattened last conv map `[width][channel]` (then ReLU);
     /// `None`: mean over the beam axis.
-    pub project: Option<Dense>,
+    pub(crate) project: Option<Dense>,
     /// Dense map from the last pilot's raw input `[channel][beam]` to the logits.
-    pub skip: Option<Dense>,
-    /// The bump head ([`crate::bump`]).
-    pub bump: Option<NativeBump>,
+    pub(crate) skip: Option<Dense>,
+    /// The bump head.
+    pub(crate) bump: Option<NativeBump>,
     /// `1 / tau0` of the anchor gate `1 - exp(-t / tau0)` on the learned logits.
-    pub anchor: Option<f32>,
+    pub(crate) anchor: Option<f32>,
     /// LSTM input projection `[features][4 hidden]` with the gate bias.
-    pub lstm_input: Dense,
+    pub(crate) lstm_input: Dense,
     /// LSTM recurrent projection `[hidden][4 hidden]` (zero bias).
-    pub lstm_recurrent: Dense,
+    pub(crate) lstm_recurrent: Dense,
     /// The ODE (ODE-LSTM), or `None` (one-step LSTM: one output held over the period).
-    pub ode: Option<NativeOde>,
+    pub(crate) ode: Option<NativeOde>,
     /// Output layer, hidden to beams.
-    pub head: Dense,
+    pub(crate) head: Dense,
     in_channels: usize,
     simd: Simd,
+}
+
+impl UserPredictor for NativeModel {
+    fn num_beams(&self) -> usize {
+        NativeModel::num_beams(self)
+    }
+
+    fn predict(
+        &self,
+        pilots: &[f32],
+        num_pilots: usize,
+        offsets: &[f32],
+    ) -> Result<Prediction, PredictError> {
+        NativeModel::predict(self, pilots, num_pilots, offsets)
+    }
 }
 
 /// Instruction set of the forward pass, chosen once from what the CPU reports.
@@ -147,7 +170,7 @@ impl NativeModel {
         pilots: &[f32],
         num_pilots: usize,
         offsets: &[f32],
-    ) -> Result<Prediction, String> {
+    ) -> Result<Prediction, PredictError> {
         check_request(
             self.num_beams,
             self.in_channels(),
@@ -157,7 +180,7 @@ impl NativeModel {
         )?;
         let probs = self.probabilities(pilots, num_pilots, offsets);
         if probs.iter().any(|p| !p.is_finite()) {
-            return Err("the model produced non-finite probabilities".into());
+            return Err(PredictError::NonFiniteOutput);
         }
         Ok(Prediction::from_probabilities(
             offsets,

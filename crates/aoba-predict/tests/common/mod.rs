@@ -2,8 +2,8 @@
 //! the pilots *and* on the query offset, so only a model that uses time can solve it.
 #![allow(dead_code)]
 
-use aoba_predict::batch::{BatchError, BatchSource, HostBatch, InMemorySource};
-use aoba_predict::rng::SeedRng;
+use aoba_predict::SeedRng;
+use aoba_predict::{BatchError, BatchSource, HostBatch, InMemorySource};
 
 pub const BEAMS: usize = 11;
 
@@ -139,4 +139,36 @@ pub fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
         .zip(b)
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f32::max)
+}
+
+/// A random batch: `b` samples of `p` pilots on `beams` beams (standard normal, real and
+/// imaginary part), `k` sorted offsets in `[0, 1)` per period, uniform labels.
+pub fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBatch {
+    random_batch_channels(2, beams, b, p, k, seed)
+}
+
+/// [`random_batch`] with `channels` input channels per beam.
+pub fn random_batch_channels(
+    channels: usize,
+    beams: usize,
+    b: usize,
+    p: usize,
+    k: usize,
+    seed: u64,
+) -> HostBatch {
+    let mut rng = SeedRng::new(seed);
+    let pilots = (0..b * channels * p * beams)
+        .map(|_| rng.normal() as f32)
+        .collect();
+    let mut offsets = Vec::with_capacity(b * p * k);
+    for _ in 0..b * p {
+        let mut t: Vec<f32> = (0..k).map(|_| rng.next_f32()).collect();
+        t.sort_by(f32::total_cmp);
+        offsets.extend(t);
+    }
+    let labels = (0..b * p * k)
+        .map(|_| rng.below(beams as u64) as i64)
+        .collect();
+    HostBatch::new(pilots, [b, channels, p, beams], offsets, labels, k)
+        .expect("random batch is consistent")
 }

@@ -1,31 +1,32 @@
 //! The interface shared by the ODE-LSTM and the one-step LSTM baseline, so that training,
 //! inference and model files are written once.
 
+use crate::error::ConfigError;
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::fmt::Debug;
 
-/// Configuration of a [`BeamPredictor`]: serialisable, comparable, and able to build it.
-pub trait PredictorConfig:
+/// Configuration of a [`BeamModel`]: serialisable, comparable, and able to build it.
+pub trait BeamModelConfig:
     Serialize + DeserializeOwned + Clone + PartialEq + Debug + Send + Sync + 'static
 {
     /// The model this configuration builds.
-    type Model: BeamPredictor<Config = Self>;
+    type Model: BeamModel<Config = Self>;
 
     /// Builds the model with backend-random initial weights (not reproducible by itself;
     /// see [`crate::init_seeded`]).
     fn init(&self, device: &Device) -> Self::Model;
 
     /// Checks the sizes; returns a description of the first problem found.
-    fn validate(&self) -> Result<(), String>;
+    fn validate(&self) -> Result<(), ConfigError>;
 }
 
 /// A beam predictor: pilots in, logits over the probed beams at every query instant out.
-pub trait BeamPredictor: Module + Clone + Debug + Send + 'static {
+pub trait BeamModel: Module + Clone + Debug + Send + 'static {
     /// Its configuration type.
-    type Config: PredictorConfig<Model = Self>;
+    type Config: BeamModelConfig<Model = Self>;
 
     /// Name of the model kind, written into model files (`"ode_lstm"`, `"lstm_baseline"`).
     const KIND: &'static str;
@@ -47,8 +48,4 @@ pub trait BeamPredictor: Module + Clone + Debug + Send + 'static {
     /// Logits `[batch, K, beams]` for the queries `[batch, K]` of the *last* period only
     /// (the prediction a live system makes after its latest pilot).
     fn forward_last_period(&self, pilots: Tensor<4>, offsets: Tensor<2>) -> Tensor<3>;
-
-    /// A frozen copy for fast single-user inference on the CPU (validation mode:
-    /// BatchNorm running statistics, no dropout); see [`crate::native`].
-    fn native(&self) -> Result<crate::native::NativeModel, String>;
 }

@@ -1,11 +1,13 @@
-//! The framing of a training checkpoint (`checkpoint.bin`): the magic
-//! `AOBACKP3`, length-prefixed parts (metadata, weights, optimizer state, best
-//! weights), then the CRC-32 of everything before it. A flipped byte is
-//! [`ModelFileError::Checksum`], a short or overlong file
-//! [`ModelFileError::Truncated`], both naming the file. What the parts mean is
-//! [`crate::train`]'s.
+//! The training checkpoint (`checkpoint.bin`): its framing — the magic `AOBACKP3`,
+//! length-prefixed parts (metadata, weights, optimizer state, best weights), then the
+//! CRC-32 of everything before it — and its metadata. A flipped byte is
+//! [`CheckpointError::Checksum`], a short or overlong file [`CheckpointError::Truncated`],
+//! both naming the file. The trainer ([`super::Trainer`]) fills and reads the parts.
 
-use crate::files::ModelFileError;
+use super::config::TrainConfig;
+use super::errors::CheckpointError;
+use super::state::TrainState;
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 /// Layout 3: layout 2 (four parts) and a CRC-32 trailer.
@@ -13,12 +15,23 @@ const MAGIC: &[u8; 8] = b"AOBACKP3";
 /// Older layouts, without a checksum; refused.
 const OLD_MAGICS: [&[u8; 8]; 2] = [b"AOBACKP1", b"AOBACKP2"];
 /// Number of parts of a checkpoint.
-pub(crate) const PARTS: usize = 4;
-/// What to do about a damaged checkpoint.
-const REMEDY: &str = "delete it to train afresh (or restore it from a copy)";
+pub(super) const PARTS: usize = 4;
+
+/// The first part of a checkpoint: what the run was and where it stands.
+#[derive(Serialize, Deserialize)]
+pub(super) struct CheckpointMeta {
+    pub(super) kind: String,
+    pub(super) model_config: serde_json::Value,
+    pub(super) train_config: TrainConfig,
+    pub(super) state: TrainState,
+    /// The caller's description of what else shaped the run (data, protocol, batch
+    /// size); a resumed run must give the same.
+    #[serde(default)]
+    pub(super) context: serde_json::Value,
+}
 
 /// The checkpoint file of `parts`.
-pub(crate) fn encode(parts: [&[u8]; PARTS]) -> Vec<u8> {
+pub(super) fn encode(parts: [&[u8]; PARTS]) -> Vec<u8> {
     let len: usize = parts.iter().map(|p| 8 + p.len()).sum();
     let mut out = Vec::with_capacity(MAGIC.len() + len + 4);
     out.extend_from_slice(MAGIC);
@@ -31,24 +44,31 @@ pub(crate) fn encode(parts: [&[u8]; PARTS]) -> Vec<u8> {
     out
 }
 
-fn bad(path: &Path, message: &str) -> ModelFileError {
-    ModelFileError::NotCheckpoint {
+fn bad(path: &Path, message: &str) -> CheckpointError {
+    CheckpointError::NotCheckpoint {
         path: path.to_path_buf(),
         reason: message.to_string(),
     }
 }
 
-fn truncated(path: &Path, expected: u64, found: usize) -> ModelFileError {
-    ModelFileError::Truncated {
+fn truncated(path: &Path, expected: u64, found: usize) -> CheckpointError {
+    CheckpointError::Truncated {
         path: path.to_path_buf(),
         expected,
         found: found as u64,
-        remedy: REMEDY,
     }
 }
 
+/// Reads the checkpoint file at `path` whole.
+pub(super) fn read(path: &Path) -> Result<Vec<u8>, CheckpointError> {
+    std::fs::read(path).map_err(|cause| CheckpointError::Io {
+        path: path.to_path_buf(),
+        cause,
+    })
+}
+
 /// The parts of the checkpoint `bytes` read from `path`, checked whole.
-pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Vec<Vec<u8>>, ModelFileError> {
+pub(super) fn decode(path: &Path, bytes: &[u8]) -> Result<Vec<Vec<u8>>, CheckpointError> {
     match bytes.get(..MAGIC.len()) {
         Some(m) if m == MAGIC => {}
         Some(m) if OLD_MAGICS.iter().any(|o| m == *o) => {
@@ -85,14 +105,19 @@ pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Vec<Vec<u8>>, ModelFil
     let stored = u32::from_le_bytes(bytes[pos..].try_into().expect("4 bytes"));
     let found = crc32fast::hash(&bytes[..pos]);
     if stored != found {
-        return Err(ModelFileError::Checksum {
+        return Err(CheckpointError::Checksum {
             path: path.to_path_buf(),
             stored,
             found,
-            remedy: REMEDY,
         });
     }
     Ok(parts)
+}
+
+/// Reads the checkpoint at `path` and checks its framing and checksum, without
+/// building a model: a cheap test of a file before a run spends time on data.
+pub fn check_checkpoint_file(path: &Path) -> Result<(), CheckpointError> {
+    decode(path, &read(path)?).map(|_| ())
 }
 
 #[cfg(test)]
@@ -117,7 +142,12 @@ mod tests {
             f[i] ^= 0x10;
             let err = decode(path, &f).unwrap_err();
             assert!(
-                !matches!(err, ModelFileError::Json { .. }),
+                matches!(
+                    err,
+                    CheckpointError::NotCheckpoint { .. }
+                        | CheckpointError::Truncated { .. }
+                        | CheckpointError::Checksum { .. }
+                ),
                 "flip at {i}: {err}"
             );
             assert!(err.to_string().contains("checkpoint.bin"), "{err}");
@@ -125,7 +155,7 @@ mod tests {
         for n in 0..file.len() {
             let err = decode(path, &file[..n]).unwrap_err();
             assert!(
-                matches!(err, ModelFileError::Truncated { .. }),
+                matches!(err, CheckpointError::Truncated { .. }),
                 "cut at {n}: {err}"
             );
         }

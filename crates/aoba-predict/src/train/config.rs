@@ -1,0 +1,74 @@
+//! Training hyper-parameters: Adam's settings, the schedule, gradient clipping, the seed
+//! and early stopping.
+
+use super::schedule::{EarlyStopConfig, PlateauConfig};
+use burn::grad_clipping::GradientClipping;
+use burn::optim::{AdamConfig, ModuleOptimizer};
+use serde::{Deserialize, Serialize};
+
+/// Gradient clipping, applied by burn to each parameter tensor separately.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum GradClip {
+    /// No clipping.
+    None,
+    /// Clamp every gradient component to `[-v, v]`.
+    Value(f32),
+    /// Rescale each parameter tensor's gradient to L2 norm at most `v` (per tensor, not global).
+    PerTensorNorm(f32),
+}
+
+/// Training hyper-parameters (defaults: the authors' values).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrainConfig {
+    /// Total number of epochs of the run (a resumed run continues up to this).
+    pub epochs: usize,
+    /// Initial learning rate (3e-5).
+    pub lr: f64,
+    /// Adam beta 1 (0.9).
+    pub beta1: f32,
+    /// Adam beta 2 (0.999).
+    pub beta2: f32,
+    /// Adam epsilon (1e-8, PyTorch's default).
+    pub adam_epsilon: f32,
+    /// Learning-rate schedule.
+    pub plateau: PlateauConfig,
+    /// Gradient clipping (default: per-tensor L2 norm 1.0).
+    pub grad_clip: GradClip,
+    /// Seed of every random draw of the run.
+    pub seed: u64,
+    /// Early stopping (default: none, the authors ran a fixed number of epochs).
+    #[serde(default)]
+    pub early_stop: Option<EarlyStopConfig>,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            epochs: 60,
+            lr: 3e-5,
+            beta1: 0.9,
+            beta2: 0.999,
+            adam_epsilon: 1e-8,
+            plateau: PlateauConfig::default(),
+            grad_clip: GradClip::PerTensorNorm(1.0),
+            seed: 0,
+            early_stop: None,
+        }
+    }
+}
+
+impl TrainConfig {
+    /// Adam with these settings and the gradient clipping.
+    pub(super) fn optimizer(&self) -> ModuleOptimizer {
+        let optim = AdamConfig::new()
+            .with_beta_1(self.beta1)
+            .with_beta_2(self.beta2)
+            .with_epsilon(self.adam_epsilon)
+            .init();
+        match self.grad_clip {
+            GradClip::None => optim,
+            GradClip::Value(v) => optim.with_grad_clipping(GradientClipping::Value(v)),
+            GradClip::PerTensorNorm(v) => optim.with_grad_clipping(GradientClipping::Norm(v)),
+        }
+    }
+}

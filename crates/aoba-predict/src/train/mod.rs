@@ -1,0 +1,56 @@
+//! Training loop core: Adam, learning-rate halving on a validation plateau, per-tensor
+//! gradient clipping, per-epoch validation, non-finite-loss detection and atomic
+//! checkpoints that let an interrupted run resume and reproduce the uninterrupted one.
+//!
+//! The pieces live apart: the hyper-parameters (`config`), the schedule and early
+//! stopping (`schedule`), what a run reports (`observe`), one pass of a source (`pass`),
+//! the run state (`state`), the checkpoint file (`checkpoint`), the errors (`errors`) and the trainer that ties
+//! them together (`trainer`).
+//!
+//! # Reproducibility
+//! Every random draw is seeded from [`TrainConfig::seed`]: the initial weights
+//! ([`init_seeded`]), dropout (the backend RNG is re-seeded before each batch's forward pass
+//! from `(seed, epoch, batch)`, see [`with_backend_seed`](crate::with_backend_seed)), and shuffling (the caller's
+//! [`BatchSource`](crate::BatchSource) draws from the run's [`SeedRng`](crate::SeedRng),
+//! stored in [`TrainState`]). With the same seed, data and configuration, two runs give
+//! the same loss curve bit for bit (on the same machine and backend).
+//!
+//! # Checkpoints
+//! After every epoch the trainer writes one file (temporary file + rename, so a kill never
+//! leaves a torn checkpoint) holding the weights, the Adam state, the epoch counter, the
+//! scheduler state, the RNG state and the history. A run killed mid-epoch loses only that
+//! epoch: [`Trainer::resume_or_new`] reloads the file and continues from the next epoch.
+//!
+//! # Early stopping
+//! With [`TrainConfig::early_stop`] set, the run ends once the validation loss (the
+//! training loss without a validation source) has not improved for `patience` epochs;
+//! with `restore_best`, the model it returns is the one of the best epoch. The best
+//! weights are part of the checkpoint, so a resumed run stops and restores identically.
+//!
+//! # Progress
+//! [`Trainer::fit`] reports every training batch (running loss and accuracy, batches done
+//! and, when the source knows it, batches per pass) and every epoch to a
+//! [`TrainObserver`], e.g. a progress bar.
+//!
+//! # Gradient clipping
+//! burn clips each parameter tensor's gradient on its own ([`GradClip::PerTensorNorm`]
+//! rescales a tensor whose L2 norm exceeds the threshold; [`GradClip::Value`] clamps every
+//! component); there is no global-norm clipping. The authors used none.
+
+mod checkpoint;
+mod config;
+mod errors;
+mod observe;
+mod pass;
+mod schedule;
+mod state;
+mod trainer;
+
+pub use checkpoint::check_checkpoint_file;
+pub use config::{GradClip, TrainConfig};
+pub use errors::{CheckpointError, TrainError};
+pub use observe::{BatchProgress, EpochStats, EvalStats, OnEpoch, TrainObserver};
+pub use pass::evaluate;
+pub use schedule::{EarlyStopConfig, EarlyStopState, PlateauConfig, PlateauState};
+pub use state::TrainState;
+pub use trainer::{init_seeded, Trainer};

@@ -1,0 +1,88 @@
+//! One pass of a batch source: the checked next batch, the running loss and accuracy
+//! ([`Tally`]) and the evaluation pass ([`evaluate`]).
+
+use super::errors::TrainError;
+use super::observe::EvalStats;
+use crate::batch::{BatchSource, HostBatch};
+use crate::beam_model::BeamModel;
+use crate::loss::{query_cross_entropy, top1_counts};
+use crate::rng::SeedRng;
+use burn::tensor::Device;
+
+/// The next batch of a pass, checked; `None` at the end of the pass.
+pub(super) fn next_checked(
+    source: &mut (dyn BatchSource + '_),
+    epoch: usize,
+    batch: usize,
+) -> Result<Option<HostBatch>, TrainError> {
+    let next = source.next_batch().map_err(|cause| TrainError::Source {
+        epoch,
+        batch,
+        cause,
+    })?;
+    if let Some(b) = &next {
+        b.validate().map_err(|problem| TrainError::BadBatch {
+            epoch,
+            batch,
+            problem,
+        })?;
+    }
+    Ok(next)
+}
+
+/// Running loss and accuracy of a pass.
+#[derive(Default)]
+pub(super) struct Tally {
+    loss_sum: f64,
+    correct: usize,
+    total: usize,
+    samples: usize,
+}
+
+impl Tally {
+    pub(super) fn add(&mut self, loss: f64, samples: usize, (correct, total): (usize, usize)) {
+        self.loss_sum += loss * samples as f64;
+        self.correct += correct;
+        self.total += total;
+        self.samples += samples;
+    }
+
+    pub(super) fn stats(&self) -> EvalStats {
+        EvalStats {
+            loss: self.loss_sum / self.samples.max(1) as f64,
+            accuracy: self.correct as f64 / self.total.max(1) as f64,
+            samples: self.samples,
+        }
+    }
+
+    pub(super) fn finish(&self, epoch: usize) -> Result<EvalStats, TrainError> {
+        if self.samples == 0 {
+            return Err(TrainError::EmptySource { epoch });
+        }
+        Ok(self.stats())
+    }
+}
+
+/// Evaluates `model` (put in validation mode: dropout off, BatchNorm running statistics)
+/// over one pass of `source`. `rng` is handed to the source's `start_epoch`.
+pub fn evaluate<M: BeamModel>(
+    model: &M,
+    source: &mut dyn BatchSource,
+    device: &Device,
+    epoch: usize,
+    rng: &mut SeedRng,
+) -> Result<EvalStats, TrainError> {
+    let model = model.valid();
+    let device = device.clone().without_autodiff();
+    source.start_epoch(epoch, rng);
+    let mut tally = Tally::default();
+    let mut batch_idx = 0;
+    while let Some(batch) = next_checked(source, epoch, batch_idx)? {
+        let (x, o, y) = batch.to_tensors(&device);
+        let logits = model.forward_queries(x, o);
+        let loss: f64 = query_cross_entropy(logits.clone(), y.clone()).into_scalar::<f32>() as f64;
+        tally.add(loss, batch.batch_size(), top1_counts(logits, y));
+        batch_idx += 1;
+    }
+    tally.finish(epoch)
+}
