@@ -53,7 +53,7 @@ pub use ode::{
 pub use batch::{BatchError, BatchSource, HostBatch, InMemorySource};
 pub use labels::{candidate_label, candidate_to_global, label_is_exact, period_labels};
 pub use loss::query_cross_entropy;
-pub use rng::{with_backend_seed, SeedRng};
+pub use rng::{with_backend_seed, SeedRng, BACKEND_RNG_LOCK};
 
 // Training.
 pub use train::{

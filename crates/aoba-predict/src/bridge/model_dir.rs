@@ -5,10 +5,10 @@
 //! and fails with a clear message when one is missing.
 
 use super::error::TrainModelError;
+use super::online::ProtocolPredictor;
 use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
 use super::training::{train_on_sets, TrainedModel};
 use super::view::PilotView;
-use super::ProtocolPredictor;
 use crate::beam_model::BeamModel;
 use crate::error::NativeError;
 use crate::files::{config_diff, load_model_any, read_model_kind, write_atomic, ModelFileError};
