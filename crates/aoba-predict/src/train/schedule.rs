@@ -120,3 +120,26 @@ impl EarlyStopState {
         improved
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plateau_and_early_stopping_count_the_same_improvements() {
+        // 1.0, then a drop of 1e-5 (under the 1e-4 threshold), then a real drop.
+        let metrics = [1.0, 1.0 - 1e-5, 0.5];
+        let mut plateau = PlateauState::default();
+        let cfg = PlateauConfig::default();
+        let mut early = EarlyStopState::default();
+        let early_cfg = EarlyStopConfig::new(5);
+        for (epoch, &m) in metrics.iter().enumerate() {
+            let improved = early.step(&early_cfg, epoch, m);
+            plateau.step(&cfg, m, 1e-3);
+            assert_eq!(improved, epoch != 1, "epoch {epoch}");
+            assert_eq!(plateau.best, early.best, "epoch {epoch}");
+            assert_eq!(plateau.num_bad_epochs, early.bad_epochs, "epoch {epoch}");
+        }
+        assert_eq!(early.best_epoch, Some(2));
+    }
+}
