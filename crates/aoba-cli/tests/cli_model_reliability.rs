@@ -7,7 +7,7 @@
 mod common;
 
 use aoba_dataset::npz::{read_npz, write_npz};
-use aoba_predict::files::FileSum;
+use aoba_predict::FileSum;
 use common::{aoba, fail, s, scratch, test_set};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;

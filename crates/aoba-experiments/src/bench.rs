@@ -6,6 +6,7 @@ use anyhow::{bail, Result};
 use aoba_channel::scene::UserGrid;
 use aoba_channel::{PathSource, Scene, TraceConfig, Tracer, Vec3};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
+use aoba_predict::bench::median;
 use rand::{Rng, SeedableRng};
 use rayon::prelude::*;
 use std::sync::Arc;
@@ -26,11 +27,6 @@ pub struct TraceBench {
     pub single_s: f64,
     /// Median of the warm multi-threaded passes.
     pub multi_s: f64,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 /// Time tracing `n` random positions (rows 100..900 of the user grid of

@@ -193,8 +193,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let device = aoba_predict::cpu_device();
             for m in Preset::models(model) {
                 for &e in &engines {
-                    let l =
-                        infer_latency(m, e, instants, runs, &device).map_err(anyhow::Error::msg)?;
+                    let l = infer_latency(m, e, instants, runs, &device)?;
                     let tag = match e {
                         Engine::Burn => "infer",
                         Engine::Native => "infer-native",
