@@ -6,6 +6,9 @@ pub enum DatasetError {
     /// From the channel layer (scene, tracer, positions).
     #[error(transparent)]
     Channel(#[from] aoba_channel::ChannelError),
+    /// A file that could not be written atomically (the path at fault and the cause).
+    #[error(transparent)]
+    Write(#[from] aoba_channel::outdir::WriteError),
     /// An invalid setting.
     #[error("invalid {field} = {value}: {reason}")]
     Config {

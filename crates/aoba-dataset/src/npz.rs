@@ -1,5 +1,5 @@
 //! Data sets as `.npz` files numpy reads (`np.load`), written atomically
-//! (temporary file + rename). Layout (N trajectories, P periods, I instants
+//! (synced temporary file + rename, [`write_atomic_with`]). Layout (N trajectories, P periods, I instants
 //! per period = pilot + queries, Q beams):
 //!
 //! | array | shape | dtype |
@@ -20,13 +20,14 @@ use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::DatasetSpec;
 use aoba_channel::npz::NpzFile;
+use aoba_channel::outdir::write_atomic_with;
 use ndarray::{ArrayD, IxDyn};
 use ndarray_npy::{NpzWriter, ReadableElement, WritableElement};
 use std::fs::File;
 use std::path::Path;
 
 fn add<T: WritableElement>(
-    w: &mut NpzWriter<File>,
+    w: &mut NpzWriter<&mut File>,
     path: &Path,
     name: &str,
     shape: &[usize],
@@ -45,31 +46,17 @@ fn gather<T: Clone>(d: &Dataset, f: impl Fn(&TrajectorySample) -> &[T]) -> Vec<T
         .collect()
 }
 
-/// Write `d` to `path` (compressed with deflate when `compress`), through
-/// a temporary sibling that is renamed on success and removed on failure.
+/// Write `d` to `path` (compressed with deflate when `compress`) atomically
+/// ([`write_atomic_with`]: a synced temporary sibling renamed on success and
+/// removed on failure, the folder synced).
 pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|x| !x.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(|e| DatasetError::file(dir, e))?;
-    let tmp = aoba_channel::outdir::temp_path(path);
-    let result = write_members(d, &tmp, compress).and_then(|()| {
-        std::fs::rename(&tmp, path)
-            .map_err(|e| DatasetError::file(path, format!("renaming {}: {e}", tmp.display())))
-    });
-    if result.is_err() {
-        // Never leave a partial temporary file behind.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    write_atomic_with(path, |file| write_members(d, file, path, compress))
 }
 
-/// Write every array of `d` to the temporary file `tmp`, synced.
-fn write_members(d: &Dataset, tmp: &Path, compress: bool) -> Result<()> {
+/// Write every array of `d` to `file` (the temporary file of `path`).
+fn write_members(d: &Dataset, file: &mut File, path: &Path, compress: bool) -> Result<()> {
     let n = d.samples.len();
     let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
-    let file = File::create(tmp).map_err(|e| DatasetError::file(tmp, e))?;
     let mut w = if compress {
         NpzWriter::new_compressed(file)
     } else {
@@ -80,65 +67,65 @@ fn write_members(d: &Dataset, tmp: &Path, compress: bool) -> Result<()> {
         .iter()
         .flat_map(|s| s.positions.iter().flat_map(|x| x.iter().copied()))
         .collect();
-    add(&mut w, tmp, "positions", &[n, p, i, 3], pos)?;
+    add(&mut w, path, "positions", &[n, p, i, 3], pos)?;
     add(
         &mut w,
-        tmp,
+        path,
         "times_s",
         &[n, p, i],
         gather(d, |s| &s.times_s),
     )?;
-    add(&mut w, tmp, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
+    add(&mut w, path, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
     let best: Vec<i64> = gather(d, |s| &s.best_beam)
         .into_iter()
         .map(i64::from)
         .collect();
-    add(&mut w, tmp, "best_beam", &[n, p, i], best)?;
+    add(&mut w, path, "best_beam", &[n, p, i], best)?;
     add(
         &mut w,
-        tmp,
+        path,
         "beam_gains",
         &[n, p, i, q],
         gather(d, |s| &s.beam_gains),
     )?;
     add(
         &mut w,
-        tmp,
+        path,
         "num_paths",
         &[n, p, i],
         gather(d, |s| &s.num_paths),
     )?;
-    add(&mut w, tmp, "los", &[n, p, i], gather(d, |s| &s.los))?;
+    add(&mut w, path, "los", &[n, p, i], gather(d, |s| &s.los))?;
     add(
         &mut w,
-        tmp,
+        path,
         "pilots_re",
         &[n, p, q],
         gather(d, |s| &s.pilots_re),
     )?;
     add(
         &mut w,
-        tmp,
+        path,
         "pilots_im",
         &[n, p, q],
         gather(d, |s| &s.pilots_im),
     )?;
     add(
         &mut w,
-        tmp,
+        path,
         "noise_variance",
         &[n, p],
         gather(d, |s| &s.noise_variance),
     )?;
     let per = |f: fn(&TrajectorySample) -> f64| d.samples.iter().map(f).collect::<Vec<f64>>();
-    add(&mut w, tmp, "speed_mps", &[n], per(|s| s.speed_mps))?;
-    add(&mut w, tmp, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
-    add(&mut w, tmp, "heading_rad", &[n], per(|s| s.heading_rad))?;
+    add(&mut w, path, "speed_mps", &[n], per(|s| s.speed_mps))?;
+    add(&mut w, path, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
+    add(&mut w, path, "heading_rad", &[n], per(|s| s.heading_rad))?;
     let meta = serde_json::json!({ "spec": d.spec, "source": d.source, "format": 1 });
     let bytes = serde_json::to_vec(&meta).expect("spec serialises");
-    add(&mut w, tmp, "spec_json", &[bytes.len()], bytes)?;
-    let f = w.finish().map_err(|e| DatasetError::file(tmp, e))?;
-    f.sync_all().map_err(|e| DatasetError::file(tmp, e))
+    add(&mut w, path, "spec_json", &[bytes.len()], bytes)?;
+    w.finish().map_err(|e| DatasetError::file(path, e))?;
+    Ok(())
 }
 
 fn read<T: ReadableElement>(
