@@ -6,219 +6,29 @@
 //! power received on the data beam); the authors' genie choices (candidate
 //! centre and direction from true labels, switching on the true gain) are a
 //! labelled ablation that needs a [`Genie`].
+//!
+//! [`BeamAligner::run`] goes through the steps of each period; the candidate
+//! window of a tracking stage (`choice`), the direction it leans towards
+//! (`direction`) and what the switching rule learns of a period (`gain`) have
+//! their own files.
 
-use crate::candidates::{candidate_set, CandidateStrategy, Direction};
+mod choice;
+mod config;
+mod direction;
+mod error;
+mod gain;
+mod record;
+
+pub use config::{AlignerConfig, CentreRule};
+pub use error::AlignError;
+pub use record::{PeriodRecord, RunRecord};
+
 use crate::predictor::{BeamPredictor, PredictionContext};
 use crate::ranking::{Ranking, TOP_K};
-use crate::rsrp::PilotReport;
 use crate::stage::{Environment, Genie, Mode, Stage};
-use crate::switching::{GainSource, PeriodObservation, Switcher, SwitchingRule};
-use serde::{Deserialize, Serialize};
-
-/// Where the candidate centre comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CentreRule {
-    /// The strongest measured beam of the last stage.
-    MeasuredStrongest,
-    /// The beam predicted for the last instant of the previous period.
-    LastPredicted,
-}
-
-/// Settings of the aligner.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct AlignerConfig {
-    /// Candidate strategy in tracking mode.
-    pub strategy: CandidateStrategy,
-    /// Candidate beams S.
-    pub tracking_beams: usize,
-    /// Mode switching rule.
-    pub switching: SwitchingRule,
-    /// Candidate centre.
-    pub centre: CentreRule,
-    /// Ablation: centre and direction from the true best beams (the authors' code).
-    pub genie_candidates: bool,
-    /// What the base station receives per probed beam: the complex pilot (default)
-    /// or a quantised RSRP report.
-    #[serde(default)]
-    pub report: PilotReport,
-}
-
-impl Default for AlignerConfig {
-    fn default() -> Self {
-        Self {
-            strategy: CandidateStrategy::Uneven { j0: 2 },
-            tracking_beams: 11,
-            switching: SwitchingRule::Periodic { every: 4 },
-            centre: CentreRule::MeasuredStrongest,
-            genie_candidates: false,
-            report: PilotReport::Complex,
-        }
-    }
-}
-
-impl AlignerConfig {
-    /// Checks every setting: `tracking_beams` >= 1, `strategy`'s J0 in
-    /// `1..tracking_beams`, a periodic rule's `every` >= 1, a triggered rule's
-    /// `drop_db` finite and >= 0. The error names the field, value and range.
-    pub fn validate(&self) -> Result<(), AlignError> {
-        let bad = |field: &str, value: String, allowed: String| {
-            Err(AlignError::InvalidConfig {
-                field: field.into(),
-                value,
-                allowed,
-            })
-        };
-        if self.tracking_beams == 0 {
-            return bad("tracking_beams", "0".into(), ">= 1".into());
-        }
-        if let CandidateStrategy::Uneven { j0 } = self.strategy {
-            if j0 == 0 || j0 >= self.tracking_beams {
-                return bad(
-                    "strategy.j0",
-                    j0.to_string(),
-                    format!("1..={} (below tracking_beams)", self.tracking_beams - 1),
-                );
-            }
-        }
-        if let PilotReport::Rsrp {
-            tx_power_dbm,
-            resource_elements,
-        } = self.report
-        {
-            if !(tx_power_dbm.is_finite() && (-200.0..=200.0).contains(&tx_power_dbm)) {
-                return bad(
-                    "report.tx_power_dbm",
-                    tx_power_dbm.to_string(),
-                    "finite, -200..=200 dBm".into(),
-                );
-            }
-            if !(resource_elements.is_finite() && (1.0..=1e9).contains(&resource_elements)) {
-                return bad(
-                    "report.resource_elements",
-                    resource_elements.to_string(),
-                    "1..=1e9".into(),
-                );
-            }
-        }
-        match self.switching {
-            SwitchingRule::Periodic { every: 0 } => bad(
-                "switching.every",
-                "0".into(),
-                ">= 1 (1: a scan every period)".into(),
-            ),
-            SwitchingRule::Triggered { drop_db, .. }
-                if !(drop_db.is_finite() && drop_db >= 0.0) =>
-            {
-                bad(
-                    "switching.drop_db",
-                    drop_db.to_string(),
-                    "finite, >= 0 dB".into(),
-                )
-            }
-            _ => Ok(()),
-        }
-    }
-
-    /// True when running this configuration reads ground truth.
-    pub fn needs_genie(&self) -> bool {
-        self.genie_candidates
-            || matches!(
-                self.switching,
-                SwitchingRule::Adaptive {
-                    gain: GainSource::Genie
-                }
-            )
-    }
-}
-
-/// What happened in one period.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PeriodRecord {
-    /// Mode of its alignment stage.
-    pub mode: Mode,
-    /// Probed beams.
-    pub probed: Vec<usize>,
-    /// Query instants (fractions of T).
-    pub taus: Vec<f64>,
-    /// Beam used at each query instant.
-    pub beams: Vec<usize>,
-    /// The predictor's top [`TOP_K`] beams at each query instant, best first (the
-    /// first is `beams[k]`).
-    pub ranked: Vec<Vec<usize>>,
-    /// The gain fed to the switching rule at the end of the period.
-    pub switching_gain: f64,
-}
-
-/// A whole trajectory.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct RunRecord {
-    /// Codebook size Q.
-    pub codebook_beams: usize,
-    /// Whether ground truth was read (genie ablation or oracle).
-    pub used_genie: bool,
-    /// Periods in order.
-    pub periods: Vec<PeriodRecord>,
-}
-
-impl RunRecord {
-    /// Training overhead: beams probed over `Q x periods` (full scan every T = 1).
-    pub fn overhead(&self) -> f64 {
-        let probed: usize = self.periods.iter().map(|p| p.probed.len()).sum();
-        probed as f64 / (self.codebook_beams * self.periods.len()).max(1) as f64
-    }
-    /// Overhead without the first stage (the initial acquisition scan that
-    /// every run needs): `S / Q` for a run that only tracks.
-    pub fn overhead_after_acquisition(&self) -> f64 {
-        let probed: usize = self.periods.iter().skip(1).map(|p| p.probed.len()).sum();
-        probed as f64 / (self.codebook_beams * self.periods.len().saturating_sub(1)).max(1) as f64
-    }
-    /// Number of scan stages.
-    pub fn scans(&self) -> usize {
-        self.periods.iter().filter(|p| p.mode == Mode::Scan).count()
-    }
-}
-
-/// Errors of a run.
-#[derive(Debug, thiserror::Error)]
-pub enum AlignError {
-    /// The configuration or predictor reads ground truth but no genie was given.
-    #[error("{0} reads ground truth (a genie ablation): pass a genie to run it")]
-    GenieRequired(String),
-    /// The predictor returned the wrong number of beams or a beam outside the codebook.
-    #[error("predictor `{name}` returned {got} beams for {want} instants (or a beam >= {q})")]
-    BadPrediction {
-        /// Predictor name.
-        name: String,
-        /// Beams returned.
-        got: usize,
-        /// Instants asked.
-        want: usize,
-        /// Codebook size.
-        q: usize,
-    },
-    /// The predictor could not predict (see [`BeamPredictor::failure`]).
-    #[error("predictor `{name}` failed at period {period}: {message}")]
-    PredictorFailed {
-        /// Predictor name.
-        name: String,
-        /// Period (0-based).
-        period: usize,
-        /// What went wrong.
-        message: String,
-    },
-    /// A setting of the aligner is out of its range.
-    #[error("aligner setting `{field}` = {value}: allowed {allowed}")]
-    InvalidConfig {
-        /// The setting, e.g. `switching.every`.
-        field: String,
-        /// Its value.
-        value: String,
-        /// The allowed values.
-        allowed: String,
-    },
-}
+use crate::switching::{Switcher, SwitchingRule};
+use direction::DirectionTracker;
+use gain::{observation, switching_gain, LastInstant};
 
 /// Runs trajectories through the protocol with one predictor.
 pub struct BeamAligner<'a> {
@@ -253,45 +63,25 @@ impl<'a> BeamAligner<'a> {
         let genie = if needs { genie } else { None };
         self.predictor.reset();
         let q = env.beams();
-        let s = cfg.tracking_beams.min(q);
         let mut switcher = Switcher::new();
         let mut stages: Vec<Stage> = Vec::new();
         let mut periods = Vec::new();
-        let mut direction = Direction::Unknown;
+        let mut direction = DirectionTracker::default();
         for n in 0..env.periods() {
+            // 1. The mode of the stage and the beams it probes.
             let mode = switcher.decide(&cfg.switching, n);
             let probed: Vec<usize> = match mode {
                 Mode::Scan => (0..q).collect(),
-                Mode::Track => {
-                    let (centre, dir) = match genie.filter(|_| cfg.genie_candidates) {
-                        Some(g) => {
-                            let c = g.best_beam(n - 1, None);
-                            let prev = if n >= 2 { g.best_beam(n - 2, None) } else { c };
-                            let d = Direction::of_change(prev, c);
-                            (
-                                c,
-                                if d == Direction::Unknown {
-                                    direction
-                                } else {
-                                    d
-                                },
-                            )
-                        }
-                        None => {
-                            let last = stages.last().expect("stage 0 is a scan");
-                            let c = match cfg.centre {
-                                CentreRule::MeasuredStrongest => last.strongest_beam(),
-                                CentreRule::LastPredicted => *periods
-                                    .last()
-                                    .and_then(|p: &PeriodRecord| p.beams.last())
-                                    .unwrap_or(&last.strongest_beam()),
-                            };
-                            (c, direction)
-                        }
-                    };
-                    candidate_set(cfg.strategy, centre, dir, s, q)
-                }
+                Mode::Track => cfg.tracking_candidates(
+                    n,
+                    genie.filter(|_| cfg.genie_candidates),
+                    &stages,
+                    &periods,
+                    direction,
+                    q,
+                ),
             };
+            // 2. The pilots of the stage.
             let pilots = cfg.report.apply(env.pilots(n, &probed));
             let stage = Stage {
                 period: n,
@@ -303,83 +93,35 @@ impl<'a> BeamAligner<'a> {
             // Reference of the measured gain: the strongest pilot of this stage
             // (the best beam when tracking keeps it inside the candidate set).
             let stage_power = stage.strongest_power();
-            // Direction of motion from measured beams (and, failing that, the predictions).
+            // 3. The direction of motion from measured beams...
             if let Some(prev) = stages.last() {
-                let d = Direction::of_change(prev.strongest_beam(), stage.strongest_beam());
-                if d != Direction::Unknown {
-                    direction = d;
-                }
+                direction.measured(prev.strongest_beam(), stage.strongest_beam());
             }
             stages.push(stage);
+            // 4. The predictor's beams for the query instants.
             let taus = env.query_taus(n);
-            let rankings = self.predictor.rank(
-                &PredictionContext {
-                    stages: &stages,
-                    taus: &taus,
-                    beams: q,
-                },
-                genie.filter(|_| self.predictor.needs_genie()),
-            );
-            if let Some(message) = self.predictor.failure() {
-                return Err(AlignError::PredictorFailed {
-                    name: self.predictor.name(),
-                    period: n,
-                    message,
-                });
-            }
-            let beams: Vec<usize> = rankings.iter().filter_map(Ranking::best).collect();
-            if beams.len() != taus.len()
-                || rankings.len() != taus.len()
-                || rankings.iter().any(|r| r.beams().iter().any(|&b| b >= q))
-            {
-                return Err(AlignError::BadPrediction {
-                    name: self.predictor.name(),
-                    got: beams.len(),
-                    want: taus.len(),
-                    q,
-                });
-            }
-            let ranked: Vec<Vec<usize>> = rankings.iter().map(|r| r.top(TOP_K).to_vec()).collect();
+            let predictor_genie = genie.filter(|_| self.predictor.needs_genie());
+            let (beams, ranked) =
+                predict_period(self.predictor, &stages, &taus, q, predictor_genie, n)?;
+            // ...and, failing that, from the predictions.
             if let (Some(first), Some(last)) = (beams.first(), beams.last()) {
-                let d = Direction::of_change(*first, *last);
-                if d != Direction::Unknown && direction == Direction::Unknown {
-                    direction = d;
-                }
+                direction.predicted(*first, *last);
             }
-            // Gain at the last instant, for the adaptive rule.
-            let k = taus.len().saturating_sub(1);
-            let switching_gain = match (&cfg.switching, genie) {
-                (
-                    SwitchingRule::Adaptive {
-                        gain: GainSource::Genie,
-                    },
-                    Some(g),
-                ) => g.normalized_gain(n, k, beams[k]),
-                (
-                    SwitchingRule::Adaptive {
-                        gain: GainSource::Measured,
-                    },
-                    _,
-                ) => {
-                    let p = env.data_power(n, k, beams[k]);
-                    p / stage_power.max(1e-300)
-                }
-                _ => f64::NAN,
+            // 5. What the switching rule learns at the last instant.
+            let at = LastInstant {
+                n,
+                beams: &beams,
+                stage_power,
             };
+            let switching_gain = switching_gain(&cfg.switching, genie, env, at);
             switcher.record(switching_gain);
+            let stage = stages.last().expect("pushed");
             if let SwitchingRule::Triggered { .. } = cfg.switching {
-                let st = stages.last().expect("pushed");
-                let i = st.strongest_index();
-                let p = env.data_power(n, k, beams[k]);
-                switcher.observe(PeriodObservation {
-                    mode,
-                    power_ratio: p / stage_power.max(1e-300),
-                    on_edge: i == 0 || i + 1 == st.probed.len(),
-                });
+                switcher.observe(observation(mode, stage, env, at));
             }
             periods.push(PeriodRecord {
                 mode,
-                probed: stages.last().expect("pushed").probed.clone(),
+                probed: stage.probed.clone(),
                 taus,
                 beams,
                 ranked,
@@ -392,4 +134,46 @@ impl<'a> BeamAligner<'a> {
             periods,
         })
     }
+}
+
+/// The predictor's beam at each of `taus` after `stages` (period `n`) and its
+/// top [`TOP_K`] beams, checked: a failed predictor, a missing instant or a
+/// beam outside the `q` of the codebook is an error.
+fn predict_period(
+    predictor: &mut dyn BeamPredictor,
+    stages: &[Stage],
+    taus: &[f64],
+    q: usize,
+    genie: Option<&dyn Genie>,
+    n: usize,
+) -> Result<(Vec<usize>, Vec<Vec<usize>>), AlignError> {
+    let rankings = predictor.rank(
+        &PredictionContext {
+            stages,
+            taus,
+            beams: q,
+        },
+        genie,
+    );
+    if let Some(message) = predictor.failure() {
+        return Err(AlignError::PredictorFailed {
+            name: predictor.name(),
+            period: n,
+            message,
+        });
+    }
+    let beams: Vec<usize> = rankings.iter().filter_map(Ranking::best).collect();
+    if beams.len() != taus.len()
+        || rankings.len() != taus.len()
+        || rankings.iter().any(|r| r.beams().iter().any(|&b| b >= q))
+    {
+        return Err(AlignError::BadPrediction {
+            name: predictor.name(),
+            got: beams.len(),
+            want: taus.len(),
+            q,
+        });
+    }
+    let ranked = rankings.iter().map(|r| r.top(TOP_K).to_vec()).collect();
+    Ok((beams, ranked))
 }
