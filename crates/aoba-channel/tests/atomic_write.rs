@@ -118,7 +118,11 @@ fn writers_return_their_value_and_leave_only_the_target() {
 fn a_path_writer_that_writes_nothing_is_an_error_naming_the_temporary_file() {
     let d = dir("nothing");
     let target = d.join("fig.png");
-    let err = write_atomic_at(&target, |_| -> Result<(), WriteError> { Ok(()) }).unwrap_err();
+    // The writer's own error type carries the atomic writer's errors.
+    let err = write_atomic_at(&target, |_| -> Result<(), TestError> { Ok(()) }).unwrap_err();
+    let TestError::Write(err) = err else {
+        panic!("{err:?}")
+    };
     assert_eq!(err.path, temp_path_keeping_extension(&target));
     assert!(err.to_string().contains(".fig."), "{err}");
     assert!(names(&d).is_empty());
