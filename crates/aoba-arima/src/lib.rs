@@ -3,8 +3,14 @@
 //! KPSS differencing test, exact Gaussian likelihood of the state-space form
 //! maximised with L-BFGS-B as statsmodels does).
 //!
-//! All the code lives in the [`arima`] module tree so that it can be moved
-//! verbatim into another crate; its public items are re-exported here.
+//! All the code lives in the private `arima` module tree so that it can be
+//! moved verbatim into another crate. The API is re-exported here: the
+//! automatic fit and its forecasts ([`AutoArima`], [`ArimaFit`],
+//! [`forecast_beams`]), and the building blocks the fit is made of (the KPSS
+//! test, the state-space likelihood, the L-BFGS-B optimiser, start
+//! parameters, the stepwise candidates), public so that each can be checked
+//! against statsmodels and pmdarima on its own (`tests/golden.rs`,
+//! `examples/compare.rs`).
 //!
 //! ```
 //! use aoba_arima::{forecast_beams, AutoArima};
@@ -18,6 +24,13 @@
 //! ```
 #![deny(missing_docs)]
 
-pub mod arima;
+mod arima;
 
-pub use arima::*;
+// The automatic fit and its forecasts.
+pub use arima::{forecast_beams, forecasts_to_beams, ArimaError, ArimaFit, AutoArima};
+// The building blocks of the fit, each checked against statsmodels and pmdarima.
+pub use arima::{
+    fit_model, kpss_lags, kpss_ndiffs, kpss_pvalue, kpss_statistic, kpss_test, loglike, minimize,
+    start_params, ArimaSpec, Candidate, FilterOutput, FittedModel, KpssResult, LbfgsbOptions,
+    LbfgsbResult, ParamLayout, StateSpace, StopReason,
+};

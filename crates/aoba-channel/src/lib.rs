@@ -6,8 +6,8 @@
 //!
 //! ```
 //! use std::sync::Arc;
-//! use aoba_channel::{Scene, Tracer, TraceConfig, Ula, Codebook, CodebookKind, Vec3};
-//! use aoba_channel::channel::{narrowband_channel, BeamSnapshot, PathGain};
+//! use aoba_channel::{narrowband_channel, BeamSnapshot, PathGain};
+//! use aoba_channel::{Codebook, CodebookKind, Scene, TraceConfig, Tracer, Ula, Vec3};
 //!
 //! let scene = Arc::new(Scene::preset("o1").unwrap());
 //! let tracer = Tracer::new(scene, 1, TraceConfig::default()).unwrap();
@@ -18,36 +18,56 @@
 //! let snap = BeamSnapshot::new(&h, &cb);
 //! assert!(snap.best_beam < 64);
 //! ```
+//!
+//! The modules are private and the API is the list re-exported here, except
+//! a few public modules: [`limits`] (the range of every setting, a namespace
+//! of constants named by the setting), and five that other crates still reach
+//! by their module paths: [`scene`] (the scene's parts), [`deepmimo`] (the
+//! DeepMIMO import), [`report`] (the per-position trace report),
+//! [`positions`] (reading user positions) and [`outdir`] (output folders and
+//! atomic writes).
 
 #![deny(missing_docs)]
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod angles;
-pub mod array;
-pub mod channel;
-pub mod codebook;
+mod angles;
+mod array;
+mod channel;
+mod codebook;
 pub mod deepmimo;
-pub mod error;
-pub mod geometry;
+mod error;
+mod geometry;
 pub mod limits;
-pub mod material;
-pub mod nearest;
-pub mod npz;
+mod material;
+mod nearest;
+mod npz;
 pub mod outdir;
-pub mod pilots;
+mod pilots;
 pub mod positions;
-pub mod raytrace;
+mod raytrace;
 pub mod report;
 pub mod scene;
 mod scene_check;
-pub mod source;
+mod source;
 
-pub use array::Ula;
-pub use codebook::{Codebook, CodebookKind};
 pub use error::{ChannelError, Result};
-pub use geometry::Vec3;
-pub use pilots::{LinkBudget, NoiseModel};
-pub use raytrace::{Path, Polarization, TraceConfig, Tracer};
+// The scene and its geometry.
+pub use angles::{direction_angles_deg, unit_vector};
+pub use geometry::{Aabb, Plane, Vec3};
+pub use material::{Material, EPSILON_0, SPEED_OF_LIGHT};
 pub use scene::Scene;
+// Ray tracing, and any other source of paths.
+pub use raytrace::{Path, Polarization, TraceConfig, Tracer};
 pub use source::PathSource;
+// Positions of users: the nearest of a set in the horizontal plane.
+pub use nearest::NearestIndex;
+// Arrays, codebooks and the narrowband channel on their beams.
+pub use array::Ula;
+pub use channel::{narrowband_channel, BeamSnapshot, PathGain};
+pub use codebook::{best_beam, normalized, Codebook, CodebookKind};
+pub use codebook::{MAX_BEAMS, MAX_ELEMENTS, MAX_WEIGHTS};
+// Pilots received through noise.
+pub use pilots::{complex_noise, noisy_pilots, LinkBudget, NoiseModel, THERMAL_FLOOR_DBM_PER_HZ};
+// Reading `.npz` archives without trusting them.
+pub use npz::NpzFile;

@@ -2,7 +2,7 @@
 //! ground bounce, a blocked line of sight, a specular point in a gap between
 //! buildings, and reciprocity.
 
-use aoba_channel::material::SPEED_OF_LIGHT;
+use aoba_channel::SPEED_OF_LIGHT;
 use aoba_channel::{Scene, TraceConfig, Tracer, Vec3};
 use std::sync::Arc;
 

@@ -11,9 +11,9 @@ mod common;
 
 use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::limits::MAX_COORDINATE_M;
-use aoba_channel::npz::NpzFile;
 use aoba_channel::positions::{parse_positions_csv, parse_positions_csv_in};
 use aoba_channel::scene::Scene;
+use aoba_channel::NpzFile;
 use aoba_channel::Vec3;
 use common::{npy_bytes, scratch, write_npz_member, write_scenario};
 use proptest::prelude::*;

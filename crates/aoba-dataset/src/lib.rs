@@ -4,24 +4,32 @@
 //! kinematics), the train / val / test / long sets of the paper generated
 //! deterministically and in parallel from any channel source, streaming of
 //! batches, `.npz` storage that numpy reads, and a summary.
+//!
+//! The modules are private and the API is the list re-exported here, except
+//! two public modules that other crates still reach by their module paths:
+//! [`npz`] (reading and writing data sets) and [`limits`] (the ranges every
+//! setting is checked against).
 
 #![deny(missing_docs)]
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod error;
-pub mod generate;
+mod error;
+mod generate;
 pub mod limits;
-pub mod mobility;
+mod mobility;
 pub mod npz;
-pub mod sample;
-pub mod spec;
-pub mod summary;
+mod sample;
+mod spec;
+mod summary;
 mod values;
 
 pub use error::{DatasetError, Result};
-pub use generate::DatasetGenerator;
-pub use mobility::{MobilityConfig, SpeedProfile, Trajectory};
+// What a data set is.
 pub use sample::{Dataset, TrajectorySample};
 pub use spec::{DatasetKind, DatasetSpec, QueryInstants};
+// How it is made: trajectories of users, then their channels.
+pub use generate::{trajectory_rng, DatasetGenerator};
+pub use mobility::{MobilityConfig, SpeedProfile, Trajectory, SAMPLE_DT_S};
+// What it holds, in a few numbers.
 pub use summary::Summary;

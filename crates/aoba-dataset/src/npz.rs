@@ -19,7 +19,7 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::DatasetSpec;
-use aoba_channel::npz::NpzFile;
+use aoba_channel::NpzFile;
 use aoba_channel::outdir::write_atomic_with;
 use ndarray::{ArrayD, IxDyn};
 use ndarray_npy::{NpzWriter, ReadableElement, WritableElement};

@@ -2,7 +2,7 @@
 //! labels, pilot noise against the link budget, and the npz round trip
 //! (through numpy when it is installed).
 
-use aoba_channel::channel::narrowband_channel;
+use aoba_channel::narrowband_channel;
 use aoba_channel::{LinkBudget, NoiseModel, PathSource, Scene, TraceConfig, Tracer, Vec3};
 use aoba_dataset::npz::{read_npz, write_npz};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, MobilityConfig, SpeedProfile};

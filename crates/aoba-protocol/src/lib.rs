@@ -5,28 +5,45 @@
 //! adaptive with a measured or genie gain), the predictor interface and the
 //! baselines that run through it (hold-last-beam, EKF, oracle), the online
 //! `BeamAligner`, training-overhead accounting and the metrics.
+//!
+//! The modules are private and the API is the list re-exported here, except
+//! two public modules: [`baselines`] (the baseline predictors, the EKF's
+//! settings in [`baselines::ekf`]) and [`kpi`] (the constants and helpers of
+//! the key performance indicators), which other crates still reach by their
+//! module paths.
 
 #![deny(missing_docs)]
 
-pub mod aligner;
+mod aligner;
 pub mod baselines;
-pub mod candidates;
-pub mod env;
+mod candidates;
+mod env;
 pub mod kpi;
-pub mod metrics;
-pub mod predictor;
-pub mod ranking;
-pub mod rsrp;
-pub mod stage;
-pub mod switching;
+mod metrics;
+mod predictor;
+mod ranking;
+mod rsrp;
+mod stage;
+mod switching;
 
+// The online aligner, its settings and what a run leaves.
 pub use aligner::{AlignError, AlignerConfig, BeamAligner, CentreRule, PeriodRecord, RunRecord};
+// Candidate sets of the tracking mode.
 pub use candidates::{candidate_set, CandidateStrategy, Direction};
-pub use env::{SampleEnvironment, SampleGenie};
-pub use kpi::BpdHistogram;
-pub use metrics::{InstantKpis, Metrics};
+// Stages, and what a system observes (the environment) or may not (the genie).
+pub use stage::{Environment, Genie, Mode, Stage};
+// A data-set trajectory as an environment and a genie.
+pub use env::{SampleEnvironment, SampleGenie, POWER_AVERAGING_SYMBOLS};
+// The predictor interface and its rankings.
 pub use predictor::{BeamPredictor, PredictionContext};
 pub use ranking::{Ranking, TOP_K};
-pub use rsrp::PilotReport;
-pub use stage::{Environment, Genie, Mode, Stage};
+// What the base station receives per probed beam.
+pub use rsrp::{
+    rsrp_code, rsrp_dbm, rsrp_of_code, PilotReport, RSRP_BITS, RSRP_MAX_DBM, RSRP_MIN_DBM,
+    RSRP_STEP_DB, SUBCARRIER_SPACING_HZ,
+};
+// Mode switching.
 pub use switching::{GainSource, PeriodObservation, Switcher, SwitchingRule};
+// Metrics of runs.
+pub use kpi::BpdHistogram;
+pub use metrics::{InstantKpis, Metrics};

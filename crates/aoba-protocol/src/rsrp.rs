@@ -3,7 +3,7 @@
 //! 1 dB steps. Values outside the range are clamped to it, never dropped.
 //!
 //! A pilot `y` is kept in channel units (divided by `sqrt(P_tx)`, see
-//! `aoba_channel::pilots`), so its received power over the band is `|y|^2 P_tx`.
+//! `aoba_channel::noisy_pilots`), so its received power over the band is `|y|^2 P_tx`.
 //! RSRP is the power per resource element, so with `N_RE = B / Δf` subcarriers
 //! `RSRP = 10 log10 |y|^2 + P_tx[dBm] - 10 log10 N_RE` (Δf = 120 kHz, FR2 numerology 3).
 //! A predictor fed reports sees, per probed beam, the real amplitude that the quantised

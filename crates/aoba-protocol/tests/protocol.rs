@@ -101,7 +101,7 @@ impl Genie for Truth {
     fn best_beam(&self, n: usize, k: Option<usize>) -> usize {
         self.genie_calls.set(self.genie_calls.get() + 1);
         let tau = k.map_or(0.0, Truth::tau);
-        aoba_channel::codebook::best_beam(&self.gains(self.u(n, tau)))
+        aoba_channel::best_beam(&self.gains(self.u(n, tau)))
     }
     fn normalized_gain(&self, n: usize, k: usize, beam: usize) -> f64 {
         self.genie_calls.set(self.genie_calls.get() + 1);

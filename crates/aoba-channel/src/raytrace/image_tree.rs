@@ -20,8 +20,6 @@ pub struct ImageNode {
     pub face: u32,
     /// Parent node, `None` for first-order reflections.
     pub parent: Option<u32>,
-    /// Number of reflections.
-    pub order: u8,
     /// Image of the source in the sequence.
     pub image: Vec3,
     planes_start: u32,
@@ -49,11 +47,11 @@ impl ImageTree {
         for (fi, f) in faces.iter().enumerate() {
             if f.plane.signed_distance(source) > EPS {
                 let image = f.plane.mirror(source);
-                tree.push(fi as u32, None, 1, image, &f.polygon, f.plane);
+                tree.push(fi as u32, None, image, &f.polygon, f.plane);
             }
         }
         let mut level = 0..tree.nodes.len();
-        for order in 2..=max_order {
+        for _ in 2..=max_order {
             let start = tree.nodes.len();
             for ni in level.clone() {
                 let node = tree.nodes[ni].clone();
@@ -72,14 +70,7 @@ impl ImageTree {
                         continue;
                     }
                     let image = g.plane.mirror(node.image);
-                    tree.push(
-                        gi as u32,
-                        Some(ni as u32),
-                        order as u8,
-                        image,
-                        &poly,
-                        g.plane,
-                    );
+                    tree.push(gi as u32, Some(ni as u32), image, &poly, g.plane);
                 }
             }
             level = start..tree.nodes.len();
@@ -91,7 +82,6 @@ impl ImageTree {
         &mut self,
         face: u32,
         parent: Option<u32>,
-        order: u8,
         image: Vec3,
         aperture: &[Vec3],
         face_plane: Plane,
@@ -115,7 +105,6 @@ impl ImageTree {
         self.nodes.push(ImageNode {
             face,
             parent,
-            order,
             image,
             planes_start,
             planes_len: self.planes.len() as u32 - planes_start,
