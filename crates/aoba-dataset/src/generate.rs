@@ -6,10 +6,8 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::{DatasetSpec, QueryInstants};
-use aoba_channel::{narrowband_channel, BeamSnapshot};
-use aoba_channel::noisy_pilots;
 use aoba_channel::scene::UserGrid;
-use aoba_channel::{Codebook, PathSource, Ula};
+use aoba_channel::{narrowband_channel, noisy_pilots, BeamSnapshot, Codebook, PathSource, Ula};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;

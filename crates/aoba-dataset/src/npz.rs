@@ -1,6 +1,6 @@
 //! Data sets as `.npz` files numpy reads (`np.load`), written atomically
-//! (synced temporary file + rename, [`write_atomic_with`]). Layout (N trajectories, P periods, I instants
-//! per period = pilot + queries, Q beams):
+//! (synced temporary file + rename, [`write_atomic_with`]). Layout (N
+//! trajectories, P periods, I instants per period = pilot + queries, Q beams):
 //!
 //! | array | shape | dtype |
 //! |---|---|---|
@@ -19,8 +19,8 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::DatasetSpec;
-use aoba_channel::NpzFile;
 use aoba_channel::outdir::write_atomic_with;
+use aoba_channel::NpzFile;
 use ndarray::{ArrayD, IxDyn};
 use ndarray_npy::{NpzWriter, ReadableElement, WritableElement};
 use std::fs::File;

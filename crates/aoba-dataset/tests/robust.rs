@@ -5,9 +5,8 @@
 //! pilots, labels that disagree with the gains, no trajectory). Ends with a
 //! proptest fuzzer of `read_npz` (fixed seed, bounded cases).
 
-use aoba_channel::PathGain;
 use aoba_channel::scene::UserGrid;
-use aoba_channel::{PathSource, Scene, Vec3};
+use aoba_channel::{PathGain, PathSource, Scene, Vec3};
 use aoba_dataset::npz::{read_npz, write_npz};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, MobilityConfig, SpeedProfile};
 use num_complex::Complex64;

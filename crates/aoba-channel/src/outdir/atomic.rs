@@ -30,8 +30,11 @@ impl WriteError {
     }
 }
 
-/// Writes `bytes` to `path` atomically (see the module documentation); the
-/// folder is created if needed.
+/// Writes `bytes` to `path` atomically: to the temporary sibling
+/// [`temp_path`], synced to disk, renamed onto `path`, then the folder synced
+/// (where the platform can). A reader sees the old file or the whole new
+/// one; a failure leaves `path` as it was and no temporary file. The folder
+/// is created if needed.
 ///
 /// # Errors
 /// A [`WriteError`] naming the folder, the temporary file or `path`.

@@ -1,8 +1,12 @@
 //! Output folders shared by every long job: an exclusive lock per folder
 //! ([`OutputLock`]), the one naming scheme of atomic writers' temporary
 //! files ([`temp_path`]), whose leftovers from killed runs
-//! [`remove_stale_temps`] deletes, and the atomic writers themselves
-//! ([`write_atomic`], [`write_atomic_with`], [`write_atomic_at`]).
+//! [`remove_stale_temps`] deletes, and the atomic writers themselves:
+//! [`write_atomic`] (bytes), [`write_atomic_with`] (a writer given the open
+//! temporary file) and [`write_atomic_at`] (a writer given the temporary
+//! path, extension kept). Each syncs the temporary file, renames it onto the
+//! target and syncs the folder, so a file appears whole or not at all; errors
+//! are a [`WriteError`] naming the path at fault.
 
 mod atomic;
 mod lock;
