@@ -20,12 +20,10 @@
 //! ```
 //!
 //! The modules are private and the API is the list re-exported here, except
-//! a few public modules: [`limits`] (the range of every setting, a namespace
-//! of constants named by the setting), and five that other crates still reach
-//! by their module paths: [`scene`] (the scene's parts), [`deepmimo`] (the
-//! DeepMIMO import), [`report`] (the per-position trace report),
-//! [`positions`] (reading user positions) and [`outdir`] (output folders and
-//! atomic writes).
+//! two namespaces: [`limits`] (the range of every setting, constants named by
+//! the setting) and [`outdir`] (what every crate's output folders share: the
+//! `.aoba.lock` of a long job, the naming of temporary files and the one
+//! atomic writer).
 
 #![deny(missing_docs)]
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
@@ -35,7 +33,7 @@ mod angles;
 mod array;
 mod channel;
 mod codebook;
-pub mod deepmimo;
+mod deepmimo;
 mod error;
 mod geometry;
 pub mod limits;
@@ -44,10 +42,10 @@ mod nearest;
 mod npz;
 pub mod outdir;
 mod pilots;
-pub mod positions;
+mod positions;
 mod raytrace;
-pub mod report;
-pub mod scene;
+mod report;
+mod scene;
 mod scene_check;
 mod source;
 
@@ -56,12 +54,20 @@ pub use error::{ChannelError, Result};
 pub use angles::{direction_angles_deg, unit_vector};
 pub use geometry::{Aabb, Plane, Vec3};
 pub use material::{Material, EPSILON_0, SPEED_OF_LIGHT};
-pub use scene::Scene;
+pub use scene::{BaseStation, Building, Ground, Scene, UserGrid};
 // Ray tracing, and any other source of paths.
 pub use raytrace::{Path, Polarization, TraceConfig, Tracer};
 pub use source::PathSource;
+// DeepMIMO v4 scenario folders as a path source.
+pub use deepmimo::{DeepMimoScenario, DeepMimoSelection, ElevationConvention};
+// `aoba trace`'s JSON report.
+pub use report::{PathRecord, PositionRecord, ReportWriter, TraceReport};
 // Positions of users: the nearest of a set in the horizontal plane.
 pub use nearest::NearestIndex;
+pub use positions::{
+    parse_position, parse_position_in, parse_positions_csv, parse_positions_csv_in,
+    read_positions_csv, read_positions_csv_in,
+};
 // Arrays, codebooks and the narrowband channel on their beams.
 pub use array::Ula;
 pub use channel::{narrowband_channel, BeamSnapshot, PathGain};

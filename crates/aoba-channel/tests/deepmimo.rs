@@ -1,8 +1,8 @@
 //! DeepMIMO v4 import on a small fixture made by
 //! `tools/deepmimo/make_v4_fixture.py` (its docstring gives every value).
 
-use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::narrowband_channel;
+use aoba_channel::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::{PathSource, Ula, Vec3};
 use num_complex::Complex64;
 use std::path::{Path, PathBuf};

@@ -4,7 +4,7 @@
 
 mod common;
 
-use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
+use aoba_channel::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::{PathSource, Vec3};
 use common::{npy_bytes, scratch, write_npz_member, write_scenario};
 use std::time::{Duration, Instant};

@@ -9,12 +9,12 @@
 
 mod common;
 
-use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::limits::MAX_COORDINATE_M;
-use aoba_channel::positions::{parse_positions_csv, parse_positions_csv_in};
-use aoba_channel::scene::Scene;
 use aoba_channel::NpzFile;
+use aoba_channel::Scene;
 use aoba_channel::Vec3;
+use aoba_channel::{parse_positions_csv, parse_positions_csv_in};
+use aoba_channel::{DeepMimoScenario, DeepMimoSelection};
 use common::{npy_bytes, scratch, write_npz_member, write_scenario};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};

@@ -7,8 +7,8 @@
 //! sequence and delay), every delay within 1 ps, angles, per-path power within
 //! 0.5 dB, and the best beam on the centred and the paper codebook.
 
-use aoba_channel::report::{PositionRecord, TraceReport};
 use aoba_channel::{Codebook, CodebookKind, Scene, TraceConfig, Tracer, Ula, Vec3};
+use aoba_channel::{PositionRecord, TraceReport};
 use std::sync::Arc;
 
 fn fixture() -> TraceReport {

@@ -4,8 +4,8 @@
 //! lock of a long job's folder, the removal of killed runs' temporary files).
 
 use anyhow::{Context, Result};
-use aoba_channel::outdir::{remove_stale_temps, OutputLock};
-use aoba_channel::{positions, Scene, Vec3};
+use aoba_channel::outdir::{remove_stale_temps, write_atomic_with, OutputLock};
+use aoba_channel::{parse_position_in, Scene, Vec3};
 use std::io::{BufWriter, Write};
 use std::path::Path;
 use std::sync::Arc;
@@ -19,7 +19,7 @@ pub fn load_scene(name_or_path: &str) -> Result<Arc<Scene>> {
 /// usable position in `scene` (finite, near the scene, above the ground,
 /// outside the buildings).
 pub fn parse_at(flag: &str, s: &str, scene: &Scene) -> Result<Vec3> {
-    Ok(positions::parse_position_in(s, flag, scene)?)
+    Ok(parse_position_in(s, flag, scene)?)
 }
 
 /// Write to `out` (atomically: a temporary sibling renamed when `write`
@@ -35,29 +35,13 @@ pub fn write_streamed(
         return w.flush().context("writing to stdout");
     };
     remove_stale_beside(path);
-    let tmp = temp_sibling(path);
-    let result = (|| {
-        let file =
-            std::fs::File::create(&tmp).with_context(|| format!("creating {}", tmp.display()))?;
+    write_atomic_with(path, |file| {
         let mut w = BufWriter::new(file);
         write(&mut w)?;
-        let file = w
-            .into_inner()
-            .map_err(|e| e.into_error())
-            .with_context(|| format!("writing {}", tmp.display()))?;
-        file.sync_all()
-            .with_context(|| format!("writing {}", tmp.display()))
-    })();
-    match result {
-        Ok(()) => commit(&tmp, path),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+        w.flush()
+            .with_context(|| format!("writing {}", path.display()))
+    })
 }
-
-pub use aoba_experiments::{commit, temp_sibling, write_atomic};
 
 /// Lock the output folder `dir` of a long job (created if needed) for this
 /// process, and remove the temporary files that killed runs left in it (down

@@ -6,7 +6,7 @@
 
 mod common;
 
-use aoba_dataset::npz::{read_npz, write_npz};
+use aoba_dataset::{read_npz, write_npz};
 use aoba_predict::FileSum;
 use common::{aoba, fail, s, scratch, test_set};
 use std::path::{Path, PathBuf};

@@ -6,7 +6,7 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::{DatasetSpec, QueryInstants};
-use aoba_channel::scene::UserGrid;
+use aoba_channel::UserGrid;
 use aoba_channel::{narrowband_channel, noisy_pilots, BeamSnapshot, Codebook, PathSource, Ula};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -6,9 +6,8 @@
 //! batches, `.npz` storage that numpy reads, and a summary.
 //!
 //! The modules are private and the API is the list re-exported here, except
-//! two public modules that other crates still reach by their module paths:
-//! [`npz`] (reading and writing data sets) and [`limits`] (the ranges every
-//! setting is checked against).
+//! [`limits`] (the ranges every setting is checked against), a namespace of
+//! constants named by the setting.
 
 #![deny(missing_docs)]
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
@@ -18,7 +17,7 @@ mod error;
 mod generate;
 pub mod limits;
 mod mobility;
-pub mod npz;
+mod npz;
 mod sample;
 mod spec;
 mod summary;
@@ -31,5 +30,7 @@ pub use spec::{DatasetKind, DatasetSpec, QueryInstants};
 // How it is made: trajectories of users, then their channels.
 pub use generate::{trajectory_rng, DatasetGenerator};
 pub use mobility::{MobilityConfig, SpeedProfile, Trajectory, SAMPLE_DT_S};
+// Its `.npz` file, as numpy writes and reads it.
+pub use npz::{read_npz, write_npz};
 // What it holds, in a few numbers.
 pub use summary::Summary;

@@ -9,7 +9,7 @@ use crate::error::{DatasetError, Result};
 use crate::limits::{
     check, check_count, check_trajectory, ACCEL_INTERVAL, ACCEL_STD, MAX_ATTEMPTS, MAX_FRACTION,
 };
-use aoba_channel::scene::UserGrid;
+use aoba_channel::UserGrid;
 use aoba_channel::Vec3;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};

@@ -4,7 +4,7 @@
 
 use aoba_channel::narrowband_channel;
 use aoba_channel::{LinkBudget, NoiseModel, PathSource, Scene, TraceConfig, Tracer, Vec3};
-use aoba_dataset::npz::{read_npz, write_npz};
+use aoba_dataset::{read_npz, write_npz};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, MobilityConfig, SpeedProfile};
 use rand::SeedableRng;
 use std::sync::Arc;

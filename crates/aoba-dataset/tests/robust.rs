@@ -5,9 +5,9 @@
 //! pilots, labels that disagree with the gains, no trajectory). Ends with a
 //! proptest fuzzer of `read_npz` (fixed seed, bounded cases).
 
-use aoba_channel::scene::UserGrid;
+use aoba_channel::UserGrid;
 use aoba_channel::{PathGain, PathSource, Scene, Vec3};
-use aoba_dataset::npz::{read_npz, write_npz};
+use aoba_dataset::{read_npz, write_npz};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, MobilityConfig, SpeedProfile};
 use num_complex::Complex64;
 use proptest::prelude::*;

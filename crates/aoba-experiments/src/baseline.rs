@@ -6,8 +6,8 @@ use crate::methods::{self, Method};
 use anyhow::Result;
 use aoba_channel::{Codebook, Ula};
 use aoba_dataset::DatasetSpec;
-use aoba_protocol::baselines::WindowOracle;
 use aoba_protocol::AlignerConfig;
+use aoba_protocol::WindowOracle;
 use std::sync::Arc;
 
 /// A classical baseline.

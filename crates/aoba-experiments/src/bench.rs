@@ -3,7 +3,7 @@
 //! generation speed); the command prints them.
 
 use anyhow::{bail, Result};
-use aoba_channel::scene::UserGrid;
+use aoba_channel::UserGrid;
 use aoba_channel::{PathSource, Scene, TraceConfig, Tracer, Vec3};
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bench::median;

@@ -5,9 +5,10 @@
 use crate::evaluate::evaluate;
 use crate::kpis::{bpd_cdf, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
 use crate::methods::Method;
-use crate::output::{write_atomic, write_csv};
+use crate::output::write_csv;
 use crate::plot::{line_chart, Chart, Series};
 use anyhow::{Context, Result};
+use aoba_channel::outdir::write_atomic;
 use aoba_dataset::Dataset;
 use aoba_protocol::{AlignerConfig, Environment, Metrics, SampleEnvironment};
 use serde::Serialize;

@@ -2,8 +2,8 @@
 //! `aoba evaluate` files and `report.md`: a summary over all instants, a row per
 //! query instant, and the CDF of the beam-power difference.
 
-use aoba_protocol::kpi::{BPD_CAP_DB, MARGIN_DB};
 use aoba_protocol::{InstantKpis, Metrics, TOP_K};
+use aoba_protocol::{BPD_CAP_DB, MARGIN_DB};
 use serde::{Deserialize, Serialize};
 
 /// KPIs over every instant of a run (3GPP TR 38.843 BM-Case2, DeepSense 6G).

@@ -58,7 +58,7 @@ pub use methods::{
     arima, drift, ekf, hold_last_beam, oracle, scan_every_period, window_oracle, Factory, Method,
 };
 pub use model_dir::{load_fitting_model, model_method};
-pub use output::{commit, temp_sibling, write_atomic, write_csv};
+pub use output::write_csv;
 pub use plot::{
     ensure_font, example_trajectories, line_chart, picture_size, render, Chart, Overlay, Series,
     MAX_HEIGHT, WIDTH_RANGE,

@@ -2,9 +2,9 @@
 //! paired with an aligner configuration, and whether it reads ground truth.
 
 use aoba_channel::{Codebook, Ula};
-use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
-use aoba_protocol::baselines::{ArimaPredictor, DriftTracker, HoldLastBeam, Oracle, WindowOracle};
 use aoba_protocol::{AlignerConfig, BeamPredictor, PilotReport, SwitchingRule};
+use aoba_protocol::{ArimaPredictor, DriftTracker, HoldLastBeam, Oracle, WindowOracle};
+use aoba_protocol::{EkfConfig, EkfPredictor};
 use std::sync::Arc;
 
 /// Makes a fresh predictor.

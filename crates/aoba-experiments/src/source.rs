@@ -3,8 +3,8 @@
 //! folder; with the user grid of the scene, where users move.
 
 use anyhow::{Context, Result};
-use aoba_channel::deepmimo::{DeepMimoScenario, DeepMimoSelection};
-use aoba_channel::scene::UserGrid;
+use aoba_channel::UserGrid;
+use aoba_channel::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::{PathSource, Scene, TraceConfig, Tracer};
 use std::path::PathBuf;
 use std::sync::Arc;

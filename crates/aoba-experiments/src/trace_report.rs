@@ -4,8 +4,8 @@
 //! memory is bounded by the chunk.
 
 use anyhow::Result;
-use aoba_channel::report::{PositionRecord, ReportWriter};
 use aoba_channel::{Codebook, Tracer, Ula, Vec3};
+use aoba_channel::{PositionRecord, ReportWriter};
 use rayon::prelude::*;
 use std::io::Write;
 

@@ -5,8 +5,8 @@
 use crate::output::write_csv;
 use crate::plot::{line_chart, Chart, Series};
 use anyhow::{Context, Result};
-use aoba_channel::scene::UserGrid;
 use aoba_channel::PathSource;
+use aoba_channel::UserGrid;
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::EpochStats;
 use std::path::Path;

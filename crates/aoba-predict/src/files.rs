@@ -190,32 +190,16 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ModelFileError + '_ {
     }
 }
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same directory
-/// ([`aoba_channel::outdir::temp_path`]) is written, flushed to disk and renamed over
-/// `path`. A crash leaves either the old or the new file (and a temporary file that the
-/// next run's [`aoba_channel::outdir::remove_stale_temps`] removes).
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelFileError> {
-    use std::io::Write;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let tmp = aoba_channel::outdir::temp_path(path);
-    let written = (|| {
-        let mut f = std::fs::File::create(&tmp).map_err(io_err(&tmp))?;
-        f.write_all(bytes).map_err(io_err(&tmp))?;
-        f.sync_all().map_err(io_err(&tmp))?;
-        std::fs::rename(&tmp, path).map_err(io_err(path))
-    })();
-    if written.is_err() {
-        // Never leave a partial temporary file behind.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    written?;
-    if let Ok(d) = std::fs::File::open(&dir) {
-        let _ = d.sync_all(); // make the rename durable (best effort)
-    }
-    Ok(())
+/// Writes `bytes` to `path` through aoba-channel's one atomic writer
+/// ([`aoba_channel::outdir::write_atomic`]): a synced temporary sibling renamed over
+/// `path`, then the folder synced. A crash leaves either the old or the new file (and at
+/// most a temporary file that the next run's [`aoba_channel::outdir::remove_stale_temps`]
+/// removes).
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelFileError> {
+    aoba_channel::outdir::write_atomic(path, bytes).map_err(|e| ModelFileError::Io {
+        path: e.path,
+        source: e.error,
+    })
 }
 
 /// Field-by-field differences between two serialisable values (compared as JSON).

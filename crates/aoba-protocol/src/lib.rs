@@ -6,19 +6,15 @@
 //! baselines that run through it (hold-last-beam, EKF, oracle), the online
 //! `BeamAligner`, training-overhead accounting and the metrics.
 //!
-//! The modules are private and the API is the list re-exported here, except
-//! two public modules: [`baselines`] (the baseline predictors, the EKF's
-//! settings in [`baselines::ekf`]) and [`kpi`] (the constants and helpers of
-//! the key performance indicators), which other crates still reach by their
-//! module paths.
+//! The modules are private and the API is the list re-exported here.
 
 #![deny(missing_docs)]
 
 mod aligner;
-pub mod baselines;
+mod baselines;
 mod candidates;
 mod env;
-pub mod kpi;
+mod kpi;
 mod metrics;
 mod predictor;
 mod ranking;
@@ -42,8 +38,15 @@ pub use rsrp::{
     rsrp_code, rsrp_dbm, rsrp_of_code, PilotReport, RSRP_BITS, RSRP_MAX_DBM, RSRP_MIN_DBM,
     RSRP_STEP_DB, SUBCARRIER_SPACING_HZ,
 };
+// The baseline predictors.
+pub use baselines::{
+    ArimaPredictor, DriftTracker, EkfConfig, EkfPredictor, HoldLastBeam, Oracle, WindowOracle,
+};
 // Mode switching.
 pub use switching::{GainSource, PeriodObservation, Switcher, SwitchingRule};
 // Metrics of runs.
-pub use kpi::BpdHistogram;
+pub use kpi::{
+    dba_distance, power_difference_db, top_k_hit, within_margin, BpdHistogram, BPD_BIN_DB,
+    BPD_CAP_DB, BPD_RANGE_DB, DBA_DELTA, DBA_TOP, MARGIN_DB,
+};
 pub use metrics::{InstantKpis, Metrics};

@@ -3,9 +3,9 @@
 //! aligner, and that ground truth is only read by genie configurations.
 
 use aoba_channel::{Codebook, CodebookKind, Ula};
-use aoba_protocol::baselines::ekf::{EkfConfig, EkfPredictor};
-use aoba_protocol::baselines::{HoldLastBeam, Oracle};
 use aoba_protocol::*;
+use aoba_protocol::{EkfConfig, EkfPredictor};
+use aoba_protocol::{HoldLastBeam, Oracle};
 use num_complex::{Complex32, Complex64};
 use std::cell::Cell;
 use std::rc::Rc;
@@ -297,7 +297,7 @@ fn ground_truth_is_read_only_by_genie_configurations() {
 /// Top-1 equals the top-1 accuracy, Top-K grows with K, the oracle scores 1 on all.
 #[test]
 fn rankings_lead_with_the_beam_used_and_kpis_agree_with_the_metrics() {
-    use aoba_protocol::baselines::{ArimaPredictor, DriftTracker, WindowOracle};
+    use aoba_protocol::{ArimaPredictor, DriftTracker, WindowOracle};
     let cb = Codebook::dft(CodebookKind::Centered, 64, 64).unwrap();
     let cfg = AlignerConfig::default();
     let mut preds: Vec<(Box<dyn BeamPredictor>, bool)> = vec![

@@ -4,7 +4,7 @@
 use crate::common::remove_stale_beside;
 use anyhow::{bail, Result};
 use aoba_channel::{CodebookKind, LinkBudget, NoiseModel, PathSource};
-use aoba_dataset::npz::write_npz;
+use aoba_dataset::write_npz;
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, SpeedProfile, Summary};
 use aoba_experiments::SourceChoice;
 use clap::{Args, ValueEnum};
@@ -45,7 +45,7 @@ pub struct SourceArgs {
 
 impl SourceArgs {
     /// Build the path source and return it with the user grid.
-    pub fn build(&self) -> Result<(Arc<dyn PathSource>, aoba_channel::scene::UserGrid)> {
+    pub fn build(&self) -> Result<(Arc<dyn PathSource>, aoba_channel::UserGrid)> {
         SourceChoice {
             scenario: self.scenario.clone(),
             bs: self.bs,

@@ -8,7 +8,7 @@ use crate::cmd::predict::MethodArgs;
 use crate::cmd::train::Strategy;
 use crate::common::lock_output;
 use anyhow::{bail, Context, Result};
-use aoba_dataset::npz::read_npz;
+use aoba_dataset::read_npz;
 use aoba_dataset::Dataset;
 use aoba_experiments::{evaluate_method, model_method, write_kpi_files, Baseline, KpiFile};
 use aoba_protocol::{AlignerConfig, GainSource, PilotReport, SwitchingRule};

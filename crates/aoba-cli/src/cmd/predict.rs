@@ -3,9 +3,10 @@
 //! predicted beam, its probability, the true best beam and the normalised
 //! gain (CSV), plus a summary.
 
-use crate::common::{remove_stale_beside, write_atomic};
+use crate::common::remove_stale_beside;
 use anyhow::{bail, Result};
-use aoba_dataset::npz::read_npz;
+use aoba_channel::outdir::write_atomic;
+use aoba_dataset::read_npz;
 use aoba_experiments::{load_fitting_model, predict, Baseline, Runner};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::UserPredictor;

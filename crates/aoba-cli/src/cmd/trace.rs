@@ -6,7 +6,7 @@
 
 use crate::common::{load_scene, parse_at, write_streamed};
 use anyhow::{bail, Result};
-use aoba_channel::{positions, Codebook, CodebookKind, TraceConfig, Tracer, Ula, Vec3};
+use aoba_channel::{read_positions_csv_in, Codebook, CodebookKind, TraceConfig, Tracer, Ula, Vec3};
 use aoba_experiments::{write_trace, TraceFormat, TraceSetup};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
@@ -67,7 +67,7 @@ pub fn run(a: TraceArgs) -> Result<()> {
     let scene = load_scene(&a.scenario)?;
     let mut pts: Vec<Vec3> = Vec::new();
     if let Some(p) = &a.positions {
-        pts.extend(positions::read_positions_csv_in(p, &scene)?);
+        pts.extend(read_positions_csv_in(p, &scene)?);
     }
     for s in &a.at {
         pts.push(parse_at("--at", s, &scene)?);

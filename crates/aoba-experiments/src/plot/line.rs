@@ -1,8 +1,8 @@
 //! Line charts for the figures and training curves (PNG and SVG, atomically).
 
 use super::font::ensure_font;
-use crate::output::{commit, temp_sibling};
 use anyhow::{anyhow, Result};
+use aoba_channel::outdir::write_atomic_at;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -106,10 +106,10 @@ pub fn line_chart(prefix: &Path, chart: &Chart) -> Result<()> {
     let size = (820, 520);
     let png = prefix.with_extension("png");
     let svg = prefix.with_extension("svg");
-    let (pt, st) = (temp_sibling(&png), temp_sibling(&svg));
-    draw(BitMapBackend::new(&pt, size).into_drawing_area(), chart)?;
-    draw(SVGBackend::new(&st, size).into_drawing_area(), chart)?;
-    commit(&pt, &png)?;
-    commit(&st, &svg)?;
-    Ok(())
+    write_atomic_at(&png, |tmp| {
+        draw(BitMapBackend::new(tmp, size).into_drawing_area(), chart)
+    })?;
+    write_atomic_at(&svg, |tmp| {
+        draw(SVGBackend::new(tmp, size).into_drawing_area(), chart)
+    })
 }

@@ -3,9 +3,9 @@
 //! trajectories (drawn by [`example_trajectories`]). Written as PNG and SVG.
 
 use super::font::ensure_font;
-use crate::output::{commit, temp_sibling};
 use anyhow::{anyhow, Result};
-use aoba_channel::scene::UserGrid;
+use aoba_channel::outdir::write_atomic_at;
+use aoba_channel::UserGrid;
 use aoba_channel::{Path as RayPath, Scene};
 use aoba_dataset::MobilityConfig;
 use plotters::coord::Shift;
@@ -244,18 +244,10 @@ pub fn picture_size(scene: &Scene, width: u32) -> Result<(u32, u32)> {
 pub fn render(scene: &Scene, ov: &Overlay, png: &Path, svg: &Path, width: u32) -> Result<()> {
     ensure_font();
     let size = picture_size(scene, width)?;
-    let (png_tmp, svg_tmp) = (temp_sibling(png), temp_sibling(svg));
-    draw(
-        BitMapBackend::new(&png_tmp, size).into_drawing_area(),
-        scene,
-        ov,
-    )?;
-    draw(
-        SVGBackend::new(&svg_tmp, size).into_drawing_area(),
-        scene,
-        ov,
-    )?;
-    commit(&png_tmp, png)?;
-    commit(&svg_tmp, svg)?;
-    Ok(())
+    write_atomic_at(png, |tmp| {
+        draw(BitMapBackend::new(tmp, size).into_drawing_area(), scene, ov)
+    })?;
+    write_atomic_at(svg, |tmp| {
+        draw(SVGBackend::new(tmp, size).into_drawing_area(), scene, ov)
+    })
 }

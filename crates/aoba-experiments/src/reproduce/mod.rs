@@ -64,7 +64,7 @@ pub fn reproduce(
         &rec.results,
     )?;
     let report = out.join("report.md");
-    crate::output::write_atomic(
+    aoba_channel::outdir::write_atomic(
         &report,
         report::report_md(cfg, setting, models, &figures, &sov, &rec.results).as_bytes(),
     )?;

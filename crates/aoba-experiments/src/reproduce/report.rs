@@ -7,9 +7,9 @@ use super::models::LearnedModels;
 use super::results::ResultRow;
 use super::sets::Setting;
 use crate::kpis::legend;
-use crate::output::write_atomic;
 use crate::plot::Series;
 use anyhow::Result;
+use aoba_channel::outdir::write_atomic;
 use std::path::Path;
 
 /// Write `results.json` to `path`.
@@ -20,16 +20,13 @@ pub(super) fn write_results_json(
     models: &dyn LearnedModels,
     results: &[ResultRow],
 ) -> Result<()> {
-    write_atomic(
-        path,
-        serde_json::to_string_pretty(&serde_json::json!({
-            "config": cfg,
-            "setting": setting.description,
-            "models": models.describe(),
-            "results": results,
-        }))?
-        .as_bytes(),
-    )
+    let json = serde_json::to_string_pretty(&serde_json::json!({
+        "config": cfg,
+        "setting": setting.description,
+        "models": models.describe(),
+        "results": results,
+    }))?;
+    Ok(write_atomic(path, json.as_bytes())?)
 }
 
 /// The text of `report.md`: `figures` are the names under `figures/`,

@@ -6,7 +6,7 @@ use super::config::ReproduceConfig;
 use crate::cache_key::cache_key;
 use anyhow::Result;
 use aoba_channel::PathSource;
-use aoba_dataset::npz::{read_npz, write_npz};
+use aoba_dataset::{read_npz, write_npz};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -16,7 +16,7 @@ pub struct Setting {
     /// Path source.
     pub source: Arc<dyn PathSource>,
     /// User grid.
-    pub grid: aoba_channel::scene::UserGrid,
+    pub grid: aoba_channel::UserGrid,
     /// Description for the report.
     pub description: String,
 }

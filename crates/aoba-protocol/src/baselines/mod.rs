@@ -3,14 +3,14 @@
 //! oracle (and the window oracle, the ceiling of a tracking design), the EKF
 //! tracker, the constant-velocity drift tracker and ARIMA.
 
-pub mod arima;
-pub mod drift;
-pub mod ekf;
-pub mod hold;
-pub mod oracle;
+mod arima;
+mod drift;
+mod ekf;
+mod hold;
+mod oracle;
 
 pub use arima::ArimaPredictor;
 pub use drift::DriftTracker;
-pub use ekf::EkfPredictor;
+pub use ekf::{EkfConfig, EkfPredictor};
 pub use hold::HoldLastBeam;
 pub use oracle::{Oracle, WindowOracle};
