@@ -26,7 +26,8 @@
 //!   [`training_sets`], [`write_curve`], traces ([`write_trace`]) and the
 //!   measurements of `aoba bench` ([`trace_throughput`], [`dataset_generation_time`]).
 //! - Output: figures ([`line_chart`], the scene's top view [`render`]) and
-//!   atomic files ([`write_atomic`], [`write_csv`]).
+//!   CSV tables written atomically ([`write_csv`], through
+//!   `aoba_channel::outdir::write_atomic`).
 
 #![deny(missing_docs)]
 
