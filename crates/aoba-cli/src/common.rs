@@ -1,6 +1,6 @@
 //! Helpers shared by the subcommands: scene loading, position parsing
-//! (checked against the scene), the atomic file writes of
-//! `aoba-experiments`, streamed atomic output, and output folders (the
+//! (checked against the scene), streamed atomic output (through
+//! `aoba_channel::outdir::write_atomic_with`), and output folders (the
 //! lock of a long job's folder, the removal of killed runs' temporary files).
 
 use anyhow::{Context, Result};

@@ -4,7 +4,7 @@
 //! transmitter and tracer settings, or the DeepMIMO paths as loaded), the user
 //! grid, and what the caller adds (a data-set spec, a training plan's sets).
 
-use crate::reproduce::Setting;
+use crate::setting::Setting;
 use serde::Serialize;
 
 /// Eight hex digits (CRC-32) of the setting and `what`, for file and folder names.

@@ -5,7 +5,8 @@
 
 use crate::cache_key::cache_key;
 use crate::methods::Factory;
-use crate::reproduce::{LearnedModels, Setting};
+use crate::reproduce::LearnedModels;
+use crate::setting::Setting;
 use anyhow::{anyhow, Result};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bridge::{

@@ -44,6 +44,7 @@ mod output;
 mod plot;
 mod predictions;
 mod reproduce;
+mod setting;
 mod source;
 mod trace_report;
 mod training;
@@ -67,8 +68,9 @@ pub use plot::{
 pub use predictions::{predict, Predictions, Runner, PREDICTIONS_HEADER};
 pub use reproduce::{
     reproduce, test_set, test_set_path, triggered_rules, LearnedModels, NoModels, ReproduceConfig,
-    ReproduceOutput, ResultRow, Scale, Setting,
+    ReproduceOutput, ResultRow, Scale,
 };
+pub use setting::Setting;
 pub use source::SourceChoice;
 pub use trace_report::{write_trace, TraceFormat, TraceSetup};
 pub use training::{training_sets, write_curve, TrainingSets};

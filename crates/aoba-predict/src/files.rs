@@ -49,17 +49,20 @@ impl fmt::Display for FieldDiff {
 }
 
 /// Errors of model files (a checkpoint's weights reuse them, see
-/// [`crate::CheckpointError::Model`]).
-#[derive(Debug)]
+/// [`crate::CheckpointError::Model`]). Each message already names its cause, so
+/// none is also returned as [`std::error::Error::source`]: `{e:#}` prints it once.
+#[derive(Debug, thiserror::Error)]
 pub enum ModelFileError {
     /// Reading or writing a file failed.
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A JSON document could not be parsed or did not have the expected shape.
+    #[error("{}: {message}", path.display())]
     Json {
         /// The file.
         path: PathBuf,
@@ -67,8 +70,10 @@ pub enum ModelFileError {
         message: String,
     },
     /// The weights could not be decoded or applied to the model.
+    #[error("weights: {0}")]
     Record(String),
     /// The file holds another kind of model.
+    #[error("model kind mismatch: expected `{expected}`, found `{found}`")]
     KindMismatch {
         /// Kind the caller asked for.
         expected: String,
@@ -76,12 +81,20 @@ pub enum ModelFileError {
         found: String,
     },
     /// The stored configuration differs from the expected one.
+    #[error("model config mismatch in {} field(s): {}", .0.len(), joined(.0))]
     ConfigMismatch(Vec<FieldDiff>),
     /// The stored configuration is invalid.
+    #[error("invalid stored config: {0}")]
     InvalidConfig(String),
     /// The format version is not supported.
+    #[error("{}", version_message(*.0))]
     Version(u32),
     /// A file's contents do not match the checksum recorded for it.
+    #[error(
+        "{}: checksum mismatch (recorded crc32 {stored:08x}, the file has {found:08x}): \
+         the file is damaged; {remedy}",
+        path.display()
+    )]
     Checksum {
         /// The damaged file.
         path: PathBuf,
@@ -93,6 +106,7 @@ pub enum ModelFileError {
         remedy: &'static str,
     },
     /// A setting in a file is out of its range.
+    #[error("{}: `{field}` = {value}: allowed {allowed}", path.display())]
     Invalid {
         /// The file.
         path: PathBuf,
@@ -104,6 +118,11 @@ pub enum ModelFileError {
         allowed: String,
     },
     /// A file is shorter (or longer) than recorded.
+    #[error(
+        "{}: {found} bytes where {expected} were written: the file is truncated or damaged; \
+         {remedy}",
+        path.display()
+    )]
     Truncated {
         /// The file.
         path: PathBuf,
@@ -116,77 +135,30 @@ pub enum ModelFileError {
     },
 }
 
-impl fmt::Display for ModelFileError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ModelFileError::Io { path, source } => write!(f, "{}: {source}", path.display()),
-            ModelFileError::Json { path, message } => write!(f, "{}: {message}", path.display()),
-            ModelFileError::Record(m) => write!(f, "weights: {m}"),
-            ModelFileError::KindMismatch { expected, found } => {
-                write!(
-                    f,
-                    "model kind mismatch: expected `{expected}`, found `{found}`"
-                )
-            }
-            ModelFileError::ConfigMismatch(diffs) => {
-                write!(f, "model config mismatch in {} field(s): ", diffs.len())?;
-                for (i, d) in diffs.iter().enumerate() {
-                    if i > 0 {
-                        write!(f, "; ")?;
-                    }
-                    write!(f, "{d}")?;
-                }
-                Ok(())
-            }
-            ModelFileError::InvalidConfig(m) => write!(f, "invalid stored config: {m}"),
-            ModelFileError::Version(1) => write!(
-                f,
-                "model format version 1 (written by an older aoba, without a checksum of \
-                 the weights) is no longer read: retrain the model with `aoba train`"
-            ),
-            ModelFileError::Version(v) => write!(f, "unsupported format version {v}"),
-            ModelFileError::Checksum {
-                path,
-                stored,
-                found,
-                remedy,
-            } => write!(
-                f,
-                "{}: checksum mismatch (recorded crc32 {stored:08x}, the file has \
-                 {found:08x}): the file is damaged; {remedy}",
-                path.display()
-            ),
-            ModelFileError::Invalid {
-                path,
-                field,
-                value,
-                allowed,
-            } => write!(
-                f,
-                "{}: `{field}` = {value}: allowed {allowed}",
-                path.display()
-            ),
-            ModelFileError::Truncated {
-                path,
-                expected,
-                found,
-                remedy,
-            } => write!(
-                f,
-                "{}: {found} bytes where {expected} were written: the file is truncated \
-                 or damaged; {remedy}",
-                path.display()
-            ),
-        }
+/// The differing fields of a [`ModelFileError::ConfigMismatch`], `; `-separated.
+fn joined(diffs: &[FieldDiff]) -> String {
+    diffs
+        .iter()
+        .map(|d| d.to_string())
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// The message of [`ModelFileError::Version`].
+fn version_message(v: u32) -> String {
+    if v == 1 {
+        "model format version 1 (written by an older aoba, without a checksum of the \
+         weights) is no longer read: retrain the model with `aoba train`"
+            .into()
+    } else {
+        format!("unsupported format version {v}")
     }
 }
 
-impl std::error::Error for ModelFileError {}
-
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ModelFileError + '_ {
-    move |source| ModelFileError::Io {
+    move |cause| ModelFileError::Io {
         path: path.to_path_buf(),
-        source,
+        cause,
     }
 }
 
@@ -198,7 +170,7 @@ fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> ModelFileError + '_ {
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ModelFileError> {
     aoba_channel::outdir::write_atomic(path, bytes).map_err(|e| ModelFileError::Io {
         path: e.path,
-        source: e.error,
+        cause: e.error,
     })
 }
 

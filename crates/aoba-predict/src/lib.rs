@@ -3,8 +3,9 @@
 //! inference and model files, on burn 0.22.
 //!
 //! Data layout used throughout:
-//! - pilots `[batch, 2, P, beams]`: real and imaginary part of the received pilot on each
-//!   probed beam, for `P` periods (one pilot at the start of each period);
+//! - pilots `[batch, C, P, beams]`: `C` channels per probed beam (2 for the authors' real
+//!   and imaginary part of the received pilot, 3 or 5 for the [`bridge::PilotEncoding`]s that
+//!   feed power and physics), for `P` periods (one pilot at the start of each period);
 //! - query offsets `[batch, P, K]`: instants inside each period as fractions of the period
 //!   `T`, in `(0, 1)`, increasing along `K`;
 //! - labels `[batch, P, K]`: index of the best beam within the probed set

@@ -3,7 +3,8 @@
 //! The AOBA alignment protocol: candidate sets (even, uneven, interleaved),
 //! alignment stages (scan / track), mode switching (none, periodic,
 //! adaptive with a measured or genie gain), the predictor interface and the
-//! baselines that run through it (hold-last-beam, EKF, oracle), the online
+//! baselines that run through it (hold-last-beam, drift, EKF, ARIMA, the oracle
+//! and the window oracle), the online
 //! `BeamAligner`, training-overhead accounting and the metrics.
 //!
 //! The modules are private and the API is the list re-exported here.

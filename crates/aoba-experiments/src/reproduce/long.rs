@@ -4,8 +4,9 @@
 
 use super::lineup::Lineup;
 use super::results::Recorder;
-use super::sets::{test_set, Setting};
+use super::sets::test_set;
 use crate::evaluate::gain_per_period;
+use crate::setting::Setting;
 use anyhow::Result;
 use aoba_dataset::{DatasetKind, DatasetSpec};
 use std::collections::BTreeMap;

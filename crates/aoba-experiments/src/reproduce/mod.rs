@@ -19,8 +19,9 @@ pub use config::{ReproduceConfig, Scale};
 pub use lineup::triggered_rules;
 pub use models::{LearnedModels, NoModels};
 pub use results::ResultRow;
-pub use sets::{test_set, test_set_path, Setting};
+pub use sets::{test_set, test_set_path};
 
+use crate::setting::Setting;
 use anyhow::{Context, Result};
 use lineup::Lineup;
 use results::Recorder;

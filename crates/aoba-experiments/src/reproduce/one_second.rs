@@ -5,9 +5,10 @@
 
 use super::lineup::{Lineup, UNEVEN};
 use super::results::Recorder;
-use super::sets::{test_set, Setting};
+use super::sets::test_set;
 use crate::kpis::bpd_cdf;
 use crate::plot::Series;
+use crate::setting::Setting;
 use anyhow::Result;
 use aoba_dataset::{DatasetKind, DatasetSpec, QueryInstants};
 use aoba_protocol::CandidateStrategy;

@@ -5,9 +5,9 @@
 use super::config::{ReproduceConfig, Scale};
 use super::models::LearnedModels;
 use super::results::ResultRow;
-use super::sets::Setting;
 use crate::kpis::legend;
 use crate::plot::Series;
+use crate::setting::Setting;
 use anyhow::Result;
 use aoba_channel::outdir::write_atomic;
 use std::path::Path;

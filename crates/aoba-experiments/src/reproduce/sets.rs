@@ -1,25 +1,14 @@
-//! Where channels come from ([`Setting`]) and the test sets of `reproduce`:
-//! 1 s and 4 s per speed, generated once and cached under a key of
-//! everything that shaped them.
+//! The test sets of `reproduce`: 1 s and 4 s per speed, generated once and
+//! cached under a key of everything that shaped them (the [`Setting`] and the
+//! spec).
 
 use super::config::ReproduceConfig;
 use crate::cache_key::cache_key;
+use crate::setting::Setting;
 use anyhow::Result;
-use aoba_channel::PathSource;
 use aoba_dataset::{read_npz, write_npz};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-
-/// Where channels come from and who the users are.
-pub struct Setting {
-    /// Path source.
-    pub source: Arc<dyn PathSource>,
-    /// User grid.
-    pub grid: aoba_channel::UserGrid,
-    /// Description for the report.
-    pub description: String,
-}
 
 fn set_seed(cfg: &ReproduceConfig, kind: DatasetKind, speed: f64) -> u64 {
     cfg.seed * 1000 + (speed * 10.0) as u64 + if kind == DatasetKind::Long { 500 } else { 0 }

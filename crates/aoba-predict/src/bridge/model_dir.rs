@@ -118,7 +118,7 @@ impl ProtocolFile {
     /// an error that says how to make one.
     pub fn read(dir: &Path) -> Result<Self, ModelFileError> {
         let path = dir.join(PROTOCOL_FILE);
-        let text = std::fs::read(&path).map_err(|source| match source.kind() {
+        let text = std::fs::read(&path).map_err(|cause| match cause.kind() {
             std::io::ErrorKind::NotFound => ModelFileError::Json {
                 path: path.clone(),
                 message: "missing: this model folder has no protocol description; \
@@ -128,7 +128,7 @@ impl ProtocolFile {
             },
             _ => ModelFileError::Io {
                 path: path.clone(),
-                source,
+                cause,
             },
         })?;
         let file: Self = serde_json::from_slice(&text).map_err(|e| ModelFileError::Json {

@@ -7,7 +7,7 @@
 //! same function (validation mode: BatchNorm with running statistics folded into the
 //! convolutions, no dropout) with no allocation per op and vectorised dense layers
 //! (AVX-512 or AVX2 with FMA when the CPU has them, detected at run time). Its probabilities agree with
-//! burn's to about 1e-6 (`tests/native.rs`).
+//! burn's within 2e-5 (`tests/native.rs` checks every preset, solver and SIMD path).
 //!
 //! Build one with [`ToNative::native`] from a trained model.
 
@@ -67,7 +67,7 @@ pub(crate) struct NativeOde {
 /// the CPU: the same function as the burn model in validation mode (BatchNorm running
 /// statistics folded into the convolutions, no dropout), without burn's per-op overhead
 /// and with vectorised dense layers (AVX-512 or AVX2 with FMA when the CPU has them).
-/// Its probabilities agree with burn's to about 1e-6. Build one with
+/// Its probabilities agree with burn's within 2e-5. Build one with
 /// [`ToNative::native`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct NativeModel {
