@@ -21,6 +21,11 @@ pub enum GainSource {
     Genie,
 }
 
+/// The paper's periodic rule: a full scan every `PAPER_SCAN_EVERY`-th period
+/// (Ts = 4T), the default of [`crate::AlignerConfig`], of `reproduce` and of the
+/// training mix of tracking models.
+pub const PAPER_SCAN_EVERY: usize = 4;
+
 /// A switching rule.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

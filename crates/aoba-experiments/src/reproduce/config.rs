@@ -54,7 +54,7 @@ impl ReproduceConfig {
             focus_speed_mps: 10.0,
             seed: 2024,
             tracking_beams: 11,
-            periodic_every: 4,
+            periodic_every: aoba_protocol::PAPER_SCAN_EVERY,
         }
     }
     /// The paper's scale (2,560 test trajectories per speed).

@@ -10,7 +10,7 @@ use crate::labels::candidate_label;
 use aoba_dataset::Dataset;
 use aoba_protocol::{
     AlignerConfig, BeamAligner, BeamPredictor, Genie, PredictionContext, SampleEnvironment, Stage,
-    SwitchingRule,
+    SwitchingRule, PAPER_SCAN_EVERY,
 };
 use rayon::prelude::*;
 
@@ -53,7 +53,9 @@ pub fn protocol_samples(
                 PilotView::Tracking { .. } if s.index % 2 == 1 => SwitchingRule::None,
                 PilotView::Tracking { .. } => match cfg.switching {
                     SwitchingRule::Adaptive { .. } | SwitchingRule::AlwaysScan => {
-                        SwitchingRule::Periodic { every: 4 }
+                        SwitchingRule::Periodic {
+                            every: PAPER_SCAN_EVERY,
+                        }
                     }
                     r => r,
                 },

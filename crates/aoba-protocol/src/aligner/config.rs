@@ -5,7 +5,7 @@
 use super::AlignError;
 use crate::candidates::CandidateStrategy;
 use crate::rsrp::PilotReport;
-use crate::switching::{GainSource, SwitchingRule};
+use crate::switching::{GainSource, SwitchingRule, PAPER_SCAN_EVERY};
 use serde::{Deserialize, Serialize};
 
 /// Where the candidate centre comes from.
@@ -43,7 +43,9 @@ impl Default for AlignerConfig {
         Self {
             strategy: CandidateStrategy::Uneven { j0: 2 },
             tracking_beams: 11,
-            switching: SwitchingRule::Periodic { every: 4 },
+            switching: SwitchingRule::Periodic {
+                every: PAPER_SCAN_EVERY,
+            },
             centre: CentreRule::MeasuredStrongest,
             genie_candidates: false,
             report: PilotReport::Complex,
