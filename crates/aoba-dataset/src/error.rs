@@ -27,6 +27,15 @@ pub enum DatasetError {
         /// What went wrong.
         message: String,
     },
+    /// An array whose length does not match the shape of the set (a set whose
+    /// trajectories disagree with its spec).
+    #[error("array `{array}`: {message}")]
+    Shape {
+        /// The array, named as in the `.npz` file.
+        array: String,
+        /// What does not fit.
+        message: String,
+    },
     /// A non-finite number where a finite one is needed.
     #[error("non-finite value in {what} (trajectory {trajectory})")]
     NonFinite {

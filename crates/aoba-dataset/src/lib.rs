@@ -31,6 +31,6 @@ pub use spec::{DatasetKind, DatasetSpec, QueryInstants};
 pub use generate::{trajectory_rng, DatasetGenerator};
 pub use mobility::{MobilityConfig, SpeedProfile, Trajectory, SAMPLE_DT_S};
 // Its `.npz` file, as numpy writes and reads it.
-pub use npz::{read_npz, write_npz};
+pub use npz::{for_each_npz_array, read_npz, write_npz, NpzArray};
 // What it holds, in a few numbers.
 pub use summary::Summary;

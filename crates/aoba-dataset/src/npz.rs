@@ -22,21 +22,30 @@ use crate::spec::DatasetSpec;
 use aoba_channel::outdir::write_atomic_with;
 use aoba_channel::NpzFile;
 use ndarray::{ArrayD, IxDyn};
-use ndarray_npy::{NpzWriter, ReadableElement, WritableElement};
+use ndarray_npy::{NpzWriter, ReadableElement};
 use std::fs::File;
 use std::path::Path;
 
-fn add<T: WritableElement>(
-    w: &mut NpzWriter<&mut File>,
-    path: &Path,
-    name: &str,
-    shape: &[usize],
-    data: Vec<T>,
-) -> Result<()> {
-    let a = ArrayD::from_shape_vec(IxDyn(shape), data)
-        .map_err(|e| DatasetError::file(path, format!("array `{name}`: {e}")))?;
-    w.add_array(name, &a)
-        .map_err(|e| DatasetError::file(path, format!("writing `{name}`: {e}")))
+/// One array of a data set's `.npz` file, in its numpy dtype.
+#[derive(Debug, Clone, PartialEq)]
+pub enum NpzArray {
+    /// `float64`.
+    F64(ArrayD<f64>),
+    /// `float32`.
+    F32(ArrayD<f32>),
+    /// `int64`.
+    I64(ArrayD<i64>),
+    /// `uint8` (and the bytes of `spec_json`).
+    U8(ArrayD<u8>),
+    /// `bool`.
+    Bool(ArrayD<bool>),
+}
+
+fn shaped<T>(name: &str, shape: &[usize], data: Vec<T>) -> Result<ArrayD<T>> {
+    ArrayD::from_shape_vec(IxDyn(shape), data).map_err(|e| DatasetError::Shape {
+        array: name.to_string(),
+        message: e.to_string(),
+    })
 }
 
 fn gather<T: Clone>(d: &Dataset, f: impl Fn(&TrajectorySample) -> &[T]) -> Vec<T> {
@@ -55,77 +64,117 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
 
 /// Write every array of `d` to `file` (the temporary file of `path`).
 fn write_members(d: &Dataset, file: &mut File, path: &Path, compress: bool) -> Result<()> {
-    let n = d.samples.len();
-    let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
     let mut w = if compress {
         NpzWriter::new_compressed(file)
     } else {
         NpzWriter::new(file)
     };
+    for_each_npz_array(d, |name, a| {
+        let written = match &a {
+            NpzArray::F64(a) => w.add_array(name, a),
+            NpzArray::F32(a) => w.add_array(name, a),
+            NpzArray::I64(a) => w.add_array(name, a),
+            NpzArray::U8(a) => w.add_array(name, a),
+            NpzArray::Bool(a) => w.add_array(name, a),
+        };
+        written.map_err(|e| DatasetError::file(path, format!("writing `{name}`: {e}")))
+    })
+    .map_err(|e| match e {
+        DatasetError::Shape { .. } => DatasetError::file(path, e),
+        other => other,
+    })?;
+    w.finish().map_err(|e| DatasetError::file(path, e))?;
+    Ok(())
+}
+
+/// Every array of `d`'s `.npz` file, named as there and in file order (the
+/// table above), handed to `visit` one at a time so that only one copy is
+/// in memory beside the set. [`write_npz`] writes these; the Python package
+/// returns them as numpy arrays.
+pub fn for_each_npz_array(
+    d: &Dataset,
+    mut visit: impl FnMut(&'static str, NpzArray) -> Result<()>,
+) -> Result<()> {
+    let n = d.samples.len();
+    let (p, i, q) = (d.spec.periods, d.spec.instants_per_period(), d.spec.beams);
     let pos: Vec<f64> = d
         .samples
         .iter()
         .flat_map(|s| s.positions.iter().flat_map(|x| x.iter().copied()))
         .collect();
-    add(&mut w, path, "positions", &[n, p, i, 3], pos)?;
-    add(
-        &mut w,
-        path,
+    let f64s = |name, shape: &[usize], v: Vec<f64>| -> Result<NpzArray> {
+        Ok(NpzArray::F64(shaped(name, shape, v)?))
+    };
+    visit("positions", f64s("positions", &[n, p, i, 3], pos)?)?;
+    visit(
         "times_s",
-        &[n, p, i],
-        gather(d, |s| &s.times_s),
+        f64s("times_s", &[n, p, i], gather(d, |s| &s.times_s))?,
     )?;
-    add(&mut w, path, "tau", &[n, p, i], gather(d, |s| &s.tau))?;
+    visit("tau", f64s("tau", &[n, p, i], gather(d, |s| &s.tau))?)?;
     let best: Vec<i64> = gather(d, |s| &s.best_beam)
         .into_iter()
         .map(i64::from)
         .collect();
-    add(&mut w, path, "best_beam", &[n, p, i], best)?;
-    add(
-        &mut w,
-        path,
+    visit(
+        "best_beam",
+        NpzArray::I64(shaped("best_beam", &[n, p, i], best)?),
+    )?;
+    visit(
         "beam_gains",
-        &[n, p, i, q],
-        gather(d, |s| &s.beam_gains),
+        NpzArray::F32(shaped(
+            "beam_gains",
+            &[n, p, i, q],
+            gather(d, |s| &s.beam_gains),
+        )?),
     )?;
-    add(
-        &mut w,
-        path,
+    visit(
         "num_paths",
-        &[n, p, i],
-        gather(d, |s| &s.num_paths),
+        NpzArray::U8(shaped(
+            "num_paths",
+            &[n, p, i],
+            gather(d, |s| &s.num_paths),
+        )?),
     )?;
-    add(&mut w, path, "los", &[n, p, i], gather(d, |s| &s.los))?;
-    add(
-        &mut w,
-        path,
+    visit(
+        "los",
+        NpzArray::Bool(shaped("los", &[n, p, i], gather(d, |s| &s.los))?),
+    )?;
+    visit(
         "pilots_re",
-        &[n, p, q],
-        gather(d, |s| &s.pilots_re),
+        NpzArray::F32(shaped(
+            "pilots_re",
+            &[n, p, q],
+            gather(d, |s| &s.pilots_re),
+        )?),
     )?;
-    add(
-        &mut w,
-        path,
+    visit(
         "pilots_im",
-        &[n, p, q],
-        gather(d, |s| &s.pilots_im),
+        NpzArray::F32(shaped(
+            "pilots_im",
+            &[n, p, q],
+            gather(d, |s| &s.pilots_im),
+        )?),
     )?;
-    add(
-        &mut w,
-        path,
+    visit(
         "noise_variance",
-        &[n, p],
-        gather(d, |s| &s.noise_variance),
+        f64s("noise_variance", &[n, p], gather(d, |s| &s.noise_variance))?,
     )?;
     let per = |f: fn(&TrajectorySample) -> f64| d.samples.iter().map(f).collect::<Vec<f64>>();
-    add(&mut w, path, "speed_mps", &[n], per(|s| s.speed_mps))?;
-    add(&mut w, path, "accel_mps2", &[n], per(|s| s.accel_mps2))?;
-    add(&mut w, path, "heading_rad", &[n], per(|s| s.heading_rad))?;
+    visit("speed_mps", f64s("speed_mps", &[n], per(|s| s.speed_mps))?)?;
+    visit(
+        "accel_mps2",
+        f64s("accel_mps2", &[n], per(|s| s.accel_mps2))?,
+    )?;
+    visit(
+        "heading_rad",
+        f64s("heading_rad", &[n], per(|s| s.heading_rad))?,
+    )?;
     let meta = serde_json::json!({ "spec": d.spec, "source": d.source, "format": 1 });
     let bytes = serde_json::to_vec(&meta).expect("spec serialises");
-    add(&mut w, path, "spec_json", &[bytes.len()], bytes)?;
-    w.finish().map_err(|e| DatasetError::file(path, e))?;
-    Ok(())
+    visit(
+        "spec_json",
+        NpzArray::U8(shaped("spec_json", &[bytes.len()], bytes)?),
+    )
 }
 
 fn read<T: ReadableElement>(
