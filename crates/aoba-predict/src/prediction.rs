@@ -68,6 +68,20 @@ impl<P: UserPredictor + ?Sized> UserPredictor for Box<P> {
     ) -> Result<Prediction, PredictError> {
         (**self).predict(pilots, num_pilots, offsets)
     }
+
+    fn predict_in_view(
+        &self,
+        pilots: &[f32],
+        num_pilots: usize,
+        offsets: &[f32],
+        view_beams: &[usize],
+    ) -> Result<Prediction, PredictError> {
+        (**self).predict_in_view(pilots, num_pilots, offsets, view_beams)
+    }
+
+    fn reset(&mut self) {
+        (**self).reset()
+    }
 }
 
 /// One user's prediction from a window of pilots, whatever the engine.
@@ -83,6 +97,26 @@ pub trait UserPredictor: Send {
         num_pilots: usize,
         offsets: &[f32],
     ) -> Result<Prediction, PredictError>;
+
+    /// [`UserPredictor::predict`], told which global codebook beam each column
+    /// of the window is (`view_beams`, `[P, beams]` row-major: the last
+    /// `beams` are the last pilot's). The protocol calls this one; the models
+    /// ignore the beams (the default), a predictor written outside this crate
+    /// (the Python package's) may read them.
+    fn predict_in_view(
+        &self,
+        pilots: &[f32],
+        num_pilots: usize,
+        offsets: &[f32],
+        view_beams: &[usize],
+    ) -> Result<Prediction, PredictError> {
+        let _ = view_beams;
+        self.predict(pilots, num_pilots, offsets)
+    }
+
+    /// A new user (trajectory) starts. The models keep nothing between calls
+    /// (the default does nothing); a predictor with state forgets it here.
+    fn reset(&mut self) {}
 }
 
 /// Checks a single-user request: a window of `num_pilots >= 1` pilots on `beams` beams

@@ -51,9 +51,10 @@ fn scan_stages_look_like_tracking_stages() {
         ..b.clone()
     };
     assert!(PilotView::scanning(64).of(&track, None, 64).is_none());
-    let (w, last) = view.window(&[a, b, track], None, 64).unwrap();
+    let (w, seen) = view.window(&[a, b, track], None, 64).unwrap();
     assert_eq!(w.len(), 2 * 3 * 11);
-    assert_eq!(last, beams);
+    assert_eq!(seen.len(), 3 * 11);
+    assert_eq!(seen[2 * 11..], beams[..]);
 }
 
 /// A two-path stage with complex pilots on every beam.

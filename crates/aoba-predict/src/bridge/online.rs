@@ -83,6 +83,7 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
     fn reset(&mut self) {
         self.history.clear();
         self.failure = None;
+        self.inner.reset();
     }
     fn failure(&self) -> Option<String> {
         self.failure.clone()
@@ -125,7 +126,7 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
         {
             start += 1;
         }
-        let Some((pilots, beams)) = self
+        let Some((pilots, seen)) = self
             .view
             .window(&ctx.stages[start..], prev(start), ctx.beams)
         else {
@@ -133,16 +134,17 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             return hold;
         };
         let taus: Vec<f32> = ctx.taus.iter().map(|&t| t as f32).collect();
-        self.last_view_beams.clone_from(&beams);
+        let beams = &seen[seen.len() - need..];
+        self.last_view_beams = beams.to_vec();
         let result = self
             .inner
-            .predict(&pilots, ctx.stages.len() - start, &taus)
+            .predict_in_view(&pilots, ctx.stages.len() - start, &taus, &seen)
             .map_err(|e| e.to_string())
             .and_then(|p| {
                 if p.probabilities.iter().flatten().any(|v| !v.is_finite()) {
                     return Err("the model produced non-finite probabilities".into());
                 }
-                let out = p.global_beams(&beams).ok_or_else(|| {
+                let out = p.global_beams(beams).ok_or_else(|| {
                     format!(
                         "a predicted beam lies outside the {} beams seen",
                         beams.len()

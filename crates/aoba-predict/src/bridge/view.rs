@@ -177,7 +177,8 @@ impl PilotView {
     }
 
     /// Model input `[channels, P, beams]` (channel by channel, each pilot by
-    /// pilot) of `stages`, and the global beams of the last stage's view;
+    /// pilot) of `stages`, and the global beams of every stage's view
+    /// (`[P, beams]` row-major: the last `beams()` are the last stage's);
     /// `before` is the stage preceding the window, if any.
     pub fn window(
         &self,
@@ -188,7 +189,7 @@ impl PilotView {
         let n = self.beams();
         let p = stages.len();
         let mut out = vec![0.0f32; self.channels() * p * n];
-        let mut last = Vec::new();
+        let mut seen = Vec::with_capacity(p * n);
         for (j, st) in stages.iter().enumerate() {
             let prev = if j == 0 { before } else { Some(&stages[j - 1]) };
             let (beams, channels) = self.of(st, prev, codebook_beams)?;
@@ -198,8 +199,8 @@ impl PilotView {
             for (c, values) in channels.iter().enumerate() {
                 out[(c * p + j) * n..(c * p + j + 1) * n].copy_from_slice(values);
             }
-            last = beams;
+            seen.extend(beams);
         }
-        Some((out, last))
+        Some((out, seen))
     }
 }
