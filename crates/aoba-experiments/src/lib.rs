@@ -17,7 +17,8 @@
 //!   method on a set), [`gain_per_period`], the industry KPIs ([`KpiSummary`],
 //!   [`per_instant_rows`], [`bpd_cdf`], [`legend`]), the files of `aoba evaluate`
 //!   ([`evaluate_method`], [`write_kpi_files`]) and the table of `aoba predict`
-//!   ([`predict`]).
+//!   ([`predict`]); the protocol a user names over a method's own
+//!   ([`ProtocolOptions`]).
 //! - `reproduce`: [`reproduce`] with its [`ReproduceConfig`], [`Setting`] and
 //!   [`LearnedModels`] (trained by [`train_models`] after a [`TrainPlan`]), its
 //!   caches ([`cache_key`], [`test_set`], [`models_dir`]) and its rows
@@ -43,6 +44,7 @@ mod model_dir;
 mod output;
 mod plot;
 mod predictions;
+mod protocol_options;
 mod reproduce;
 mod setting;
 mod source;
@@ -65,7 +67,8 @@ pub use plot::{
     ensure_font, example_trajectories, line_chart, picture_size, render, Chart, Overlay, Series,
     MAX_HEIGHT, WIDTH_RANGE,
 };
-pub use predictions::{predict, Predictions, Runner, PREDICTIONS_HEADER};
+pub use predictions::{predict, PredictionRow, Predictions, Runner, PREDICTIONS_HEADER};
+pub use protocol_options::{strategy_named, ProtocolOptions, ReportChoice, SwitchingChoice};
 pub use reproduce::{
     reproduce, test_set, test_set_path, triggered_rules, LearnedModels, NoModels, ReproduceConfig,
     ReproduceOutput, ResultRow, Scale,

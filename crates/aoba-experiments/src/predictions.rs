@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use aoba_dataset::Dataset;
 use aoba_predict::bridge::ProtocolPredictor;
 use aoba_predict::UserPredictor;
-use aoba_protocol::{AlignerConfig, BeamAligner, BeamPredictor, Genie, Metrics};
+use aoba_protocol::{AlignerConfig, BeamAligner, BeamPredictor, Genie, Metrics, Mode};
 use aoba_protocol::{SampleEnvironment, SampleGenie};
 use std::path::Path;
 
@@ -39,10 +39,33 @@ impl Runner {
     }
 }
 
+/// One row of the predictions table: a query instant of a period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PredictionRow {
+    /// Trajectory index in the data set.
+    pub trajectory: usize,
+    /// Period index.
+    pub period: usize,
+    /// Mode of the period's stage.
+    pub mode: Mode,
+    /// Query instant (fraction of T).
+    pub tau: f64,
+    /// The beam the predictor chose.
+    pub predicted_beam: usize,
+    /// The model's probability of that beam (0 for baselines).
+    pub probability: f32,
+    /// The truly best beam.
+    pub best_beam: usize,
+    /// Normalised gain of the chosen beam.
+    pub normalized_gain: f64,
+}
+
 /// The predictions of a run over trajectories.
 pub struct Predictions {
     /// The CSV table, header included.
     pub csv: String,
+    /// The same rows, as values.
+    pub rows: Vec<PredictionRow>,
     /// The metrics of all runs.
     pub metrics: Metrics,
 }
@@ -57,7 +80,8 @@ pub fn predict(
     dataset: &Path,
 ) -> Result<Predictions> {
     let mut metrics = Metrics::default();
-    let mut rows = String::from(PREDICTIONS_HEADER);
+    let mut csv = String::from(PREDICTIONS_HEADER);
+    let mut rows = Vec::new();
     for &i in indices {
         let s = &set.samples[i];
         let mut env = SampleEnvironment::new(s, 0);
@@ -70,16 +94,24 @@ pub fn predict(
         metrics.add(&run, &genie);
         let probs = runner.probabilities();
         for (n, p) in run.periods.iter().enumerate() {
-            for (k, (&b, tau)) in p.beams.iter().zip(&p.taus).enumerate() {
-                rows += &format!(
+            for (k, (&b, &tau)) in p.beams.iter().zip(&p.taus).enumerate() {
+                let row = PredictionRow {
+                    trajectory: i,
+                    period: n,
+                    mode: p.mode,
+                    tau,
+                    predicted_beam: b,
+                    probability: probs.get(n).and_then(|r| r.get(k)).copied().unwrap_or(0.0),
+                    best_beam: genie.best_beam(n, Some(k)),
+                    normalized_gain: genie.normalized_gain(n, k, b),
+                };
+                csv += &format!(
                     "{i},{n},{:?},{tau:.4},{b},{:.4},{},{:.5}\n",
-                    p.mode,
-                    probs.get(n).and_then(|r| r.get(k)).copied().unwrap_or(0.0),
-                    genie.best_beam(n, Some(k)),
-                    genie.normalized_gain(n, k, b)
+                    row.mode, row.probability, row.best_beam, row.normalized_gain
                 );
+                rows.push(row);
             }
         }
     }
-    Ok(Predictions { csv: rows, metrics })
+    Ok(Predictions { csv, rows, metrics })
 }

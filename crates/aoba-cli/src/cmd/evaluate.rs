@@ -7,11 +7,12 @@
 use crate::cmd::predict::MethodArgs;
 use crate::cmd::train::Strategy;
 use crate::common::lock_output;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use aoba_dataset::read_npz;
 use aoba_dataset::Dataset;
 use aoba_experiments::{evaluate_method, model_method, write_kpi_files, Baseline, KpiFile};
-use aoba_protocol::{AlignerConfig, GainSource, PilotReport, SwitchingRule};
+use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
+use aoba_protocol::AlignerConfig;
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
@@ -30,7 +31,7 @@ pub struct EvaluateArgs {
     #[arg(long, value_enum)]
     switching: Option<SwitchingArg>,
     /// Periodic rule: a full scan every N periods.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = aoba_protocol::PAPER_SCAN_EVERY)]
     every: usize,
     /// Triggered rule: scan after a measured power drop of this many dB.
     #[arg(long, default_value_t = 6.0)]
@@ -150,49 +151,25 @@ fn print_summary(f: &KpiFile, out: &Path) {
 
 /// The protocol options of the command line applied over the method's own.
 fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> Result<()> {
-    let q = set.spec.beams;
-    if let Some(s) = a.strategy {
-        cfg.strategy = s.into();
+    ProtocolOptions {
+        strategy: a.strategy.map(Into::into),
+        tracking_beams: a.tracking_beams,
+        switching: a.switching.map(|s| match s {
+            SwitchingArg::TrackOnly => SwitchingChoice::TrackOnly,
+            SwitchingArg::ScanEveryT => SwitchingChoice::ScanEveryT,
+            SwitchingArg::Periodic => SwitchingChoice::Periodic,
+            SwitchingArg::Adaptive => SwitchingChoice::Adaptive,
+            SwitchingArg::Triggered => SwitchingChoice::Triggered,
+        }),
+        every: a.every,
+        drop_db: a.drop_db,
+        edge: a.edge,
+        max_track: a.max_track,
+        report: match a.report {
+            ReportArg::Complex => ReportChoice::Complex,
+            ReportArg::Rsrp => ReportChoice::Rsrp,
+        },
+        genie_candidates: a.genie_candidates,
     }
-    if let Some(s) = a.tracking_beams {
-        if s == 0 || s > q {
-            bail!("--tracking-beams {s}: must be in 1..={q} (the codebook of the data set)");
-        }
-        cfg.tracking_beams = s;
-    }
-    if a.every == 0 {
-        bail!("--every 0: a periodic rule scans every N >= 1 periods");
-    }
-    if !a.drop_db.is_finite() || a.drop_db <= 0.0 || a.drop_db > 60.0 {
-        bail!("--drop-db {}: must be in (0, 60] dB", a.drop_db);
-    }
-    if let Some(sw) = a.switching {
-        cfg.switching = match sw {
-            SwitchingArg::TrackOnly => SwitchingRule::None,
-            SwitchingArg::ScanEveryT => SwitchingRule::AlwaysScan,
-            SwitchingArg::Periodic => SwitchingRule::Periodic { every: a.every },
-            SwitchingArg::Adaptive => SwitchingRule::Adaptive {
-                gain: GainSource::Measured,
-            },
-            SwitchingArg::Triggered => SwitchingRule::Triggered {
-                drop_db: a.drop_db,
-                edge: a.edge,
-                max_track: a.max_track,
-            },
-        };
-    }
-    if a.genie_candidates {
-        cfg.genie_candidates = true;
-    }
-    cfg.report = match a.report {
-        ReportArg::Complex => PilotReport::Complex,
-        ReportArg::Rsrp => PilotReport::rsrp_for(&set.spec.noise).with_context(|| {
-            format!(
-                "--report rsrp: {} has no link budget (its noise model is {:?}), so pilots have no dBm",
-                a.method.dataset.display(),
-                set.spec.noise
-            )
-        })?,
-    };
-    Ok(())
+    .apply(set, &a.method.dataset, cfg)
 }
