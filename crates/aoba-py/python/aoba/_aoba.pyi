@@ -1,0 +1,173 @@
+"""Types of the extension module ``aoba._aoba`` (written in Rust)."""
+
+import os
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+class Scene:
+    """A scene: buildings, ground, base stations and the users' grid."""
+
+    @staticmethod
+    def o1() -> "Scene": ...
+    @staticmethod
+    def from_toml(path: PathLike) -> "Scene": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def origin(self) -> str: ...
+    def trace(
+        self,
+        positions: npt.ArrayLike,
+        bs: int = 1,
+        max_order: int = 3,
+        max_paths: int = 5,
+        frequency_hz: float = 28e9,
+        beams: int = 64,
+        elements: int = 64,
+        codebook: str = "centered",
+    ) -> Dict[str, Any]:
+        """Paths, best beam and beam gains at ``positions`` (``[n, 3]``, metres).
+
+        Keys: ``positions`` ``[n, 3]``, ``best_beam`` ``[n]`` (-1 without a
+        path), ``beam_gains`` ``[n, beams]`` (over the best beam's; zeros
+        without a path), ``num_paths`` ``[n]``, ``paths`` (a dict of arrays
+        with one entry per path: ``position_index``, ``path_index``,
+        ``interactions``, ``delay_s``, ``aod_az_deg``, ``aod_zen_deg``,
+        ``aoa_az_deg``, ``aoa_zen_deg``, ``gain_re``, ``gain_im``,
+        ``power_db``) and ``generator`` (the settings).
+        """
+        ...
+
+class Dataset(Mapping[str, np.ndarray]):
+    """A data set as a read-only mapping of the arrays of its ``.npz`` file."""
+
+    @staticmethod
+    def load(path: PathLike) -> "Dataset": ...
+    def save(self, path: PathLike, compress: bool = False) -> None: ...
+    def keys(self) -> List[str]: ...  # type: ignore[override]
+    def to_dict(self) -> Dict[str, np.ndarray]: ...
+    def __getitem__(self, name: str) -> np.ndarray: ...
+    def __contains__(self, name: object) -> bool: ...
+    def __len__(self) -> int: ...
+    def __iter__(self) -> Iterator[str]: ...
+    @property
+    def spec(self) -> Dict[str, Any]: ...
+    @property
+    def trajectories(self) -> int: ...
+
+class View:
+    """What a predictor gets each period (see ``aoba.Predictor``)."""
+
+    @property
+    def pilots(self) -> npt.NDArray[np.float32]:
+        """``[2, P, S]``: the window of the last stages (real, imaginary part)."""
+        ...
+    @property
+    def beams(self) -> npt.NDArray[np.int64]:
+        """``[S]``: the codebook beam of each column of the last stage."""
+        ...
+    @property
+    def window_beams(self) -> npt.NDArray[np.int64]:
+        """``[P, S]``: the codebook beam of each column of every stage."""
+        ...
+    @property
+    def taus(self) -> npt.NDArray[np.float64]:
+        """``[K]``: the query instants of the period, fractions of T."""
+        ...
+
+class Model:
+    """A trained model's native engine, and the protocol it was trained for."""
+
+    def __call__(self, pilots: npt.ArrayLike, taus: npt.ArrayLike) -> npt.NDArray[np.float32]:
+        """Beam probabilities ``[K, beams]`` from one window ``[channels, P, beams]``."""
+        ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def beams(self) -> int: ...
+    @property
+    def channels(self) -> int: ...
+    @property
+    def dir(self) -> str: ...
+    @property
+    def protocol(self) -> Dict[str, Any]: ...
+
+class Baseline:
+    """A classical baseline (``aoba.baselines``)."""
+
+    @property
+    def name(self) -> str: ...
+
+def baseline(name: str) -> Baseline: ...
+def load_model(dir: PathLike) -> Model: ...
+def dataset(
+    kind: str,
+    speed: Union[float, Sequence[float]],
+    trajectories: Optional[int] = None,
+    seed: int = 1,
+    *,
+    periods: Optional[int] = None,
+    scenario: Union[str, Scene] = "o1",
+    bs: int = 1,
+    max_paths: int = 5,
+    max_order: int = 3,
+    profile: str = "authors",
+    snap: bool = False,
+    snr_db: Optional[float] = None,
+    noiseless: bool = False,
+    tx_power_dbm: float = 30.0,
+    codebook: str = "centered",
+    deepmimo: Optional[PathLike] = None,
+) -> Dataset:
+    """A train / val / test / long set, as ``aoba dataset`` makes it."""
+    ...
+
+def evaluate(
+    dataset: Union[Dataset, PathLike],
+    predictor: Any,
+    *,
+    strategy: Optional[str] = None,
+    tracking_beams: Optional[int] = None,
+    switching: Optional[str] = None,
+    every: int = 4,
+    drop_db: float = 6.0,
+    edge: bool = True,
+    max_track: int = 7,
+    report: str = "complex",
+    genie_candidates: bool = False,
+    seed: int = 0,
+    name: Optional[str] = None,
+) -> Dict[str, Any]:
+    """The metrics of ``aoba evaluate``'s ``kpis.json`` for ``predictor`` on ``dataset``.
+
+    ``predictor``: an ``aoba.Model``, an ``aoba.baselines`` predictor or any
+    object with ``predict(view)`` (``aoba.Predictor``). ``switching``:
+    ``track-only``, ``scan-every-t``, ``periodic``, ``adaptive`` or
+    ``triggered``; ``strategy``: ``even``, ``uneven`` or ``interleaved``.
+    """
+    ...
+
+def run(
+    dataset: Union[Dataset, PathLike],
+    predictor: Any,
+    *,
+    trajectories: Optional[Sequence[int]] = None,
+    strategy: Optional[str] = None,
+    tracking_beams: Optional[int] = None,
+    switching: Optional[str] = None,
+    every: int = 4,
+    drop_db: float = 6.0,
+    edge: bool = True,
+    max_track: int = 7,
+    report: str = "complex",
+    genie_candidates: bool = False,
+    name: Optional[str] = None,
+) -> Dict[str, np.ndarray]:
+    """One row per period and query instant, the columns of ``aoba predict --out``."""
+    ...

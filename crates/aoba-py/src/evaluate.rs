@@ -1,0 +1,371 @@
+//! `aoba.evaluate` and `aoba.run`: a predictor (a trained `Model`, a baseline,
+//! or any Python object with `predict(view)`) through the real `BeamAligner`
+//! on a data set, under the protocol named by keyword (the options of
+//! `aoba evaluate`, laid over the predictor's own protocol). `evaluate` gives
+//! the metrics of `kpis.json`; `run` gives the rows of `aoba predict`'s CSV.
+//!
+//! Rust predictors run in parallel with the GIL released. A Python predictor
+//! runs one trajectory after another on one worker thread, which takes the
+//! GIL for each call; the metrics are summed in trajectory order either way,
+//! so both give the same numbers.
+
+use crate::baselines::Baseline;
+use crate::dataset::DatasetArg;
+use crate::errors::{to_py, value_error, OrPy};
+use crate::model::Model;
+use crate::predictor::{PythonEngine, Raised};
+use anyhow::Context;
+use aoba_dataset::Dataset;
+use aoba_experiments::{evaluate_method, model_method, predict, strategy_named, Method, Runner};
+use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
+use aoba_predict::bridge::{protocol_predictor, PilotView};
+use aoba_predict::UserPredictor;
+use aoba_protocol::{AlignerConfig, SwitchingRule};
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use std::path::Path;
+use std::sync::Arc;
+
+/// The protocol keywords of `evaluate` and `run`.
+#[allow(clippy::too_many_arguments)]
+fn options(
+    strategy: Option<&str>,
+    tracking_beams: Option<usize>,
+    switching: Option<&str>,
+    every: usize,
+    drop_db: f64,
+    edge: bool,
+    max_track: usize,
+    report: &str,
+    genie_candidates: bool,
+) -> PyResult<ProtocolOptions> {
+    Ok(ProtocolOptions {
+        strategy: strategy
+            .map(strategy_named)
+            .transpose()
+            .map_err(value_error)?,
+        tracking_beams,
+        switching: switching
+            .map(str::parse::<SwitchingChoice>)
+            .transpose()
+            .map_err(value_error)?,
+        every,
+        drop_db,
+        edge,
+        max_track,
+        report: report.parse::<ReportChoice>().map_err(value_error)?,
+        genie_candidates,
+    })
+}
+
+/// The view a Python predictor gets under `aligner`: all Q beams when every
+/// period scans, else the S candidate beams of the tracking strategy.
+fn python_view(aligner: &AlignerConfig, q: usize) -> PilotView {
+    match aligner.switching {
+        SwitchingRule::AlwaysScan => PilotView::scanning(q),
+        _ => PilotView::tracking(aligner.tracking_beams, aligner.strategy),
+    }
+}
+
+/// What runs: a method of the Rust crates, or a Python object.
+enum Predictor {
+    Rust(Method),
+    Python {
+        object: Arc<Py<PyAny>>,
+        name: String,
+        aligner: AlignerConfig,
+        view: PilotView,
+    },
+}
+
+impl Predictor {
+    fn resolve(
+        predictor: &Bound<'_, PyAny>,
+        name: Option<String>,
+        set: &Dataset,
+        path: &Path,
+        options: &ProtocolOptions,
+    ) -> PyResult<Self> {
+        if let Ok(model) = predictor.cast::<Model>() {
+            let mut m = model_method(&model.get().dir, set, path).or_py()?;
+            options.apply(set, path, &mut m.aligner).or_py()?;
+            return Ok(Self::Rust(named(m, name)));
+        }
+        if let Ok(b) = predictor.cast::<Baseline>() {
+            let mut m = b.get().method(&set.spec)?;
+            options.apply(set, path, &mut m.aligner).or_py()?;
+            return Ok(Self::Rust(named(m, name)));
+        }
+        if !predictor.hasattr("predict")? {
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "predictor: {} has no predict(view) method (pass an aoba.Model, an \
+                 aoba.baselines predictor, or an object with predict(view))",
+                predictor.repr()?
+            )));
+        }
+        let mut aligner = AlignerConfig::default();
+        options.apply(set, path, &mut aligner).or_py()?;
+        let view = python_view(&aligner, set.spec.beams);
+        let name = match name {
+            Some(n) => n,
+            None => predictor
+                .getattr("name")
+                .and_then(|n| n.extract::<String>())
+                .or_else(|_| {
+                    predictor
+                        .get_type()
+                        .name()
+                        .and_then(|n| n.extract::<String>())
+                })?,
+        };
+        Ok(Self::Python {
+            object: Arc::new(predictor.clone().unbind()),
+            name,
+            aligner,
+            view,
+        })
+    }
+
+    /// The method; a Python predictor's keeps what it raises in `raised`.
+    fn method(&self, raised: &Raised) -> Method {
+        match self {
+            Self::Rust(m) => m.clone(),
+            Self::Python {
+                object,
+                name,
+                aligner,
+                view,
+            } => {
+                let (object, view, n, raised) =
+                    (object.clone(), *view, name.clone(), raised.clone());
+                Method::new(
+                    name.clone(),
+                    Arc::new(move || {
+                        let engine = PythonEngine::new(
+                            object.clone(),
+                            view.beams(),
+                            view.channels(),
+                            raised.clone(),
+                        );
+                        Box::new(protocol_predictor(engine, view, n.clone()))
+                    }),
+                    aligner.clone(),
+                )
+            }
+        }
+    }
+
+    fn is_python(&self) -> bool {
+        matches!(self, Self::Python { .. })
+    }
+}
+
+/// An engine inside the models' protocol wrapper: the engine, its view, its
+/// name and the model folder it came from.
+type Engine = (
+    Box<dyn UserPredictor>,
+    PilotView,
+    String,
+    Option<std::path::PathBuf>,
+);
+
+fn named(mut m: Method, name: Option<String>) -> Method {
+    if let Some(n) = name {
+        m.name = n;
+    }
+    m
+}
+
+/// Run `job` with the GIL released: on one worker thread for a Python
+/// predictor, on rayon's pool otherwise; then raise again what the Python
+/// predictor raised, if it did.
+fn detached<T: Send>(
+    py: Python<'_>,
+    python: bool,
+    raised: &Raised,
+    job: impl FnOnce() -> anyhow::Result<T> + Send,
+) -> PyResult<T> {
+    let out = py.detach(|| {
+        if python {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .context("starting the worker thread of a Python predictor")?
+                .install(job)
+        } else {
+            job()
+        }
+    });
+    if let Some(e) = raised.lock().unwrap_or_else(|p| p.into_inner()).take() {
+        return Err(e);
+    }
+    out.map_err(to_py)
+}
+
+/// Metrics of `predictor` on `dataset` through the protocol, as the dict of
+/// `aoba evaluate`'s `kpis.json`.
+#[pyfunction]
+#[pyo3(signature = (dataset, predictor, *, strategy=None, tracking_beams=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, seed=0, name=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn evaluate<'py>(
+    py: Python<'py>,
+    dataset: DatasetArg,
+    predictor: &Bound<'py, PyAny>,
+    strategy: Option<&str>,
+    tracking_beams: Option<usize>,
+    switching: Option<&str>,
+    every: usize,
+    drop_db: f64,
+    edge: bool,
+    max_track: usize,
+    report: &str,
+    genie_candidates: bool,
+    seed: u64,
+    name: Option<String>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let opts = options(
+        strategy,
+        tracking_beams,
+        switching,
+        every,
+        drop_db,
+        edge,
+        max_track,
+        report,
+        genie_candidates,
+    )?;
+    let (set, path) = dataset.resolve(py)?;
+    if set.samples.is_empty() {
+        return Err(value_error(format!(
+            "{}: the data set has no trajectories",
+            path.display()
+        )));
+    }
+    let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
+    let raised = Raised::default();
+    let method = p.method(&raised);
+    method.aligner.validate().or_py()?;
+    let file = detached(py, p.is_python(), &raised, || {
+        Ok(evaluate_method(&method, &set, &path, seed)?.file)
+    })?;
+    let json = serde_json::to_string(&file).map_err(|e| value_error(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (json,))
+}
+
+/// The predictions of `predictor` on `dataset` (all trajectories, or the
+/// indices in `trajectories`), one row per period and query instant, as the
+/// columns of `aoba predict --out`'s CSV (a dict of numpy arrays).
+#[pyfunction]
+#[pyo3(signature = (dataset, predictor, *, trajectories=None, strategy=None, tracking_beams=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, name=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run<'py>(
+    py: Python<'py>,
+    dataset: DatasetArg,
+    predictor: &Bound<'py, PyAny>,
+    trajectories: Option<Vec<usize>>,
+    strategy: Option<&str>,
+    tracking_beams: Option<usize>,
+    switching: Option<&str>,
+    every: usize,
+    drop_db: f64,
+    edge: bool,
+    max_track: usize,
+    report: &str,
+    genie_candidates: bool,
+    name: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let opts = options(
+        strategy,
+        tracking_beams,
+        switching,
+        every,
+        drop_db,
+        edge,
+        max_track,
+        report,
+        genie_candidates,
+    )?;
+    let (set, path) = dataset.resolve(py)?;
+    let n = set.samples.len();
+    let indices = trajectories.unwrap_or_else(|| (0..n).collect());
+    if let Some(i) = indices.iter().find(|&&i| i >= n) {
+        return Err(value_error(format!(
+            "trajectories: {i} is not a trajectory of {} ({n} trajectories)",
+            path.display()
+        )));
+    }
+    let raised = Raised::default();
+    let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
+    let method = p.method(&raised);
+    method.aligner.validate().or_py()?;
+    // Models and Python predictors run with their probabilities, baselines
+    // through their method.
+    let engine: Option<Engine> = match (&p, predictor.cast::<Model>()) {
+        (_, Ok(m)) => {
+            let m = m.get();
+            Some((
+                Box::new(m.native.clone()),
+                m.protocol.view,
+                m.kind.to_string(),
+                Some(m.dir.clone()),
+            ))
+        }
+        (
+            Predictor::Python {
+                object, name, view, ..
+            },
+            _,
+        ) => Some((
+            Box::new(PythonEngine::new(
+                object.clone(),
+                view.beams(),
+                view.channels(),
+                raised.clone(),
+            )),
+            *view,
+            name.clone(),
+            None,
+        )),
+        _ => None,
+    };
+    let rows = detached(py, p.is_python(), &raised, || {
+        let mut runner = match engine {
+            Some((engine, view, name, dir)) => {
+                let wrapped = protocol_predictor(engine, view, name);
+                Runner::Model(match dir {
+                    Some(dir) => wrapped.from_folder(&dir),
+                    None => wrapped,
+                })
+            }
+            None => Runner::Baseline((method.factory)()),
+        };
+        Ok(predict(&mut runner, &method.aligner, &set, &indices, &path)?.rows)
+    })?;
+    let out = PyDict::new(py);
+    let col = |f: fn(&aoba_experiments::PredictionRow) -> i64| {
+        PyArray1::from_vec(py, rows.iter().map(f).collect())
+    };
+    out.set_item("trajectory", col(|r| r.trajectory as i64))?;
+    out.set_item("period", col(|r| r.period as i64))?;
+    let modes = PyList::new(py, rows.iter().map(|r| format!("{:?}", r.mode)))?;
+    out.set_item(
+        "mode",
+        py.import("numpy")?.call_method1("asarray", (modes,))?,
+    )?;
+    out.set_item(
+        "tau",
+        PyArray1::from_vec(py, rows.iter().map(|r| r.tau).collect()),
+    )?;
+    out.set_item("predicted_beam", col(|r| r.predicted_beam as i64))?;
+    out.set_item(
+        "probability",
+        PyArray1::from_vec(py, rows.iter().map(|r| r.probability).collect()),
+    )?;
+    out.set_item("best_beam", col(|r| r.best_beam as i64))?;
+    out.set_item(
+        "normalized_gain",
+        PyArray1::from_vec(py, rows.iter().map(|r| r.normalized_gain).collect()),
+    )?;
+    Ok(out)
+}

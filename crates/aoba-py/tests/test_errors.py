@@ -1,0 +1,100 @@
+"""Bad input raises ValueError, OSError or TypeError with a message that names
+the argument, value or file; a predictor's own exception comes back unchanged."""
+
+import numpy as np
+import pytest
+
+import aoba
+
+
+def test_positions_are_checked():
+    scene = aoba.Scene.o1()
+    with pytest.raises(ValueError, match=r"positions\[0, 1\] = NaN is not finite"):
+        scene.trace([[250.0, np.nan, 2.0]])
+    with pytest.raises(ValueError, match=r"positions: shape \[2\], expected \[n, 3\]"):
+        scene.trace([1.0, 2.0])
+    with pytest.raises(ValueError, match=r"positions\[0\]"):
+        scene.trace([[250.0, 400.0, -5.0]])  # below the ground
+    with pytest.raises(ValueError, match="codebook"):
+        scene.trace([[250.0, 400.0, 2.0]], codebook="hexagonal")
+
+
+def test_files_that_are_missing_or_wrong(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no-such.toml"):
+        aoba.Scene.from_toml(tmp_path / "no-such.toml")
+    with pytest.raises(FileNotFoundError, match="missing.npz"):
+        aoba.Dataset.load(tmp_path / "missing.npz")
+    bad = tmp_path / "bad.npz"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(ValueError, match="bad.npz"):
+        aoba.Dataset.load(bad)
+    with pytest.raises(FileNotFoundError, match="no-model: no such model folder"):
+        aoba.load_model(tmp_path / "no-model")
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(ValueError, match="protocol.json: missing"):
+        aoba.load_model(tmp_path / "empty")
+
+
+def test_settings_are_checked():
+    with pytest.raises(ValueError, match="kind"):
+        aoba.dataset("exam", speed=10, trajectories=2)
+    with pytest.raises(ValueError, match="speed"):
+        aoba.dataset("test", speed=-3.0, trajectories=2)
+    with pytest.raises(ValueError, match="profile `wobbly`"):
+        aoba.dataset("test", speed=10, trajectories=2, profile="wobbly")
+    with pytest.raises(ValueError, match="baseline `kalman`"):
+        aoba.baselines.baseline("kalman")
+
+
+def test_protocol_keywords_are_checked(test_npz):
+    hold = aoba.baselines.hold()
+    with pytest.raises(ValueError, match="switching `sometimes`"):
+        aoba.evaluate(test_npz, hold, switching="sometimes")
+    with pytest.raises(ValueError, match="--every 0"):
+        aoba.evaluate(test_npz, hold, every=0)
+    with pytest.raises(ValueError, match="--tracking-beams 65"):
+        aoba.evaluate(test_npz, hold, tracking_beams=65)
+    with pytest.raises(ValueError, match="strategy `odd`"):
+        aoba.evaluate(test_npz, hold, strategy="odd")
+    with pytest.raises(ValueError, match="trajectories: 99"):
+        aoba.run(test_npz, hold, trajectories=[99])
+    with pytest.raises(TypeError, match="predict"):
+        aoba.evaluate(test_npz, object())
+
+
+def test_a_predictor_that_raises_or_answers_badly(test_npz):
+    class Raises:
+        def predict(self, view):
+            raise KeyError("my bug")
+
+    with pytest.raises(KeyError, match="my bug"):
+        aoba.evaluate(test_npz, Raises())
+
+    class Outside:
+        def predict(self, view):
+            return np.full(len(view.taus), 999)
+
+    with pytest.raises(ValueError, match="beam 999 at tau index 0 is not among view.beams"):
+        aoba.evaluate(test_npz, Outside())
+
+    class WrongShape:
+        def predict(self, view):
+            return np.zeros((2, 2, 2))
+
+    with pytest.raises(ValueError, match=r"shape \[2, 2, 2\]"):
+        aoba.evaluate(test_npz, WrongShape())
+
+    class NanScores:
+        def predict(self, view):
+            return np.full((len(view.taus), len(view.beams)), np.nan)
+
+    with pytest.raises(ValueError, match="not finite"):
+        aoba.evaluate(test_npz, NanScores())
+
+
+def test_model_inputs_are_checked(tiny_model):
+    model = aoba.load_model(tiny_model)
+    with pytest.raises(ValueError, match=r"pilots: shape \[2, 3\]"):
+        model(np.zeros((2, 3)), [0.5])
+    with pytest.raises(ValueError, match="taus"):
+        model(np.zeros((model.channels, 1, model.beams)), [np.inf])
