@@ -81,7 +81,7 @@ pub enum ModelFileError {
         found: String,
     },
     /// The stored configuration differs from the expected one.
-    #[error("model config mismatch in {} field(s): {}", .0.len(), joined(.0))]
+    #[error("model config mismatch in {} field(s): {}", .0.len(), join_diffs(.0))]
     ConfigMismatch(Vec<FieldDiff>),
     /// The stored configuration is invalid.
     #[error("invalid stored config: {0}")]
@@ -135,8 +135,9 @@ pub enum ModelFileError {
     },
 }
 
-/// The differing fields of a [`ModelFileError::ConfigMismatch`], `; `-separated.
-fn joined(diffs: &[FieldDiff]) -> String {
+/// Differing fields (of a [`ModelFileError::ConfigMismatch`], a checkpoint or a
+/// protocol file of another run), `; `-separated.
+pub(crate) fn join_diffs(diffs: &[FieldDiff]) -> String {
     diffs
         .iter()
         .map(|d| d.to_string())

@@ -6,7 +6,7 @@
 //! anyhow's `{:#}` prints each cause once.
 
 use crate::error::BatchShapeError;
-use crate::files::{FieldDiff, ModelFileError};
+use crate::files::{join_diffs, FieldDiff, ModelFileError};
 use crate::train::TrainError;
 use aoba_protocol::AlignError;
 use std::path::PathBuf;
@@ -60,13 +60,4 @@ pub enum TrainModelError {
     /// A model file cannot be read or written.
     #[error(transparent)]
     Model(#[from] ModelFileError),
-}
-
-/// The differences, `; `-separated.
-fn join_diffs(diffs: &[FieldDiff]) -> String {
-    diffs
-        .iter()
-        .map(|d| d.to_string())
-        .collect::<Vec<_>>()
-        .join("; ")
 }

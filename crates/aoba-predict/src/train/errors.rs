@@ -7,7 +7,7 @@
 
 use crate::batch::BatchError;
 use crate::error::BatchShapeError;
-use crate::files::{FieldDiff, ModelFileError};
+use crate::files::{join_diffs, FieldDiff, ModelFileError};
 use std::path::PathBuf;
 use thiserror::Error;
 
@@ -76,15 +76,6 @@ pub enum TrainError {
         /// Each differing setting: expected (this run) and found (the checkpoint).
         diffs: Vec<FieldDiff>,
     },
-}
-
-/// The differences, `; `-separated.
-fn join_diffs(diffs: &[FieldDiff]) -> String {
-    diffs
-        .iter()
-        .map(|d| d.to_string())
-        .collect::<Vec<_>>()
-        .join("; ")
 }
 
 impl From<CheckpointError> for TrainError {
