@@ -12,7 +12,8 @@
 //!   configuration) and its constructors [`oracle`], [`window_oracle`],
 //!   [`scan_every_period`], [`hold_last_beam`], [`ekf`], [`drift`], [`arima`];
 //!   the classical baselines by name, [`Baseline`]; a trained model folder,
-//!   [`load_fitting_model`] and [`model_method`].
+//!   [`load_fitting_model`] and [`model_method`]; one already loaded,
+//!   [`check_fit`] and [`native_method`].
 //! - Evaluation: [`evaluate`] (the [`Metrics`](aoba_protocol::Metrics) of a
 //!   method on a set), [`gain_per_period`], the industry KPIs ([`KpiSummary`],
 //!   [`per_instant_rows`], [`bpd_cdf`], [`legend`]), the files of `aoba evaluate`
@@ -61,7 +62,7 @@ pub use learned::{models_dir, train_models, TrainPlan, TrainedModels};
 pub use methods::{
     arima, drift, ekf, hold_last_beam, oracle, scan_every_period, window_oracle, Factory, Method,
 };
-pub use model_dir::{load_fitting_model, model_method};
+pub use model_dir::{check_fit, load_fitting_model, model_method, native_method};
 pub use output::write_csv;
 pub use plot::{
     ensure_font, example_trajectories, line_chart, picture_size, render, Chart, Overlay, Series,

@@ -5,7 +5,8 @@
 use crate::methods::Method;
 use anyhow::{bail, Context, Result};
 use aoba_dataset::Dataset;
-use aoba_predict::bridge::{protocol_predictor, ModelDir, PilotView};
+use aoba_predict::bridge::{protocol_predictor, ModelDir, PilotView, ProtocolFile};
+use aoba_predict::NativeModel;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -19,8 +20,15 @@ pub fn load_fitting_model(
 ) -> Result<ModelDir> {
     let loaded = ModelDir::load(dir, device)
         .with_context(|| format!("loading the model in {}", dir.display()))?;
-    let beams = loaded.model.num_beams();
-    if matches!(loaded.protocol.view, PilotView::Scanning { .. }) && beams != q {
+    check_fit(&loaded.protocol.view, dir, dataset, q)?;
+    Ok(loaded)
+}
+
+/// Checks that a model seeing `view` (from the folder `dir`) fits the codebook
+/// of `Q = q` beams of the data set at `dataset`.
+pub fn check_fit(view: &PilotView, dir: &Path, dataset: &Path, q: usize) -> Result<()> {
+    let beams = view.beams();
+    if matches!(view, PilotView::Scanning { .. }) && beams != q {
         bail!(
             "{}: the model takes {beams} beams per pilot but the data set {} has a codebook of Q = {q} beams",
             dir.display(),
@@ -34,23 +42,39 @@ pub fn load_fitting_model(
             dataset.display()
         );
     }
-    Ok(loaded)
+    Ok(())
 }
 
 /// The model folder `dir` as a method (native engine) on `set` (the data set
 /// at `path`), under the protocol it was trained for.
 pub fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
     let loaded = load_fitting_model(dir, path, set.spec.beams, &aoba_predict::cpu_device())?;
-    let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
     let kind = loaded.model.kind();
-    let native = loaded.model.native()?;
+    Ok(native_method(
+        loaded.model.native()?,
+        &loaded.protocol,
+        kind,
+        dir,
+    ))
+}
+
+/// A model already loaded, as its native engine `native` (a `kind` model from the
+/// folder `dir`, with its `protocol.json`), as a method under that protocol.
+/// Check it against the data set with [`check_fit`] first.
+pub fn native_method(
+    native: NativeModel,
+    protocol: &ProtocolFile,
+    kind: &str,
+    dir: &Path,
+) -> Method {
+    let (view, aligner) = (protocol.view, protocol.aligner.clone());
     let name = format!("{kind} ({})", dir.display());
     let folder = dir.to_path_buf();
-    Ok(Method::new(
+    Method::new(
         name.clone(),
         Arc::new(move || {
             Box::new(protocol_predictor(native.clone(), view, name.clone()).from_folder(&folder))
         }),
         aligner,
-    ))
+    )
 }

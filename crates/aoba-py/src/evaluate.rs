@@ -16,7 +16,8 @@ use crate::model::Model;
 use crate::predictor::{PythonEngine, Raised};
 use anyhow::Context;
 use aoba_dataset::Dataset;
-use aoba_experiments::{evaluate_method, model_method, predict, strategy_named, Method, Runner};
+use aoba_experiments::{check_fit, evaluate_method, native_method, predict, strategy_named};
+use aoba_experiments::{Method, Runner};
 use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::UserPredictor;
@@ -88,7 +89,9 @@ impl Predictor {
         options: &ProtocolOptions,
     ) -> PyResult<Self> {
         if let Ok(model) = predictor.cast::<Model>() {
-            let mut m = model_method(&model.get().dir, set, path).or_py()?;
+            let m = model.get();
+            check_fit(&m.protocol.view, &m.dir, path, set.spec.beams).or_py()?;
+            let mut m = native_method(m.native.clone(), &m.protocol, m.kind, &m.dir);
             options.apply(set, path, &mut m.aligner).or_py()?;
             return Ok(Self::Rust(named(m, name)));
         }
