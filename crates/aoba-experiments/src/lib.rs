@@ -24,7 +24,8 @@
 //!   [`LearnedModels`] (trained by [`train_models`] after a [`TrainPlan`]), its
 //!   caches ([`cache_key`], [`test_set`], [`models_dir`]) and its rows
 //!   ([`ResultRow`]).
-//! - Channels and training: [`SourceChoice`] (ray tracer or DeepMIMO),
+//! - Channels and training: [`SourceChoice`] (ray tracer or DeepMIMO), a set
+//!   by its options ([`DatasetOptions`]),
 //!   [`training_sets`], [`write_curve`], traces ([`write_trace`]) and the
 //!   measurements of `aoba bench` ([`trace_throughput`], [`dataset_generation_time`]).
 //! - Output: figures ([`line_chart`], the scene's top view [`render`]) and
@@ -36,6 +37,7 @@
 mod baseline;
 mod bench;
 mod cache_key;
+mod dataset_options;
 mod evaluate;
 mod kpi_files;
 mod kpis;
@@ -55,6 +57,7 @@ mod training;
 pub use baseline::Baseline;
 pub use bench::{dataset_generation_time, trace_throughput, TraceBench};
 pub use cache_key::cache_key;
+pub use dataset_options::{DatasetOptions, ProfileChoice};
 pub use evaluate::{evaluate, gain_per_period};
 pub use kpi_files::{evaluate_method, write_kpi_files, Evaluation, KpiFile};
 pub use kpis::{bpd_cdf, legend, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};

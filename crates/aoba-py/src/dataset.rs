@@ -5,10 +5,9 @@
 
 use crate::errors::{value_error, OrPy};
 use crate::scene::Scene;
-use aoba_channel::{CodebookKind, LinkBudget, NoiseModel};
-use aoba_dataset::{for_each_npz_array, read_npz, write_npz, DatasetKind, DatasetSpec, NpzArray};
-use aoba_dataset::{DatasetGenerator, SpeedProfile};
-use aoba_experiments::SourceChoice;
+use aoba_channel::CodebookKind;
+use aoba_dataset::{for_each_npz_array, read_npz, write_npz, DatasetGenerator, NpzArray};
+use aoba_experiments::{DatasetOptions, ProfileChoice, SourceChoice};
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -204,46 +203,29 @@ pub fn dataset(
     codebook: &str,
     deepmimo: Option<PathBuf>,
 ) -> PyResult<Dataset> {
-    let kind: DatasetKind = kind.parse().or_py()?;
-    let speeds = match speed {
+    if snr_db.is_some() && noiseless {
+        return Err(value_error("snr_db and noiseless=True exclude each other"));
+    }
+    let speeds_mps = match speed {
         Speeds::One(v) => vec![v],
         Speeds::Many(v) => v,
     };
-    let first = speeds.first().copied().unwrap_or(f64::NAN);
-    let mut spec = DatasetSpec::new(kind, first, seed);
-    spec.speeds_mps = speeds;
-    if let Some(n) = trajectories {
-        spec.trajectories = n;
+    let spec = DatasetOptions {
+        kind: kind.parse().or_py()?,
+        speeds_mps,
+        trajectories,
+        periods,
+        seed,
+        profile: profile.parse::<ProfileChoice>().map_err(value_error)?,
+        snap,
+        snr_db,
+        noiseless,
+        tx_power_dbm,
+        codebook: codebook
+            .parse::<CodebookKind>()
+            .map_err(|e| value_error(format!("codebook: {e}")))?,
     }
-    if let Some(p) = periods {
-        spec.periods = p;
-    }
-    spec.mobility.snap_to_grid = snap;
-    spec.mobility.profile = match profile {
-        "authors" => SpeedProfile::default(),
-        "constant" => SpeedProfile::Constant,
-        "random" => SpeedProfile::RandomAcceleration {
-            std_mps2: 0.2 * first,
-            interval_s: 0.1,
-        },
-        other => {
-            return Err(value_error(format!(
-                "profile `{other}`: expected authors, constant or random"
-            )))
-        }
-    };
-    spec.noise = match (snr_db, noiseless) {
-        (Some(_), true) => return Err(value_error("snr_db and noiseless=True exclude each other")),
-        (Some(snr_db), false) => NoiseModel::Snr { snr_db },
-        (None, true) => NoiseModel::Noiseless,
-        (None, false) => NoiseModel::LinkBudget(LinkBudget {
-            tx_power_dbm,
-            ..LinkBudget::default()
-        }),
-    };
-    spec.codebook = codebook
-        .parse::<CodebookKind>()
-        .map_err(|e| value_error(format!("codebook: {e}")))?;
+    .spec();
     spec.validate().or_py()?;
     let source = SourceChoice {
         scenario: scenario.origin(py),
@@ -252,7 +234,7 @@ pub fn dataset(
         max_paths,
         max_order,
     };
-    let label = format!("aoba.dataset({kind}, seed {seed})");
+    let label = format!("aoba.dataset({}, seed {seed})", spec.kind);
     let set = py
         .detach(|| -> anyhow::Result<_> {
             let (paths, grid) = source.build()?;

@@ -3,10 +3,10 @@
 
 use crate::common::remove_stale_beside;
 use anyhow::{bail, Result};
-use aoba_channel::{CodebookKind, LinkBudget, NoiseModel, PathSource};
+use aoba_channel::{CodebookKind, PathSource};
 use aoba_dataset::write_npz;
-use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, SpeedProfile, Summary};
-use aoba_experiments::SourceChoice;
+use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, Summary};
+use aoba_experiments::{DatasetOptions, ProfileChoice, SourceChoice};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -110,35 +110,24 @@ pub struct DatasetArgs {
 
 /// Build the spec from the arguments.
 fn spec_of(a: &DatasetArgs) -> DatasetSpec {
-    // An empty list is caught by the spec's validation.
-    let first_speed = a.speed.first().copied().unwrap_or(f64::NAN);
-    let mut spec = DatasetSpec::new(a.kind, first_speed, a.seed);
-    spec.speeds_mps = a.speed.clone();
-    if let Some(n) = a.trajectories {
-        spec.trajectories = n;
-    }
-    if let Some(p) = a.periods {
-        spec.periods = p;
-    }
-    spec.mobility.snap_to_grid = a.snap;
-    spec.mobility.profile = match a.profile {
-        Profile::Authors => SpeedProfile::default(),
-        Profile::Constant => SpeedProfile::Constant,
-        Profile::Random => SpeedProfile::RandomAcceleration {
-            std_mps2: 0.2 * first_speed,
-            interval_s: 0.1,
+    DatasetOptions {
+        kind: a.kind,
+        speeds_mps: a.speed.clone(),
+        trajectories: a.trajectories,
+        periods: a.periods,
+        seed: a.seed,
+        profile: match a.profile {
+            Profile::Authors => ProfileChoice::Authors,
+            Profile::Constant => ProfileChoice::Constant,
+            Profile::Random => ProfileChoice::Random,
         },
-    };
-    spec.noise = match (a.snr, a.noiseless) {
-        (Some(snr_db), _) => NoiseModel::Snr { snr_db },
-        (None, true) => NoiseModel::Noiseless,
-        _ => NoiseModel::LinkBudget(LinkBudget {
-            tx_power_dbm: a.tx_power_dbm,
-            ..LinkBudget::default()
-        }),
-    };
-    spec.codebook = a.codebook;
-    spec
+        snap: a.snap,
+        snr_db: a.snr,
+        noiseless: a.noiseless,
+        tx_power_dbm: a.tx_power_dbm,
+        codebook: a.codebook,
+    }
+    .spec()
 }
 
 /// Run `aoba dataset`.
