@@ -1,12 +1,13 @@
 //! The protocol a user asks for by name, laid over a method's own: the
-//! candidate strategy and count, the switching rule, what the base station
+//! candidate strategy, count and centre, the switching rule, what the base station
 //! receives, and the genie ablation. `aoba evaluate` and the Python package's
 //! `evaluate` share it, and with it their checks and messages.
 
 use anyhow::{bail, Context, Result};
 use aoba_dataset::Dataset;
 use aoba_protocol::{
-    AlignerConfig, CandidateStrategy, GainSource, PilotReport, SwitchingRule, PAPER_SCAN_EVERY,
+    AlignerConfig, CandidateStrategy, CentreRule, GainSource, PilotReport, SwitchingRule,
+    PAPER_SCAN_EVERY,
 };
 use std::path::Path;
 
@@ -87,6 +88,11 @@ pub struct ProtocolOptions {
     pub strategy: Option<CandidateStrategy>,
     /// Candidate beams S when tracking.
     pub tracking_beams: Option<usize>,
+    /// Where tracking windows are centred.
+    pub centre: Option<CentreRule>,
+    /// Beams within this many dB of the strongest stay in the window (0: the
+    /// paper's window).
+    pub keep_paths_db: Option<f64>,
     /// Switching rule.
     pub switching: Option<SwitchingChoice>,
     /// Periodic rule: a full scan every this many periods.
@@ -108,6 +114,8 @@ impl Default for ProtocolOptions {
         Self {
             strategy: None,
             tracking_beams: None,
+            centre: None,
+            keep_paths_db: None,
             switching: None,
             every: PAPER_SCAN_EVERY,
             drop_db: 6.0,
@@ -132,6 +140,15 @@ impl ProtocolOptions {
                 bail!("--tracking-beams {s}: must be in 1..={q} (the codebook of the data set)");
             }
             cfg.tracking_beams = s;
+        }
+        if let Some(c) = self.centre {
+            cfg.centre = c;
+        }
+        if let Some(db) = self.keep_paths_db {
+            if !(db.is_finite() && (0.0..=60.0).contains(&db)) {
+                bail!("--keep-paths-db {db}: must be in 0..=60 dB (0: the paper's window)");
+            }
+            cfg.keep_paths_db = db;
         }
         if self.every == 0 {
             bail!("--every 0: a periodic rule scans every N >= 1 periods");

@@ -24,7 +24,9 @@ mod stage;
 mod switching;
 
 // The online aligner, its settings and what a run leaves.
-pub use aligner::{AlignError, AlignerConfig, BeamAligner, CentreRule, PeriodRecord, RunRecord};
+pub use aligner::{
+    AlignError, AlignerConfig, BeamAligner, CentreRule, PeriodRecord, RunRecord, KEEP_PATHS_DB,
+};
 // Candidate sets of the tracking mode.
 pub use candidates::{candidate_set, CandidateStrategy, Direction};
 // Stages, and what a system observes (the environment) or may not (the genie).

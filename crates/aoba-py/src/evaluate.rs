@@ -21,7 +21,7 @@ use aoba_experiments::{Method, Runner};
 use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::UserPredictor;
-use aoba_protocol::{AlignerConfig, SwitchingRule};
+use aoba_protocol::{AlignerConfig, CentreRule, SwitchingRule};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -33,6 +33,8 @@ use std::sync::Arc;
 fn options(
     strategy: Option<&str>,
     tracking_beams: Option<usize>,
+    centre: Option<&str>,
+    keep_paths_db: Option<f64>,
     switching: Option<&str>,
     every: usize,
     drop_db: f64,
@@ -47,6 +49,11 @@ fn options(
             .transpose()
             .map_err(value_error)?,
         tracking_beams,
+        centre: centre
+            .map(str::parse::<CentreRule>)
+            .transpose()
+            .map_err(value_error)?,
+        keep_paths_db,
         switching: switching
             .map(str::parse::<SwitchingChoice>)
             .transpose()
@@ -209,7 +216,7 @@ fn detached<T: Send>(
 /// Metrics of `predictor` on `dataset` through the protocol, as the dict of
 /// `aoba evaluate`'s `kpis.json`.
 #[pyfunction]
-#[pyo3(signature = (dataset, predictor, *, strategy=None, tracking_beams=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, seed=0, name=None))]
+#[pyo3(signature = (dataset, predictor, *, strategy=None, tracking_beams=None, centre=None, keep_paths_db=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, seed=0, name=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate<'py>(
     py: Python<'py>,
@@ -217,6 +224,8 @@ pub fn evaluate<'py>(
     predictor: &Bound<'py, PyAny>,
     strategy: Option<&str>,
     tracking_beams: Option<usize>,
+    centre: Option<&str>,
+    keep_paths_db: Option<f64>,
     switching: Option<&str>,
     every: usize,
     drop_db: f64,
@@ -230,6 +239,8 @@ pub fn evaluate<'py>(
     let opts = options(
         strategy,
         tracking_beams,
+        centre,
+        keep_paths_db,
         switching,
         every,
         drop_db,
@@ -260,7 +271,7 @@ pub fn evaluate<'py>(
 /// indices in `trajectories`), one row per period and query instant, as the
 /// columns of `aoba predict --out`'s CSV (a dict of numpy arrays).
 #[pyfunction]
-#[pyo3(signature = (dataset, predictor, *, trajectories=None, strategy=None, tracking_beams=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, name=None))]
+#[pyo3(signature = (dataset, predictor, *, trajectories=None, strategy=None, tracking_beams=None, centre=None, keep_paths_db=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, name=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn run<'py>(
     py: Python<'py>,
@@ -269,6 +280,8 @@ pub fn run<'py>(
     trajectories: Option<Vec<usize>>,
     strategy: Option<&str>,
     tracking_beams: Option<usize>,
+    centre: Option<&str>,
+    keep_paths_db: Option<f64>,
     switching: Option<&str>,
     every: usize,
     drop_db: f64,
@@ -281,6 +294,8 @@ pub fn run<'py>(
     let opts = options(
         strategy,
         tracking_beams,
+        centre,
+        keep_paths_db,
         switching,
         every,
         drop_db,

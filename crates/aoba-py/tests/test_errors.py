@@ -56,6 +56,10 @@ def test_protocol_keywords_are_checked(test_npz):
         aoba.evaluate(test_npz, hold, tracking_beams=65)
     with pytest.raises(ValueError, match="strategy `odd`"):
         aoba.evaluate(test_npz, hold, strategy="odd")
+    with pytest.raises(ValueError, match="centre `middle`"):
+        aoba.evaluate(test_npz, hold, centre="middle")
+    with pytest.raises(ValueError, match="--keep-paths-db -1"):
+        aoba.evaluate(test_npz, hold, keep_paths_db=-1.0)
     with pytest.raises(ValueError, match="trajectories: 99"):
         aoba.run(test_npz, hold, trajectories=[99])
     with pytest.raises(TypeError, match="predict"):

@@ -112,3 +112,15 @@ def test_the_model_is_a_callable_on_one_window(tiny_model):
     again = model(pilots.tolist(), taus.tolist())  # lists work too
     np.testing.assert_array_equal(again, probs)
     assert not np.array_equal(model(pilots * 0.5 + 1.0, taus), probs)
+
+
+def test_window_keywords_equal_the_cli(cli, test_npz, tmp_path):
+    cli("evaluate", "--baseline", "ekf", "--dataset", test_npz, "--centre", "measured",
+        "--keep-paths-db", "0", "--out", tmp_path)
+    ref = json.loads((tmp_path / "kpis.json").read_text())
+    paper = aoba.evaluate(test_npz, aoba.baselines.ekf(), centre="measured", keep_paths_db=0.0)
+    assert paper["protocol"]["centre"] == "measured" and paper["protocol"]["keep_paths_db"] == 0.0
+    assert paper["normalized_gain"] == ref["normalized_gain"]
+    assert paper["protocol"] == ref["protocol"]
+    default = aoba.evaluate(test_npz, aoba.baselines.ekf())
+    assert default["protocol"]["centre"] == "lead" and default["protocol"]["keep_paths_db"] == 3.0

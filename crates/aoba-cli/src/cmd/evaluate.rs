@@ -12,7 +12,7 @@ use aoba_dataset::read_npz;
 use aoba_dataset::Dataset;
 use aoba_experiments::{evaluate_method, model_method, write_kpi_files, Baseline, KpiFile};
 use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
-use aoba_protocol::AlignerConfig;
+use aoba_protocol::{AlignerConfig, CentreRule};
 use clap::{Args, ValueEnum};
 use std::path::{Path, PathBuf};
 
@@ -27,6 +27,16 @@ pub struct EvaluateArgs {
     /// Candidate beams S when tracking (default: the model's, or 11).
     #[arg(long)]
     tracking_beams: Option<usize>,
+    /// Centre of the tracking windows: `lead` (the last stage's strongest beam,
+    /// led ahead when the beam moves faster than the window reaches), `measured`
+    /// (that beam, the paper's) or `predicted` (the last predicted beam).
+    /// Default: the model's, or lead.
+    #[arg(long, value_parser = parse_centre)]
+    centre: Option<CentreRule>,
+    /// Beams measured within this many dB of the strongest stay in the tracking
+    /// window (0: only the strongest, the paper's window). Default: the model's, or 3.
+    #[arg(long)]
+    keep_paths_db: Option<f64>,
     /// Switching rule (default: the model's, or periodic).
     #[arg(long, value_enum)]
     switching: Option<SwitchingArg>,
@@ -154,6 +164,8 @@ fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> R
     ProtocolOptions {
         strategy: a.strategy.map(Into::into),
         tracking_beams: a.tracking_beams,
+        centre: a.centre,
+        keep_paths_db: a.keep_paths_db,
         switching: a.switching.map(|s| match s {
             SwitchingArg::TrackOnly => SwitchingChoice::TrackOnly,
             SwitchingArg::ScanEveryT => SwitchingChoice::ScanEveryT,
@@ -172,4 +184,9 @@ fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> R
         genie_candidates: a.genie_candidates,
     }
     .apply(set, &a.method.dataset, cfg)
+}
+
+/// `--centre NAME`.
+fn parse_centre(s: &str) -> Result<CentreRule, String> {
+    s.parse()
 }

@@ -116,6 +116,17 @@ impl<'a> Lineup<'a> {
             methods::drift(track.clone()),
             "constant-velocity drift (track, uneven)",
         ));
+        // The paper's windows (centred on the strongest measured beam, no other path
+        // kept), for the learned tracker and the EKF: what the window rule adds.
+        let paper = track.clone().with_paper_windows();
+        if let Some(f) = models.tracking(UNEVEN) {
+            one_s.push(Method::new(
+                "AOBA ODE-LSTM (track, uneven, paper windows)",
+                f,
+                paper.clone(),
+            ));
+        }
+        one_s.push(named(self.ekf(paper), "EKF (track, uneven, paper windows)"));
         // The same tracking rows fed 7-bit L1-RSRP reports instead of complex pilots.
         if let Some(rsrp) = PilotReport::rsrp_for(&self.spec.noise) {
             let reported = AlignerConfig {
@@ -177,6 +188,9 @@ impl<'a> Lineup<'a> {
         };
         rules.push(with("track only", SwitchingRule::None));
         rules.push(with("periodic", periodic));
+        let mut paper = with("periodic, paper windows", periodic);
+        paper.aligner = paper.aligner.with_paper_windows();
+        rules.push(paper);
         for (name, rule) in triggered_rules() {
             rules.push(with(&name, rule));
         }

@@ -10,6 +10,7 @@ use crate::plot::Series;
 use crate::setting::Setting;
 use anyhow::Result;
 use aoba_channel::outdir::write_atomic;
+use aoba_protocol::AlignerConfig;
 use std::path::Path;
 
 /// Write `results.json` to `path`.
@@ -51,6 +52,13 @@ pub(super) fn report_md(
     s += &format!("Channels: {}.\n\n", setting.description);
     s += "Everything below uses only what a real system observes (measured pilots, received power), except rows marked *genie*: \
           the oracle and the authors' ablation that switches on the true gain.\n\n";
+    let w = AlignerConfig::default();
+    s += &format!(
+        "Tracking windows: {} candidate beams, centred on the strongest measured beam of the last stage and led ahead \
+         when the beam moves faster than the window reaches (centre `{}`); beams measured within {} dB of the strongest \
+         stay in the window. Rows marked *paper windows* centre on the strongest measured beam and keep no other path.\n\n",
+        cfg.tracking_beams, w.centre, w.keep_paths_db
+    );
     s += "## Models\n\n";
     for d in models.describe() {
         s += &format!("- {d}\n");

@@ -1,5 +1,6 @@
 //! Settings of the aligner ([`AlignerConfig`]): candidate strategy and size,
-//! switching rule, candidate centre ([`CentreRule`]), the genie ablation and
+//! switching rule, candidate centre ([`CentreRule`]) and the paths kept in the
+//! window, the genie ablation and
 //! the pilot report, with their ranges ([`AlignerConfig::validate`]).
 
 use super::AlignError;
@@ -9,13 +10,57 @@ use crate::switching::{GainSource, SwitchingRule, PAPER_SCAN_EVERY};
 use serde::{Deserialize, Serialize};
 
 /// Where the candidate centre comes from.
+/// Written by the names of `--centre` (`measured`, `predicted`, `lead`); older
+/// files' `measured_strongest` and `last_predicted` are read too.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
 pub enum CentreRule {
-    /// The strongest measured beam of the last stage.
+    /// The strongest measured beam of the last stage (the paper's).
+    #[serde(rename = "measured", alias = "measured_strongest")]
     MeasuredStrongest,
     /// The beam predicted for the last instant of the previous period.
+    #[serde(rename = "predicted", alias = "last_predicted")]
     LastPredicted,
+    /// The strongest measured beam of the last stage, led ahead by the motion the
+    /// window cannot otherwise cover: by the end of this stage's period the beam
+    /// will be about twice the drift measured between the last two stages ahead of
+    /// it, so a window that reaches `front` beams ahead moves on by
+    /// `max(0, 2 |drift| - front)` beams. Measured pilots only; the same window as
+    /// [`CentreRule::MeasuredStrongest`] while the beam moves slowly.
+    #[serde(rename = "lead")]
+    Lead,
+}
+
+impl std::str::FromStr for CentreRule {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "measured" => Ok(Self::MeasuredStrongest),
+            "predicted" => Ok(Self::LastPredicted),
+            "lead" => Ok(Self::Lead),
+            other => Err(format!(
+                "centre `{other}`: expected measured, lead or predicted"
+            )),
+        }
+    }
+}
+
+impl std::fmt::Display for CentreRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::MeasuredStrongest => "measured",
+            Self::LastPredicted => "predicted",
+            Self::Lead => "lead",
+        })
+    }
+}
+
+/// Default of [`AlignerConfig::keep_paths_db`]: beams within 3 dB of the strongest.
+/// The sidelobes of one path under DFT beams are 13 dB down or more, so only
+/// another path (or the main lobe's neighbour, already in the window) passes.
+pub const KEEP_PATHS_DB: f64 = 3.0;
+
+fn default_keep_paths_db() -> f64 {
+    KEEP_PATHS_DB
 }
 
 /// Settings of the aligner.
@@ -30,6 +75,13 @@ pub struct AlignerConfig {
     pub switching: SwitchingRule,
     /// Candidate centre.
     pub centre: CentreRule,
+    /// Other paths: beams of the last stage measured within this many dB of the
+    /// strongest stay in the window (strongest first, as many as its span holds),
+    /// so that a flicker between two paths cannot push the stronger one out.
+    /// 0 keeps only the strongest (the paper's window). Absent in older files: the
+    /// default, [`KEEP_PATHS_DB`].
+    #[serde(default = "default_keep_paths_db")]
+    pub keep_paths_db: f64,
     /// Ablation: centre and direction from the true best beams (the authors' code).
     pub genie_candidates: bool,
     /// What the base station receives per probed beam: the complex pilot (default)
@@ -46,7 +98,8 @@ impl Default for AlignerConfig {
             switching: SwitchingRule::Periodic {
                 every: PAPER_SCAN_EVERY,
             },
-            centre: CentreRule::MeasuredStrongest,
+            centre: CentreRule::Lead,
+            keep_paths_db: KEEP_PATHS_DB,
             genie_candidates: false,
             report: PilotReport::Complex,
         }
@@ -54,9 +107,20 @@ impl Default for AlignerConfig {
 }
 
 impl AlignerConfig {
+    /// The same protocol with the paper's tracking windows: centred on the
+    /// strongest measured beam, no other path kept.
+    pub fn with_paper_windows(self) -> Self {
+        Self {
+            centre: CentreRule::MeasuredStrongest,
+            keep_paths_db: 0.0,
+            ..self
+        }
+    }
+
     /// Checks every setting: `tracking_beams` >= 1, `strategy`'s J0 in
     /// `1..tracking_beams`, a periodic rule's `every` >= 1, a triggered rule's
-    /// `drop_db` finite and >= 0. The error names the field, value and range.
+    /// `drop_db` finite and >= 0, `keep_paths_db` in 0..=60. The error names the
+    /// field, value and range.
     pub fn validate(&self) -> Result<(), AlignError> {
         let bad = |field: &str, value: String, allowed: String| {
             Err(AlignError::InvalidConfig {
@@ -76,6 +140,13 @@ impl AlignerConfig {
                     format!("1..={} (below tracking_beams)", self.tracking_beams - 1),
                 );
             }
+        }
+        if !(self.keep_paths_db.is_finite() && (0.0..=60.0).contains(&self.keep_paths_db)) {
+            return bad(
+                "keep_paths_db",
+                self.keep_paths_db.to_string(),
+                "finite, 0..=60 dB (0: the paper's window)".into(),
+            );
         }
         if let PilotReport::Rsrp {
             tx_power_dbm,
@@ -125,5 +196,45 @@ impl AlignerConfig {
                     gain: GainSource::Genie
                 }
             )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn older_files_read_with_the_default_window_and_new_ones_round_trip() {
+        let old = r#"{"strategy":{"kind":"uneven","j0":2},"tracking_beams":11,
+            "switching":{"kind":"periodic","every":4},"centre":"measured_strongest",
+            "genie_candidates":false}"#;
+        let cfg: AlignerConfig = serde_json::from_str(old).expect("an older file");
+        assert_eq!(cfg.centre, CentreRule::MeasuredStrongest);
+        assert_eq!(cfg.keep_paths_db, KEEP_PATHS_DB);
+        let paper = AlignerConfig::default().with_paper_windows();
+        let text = serde_json::to_string(&paper).unwrap();
+        assert!(
+            text.contains(r#""centre":"measured""#) && text.contains(r#""keep_paths_db":0.0"#),
+            "{text}"
+        );
+        assert_eq!(serde_json::from_str::<AlignerConfig>(&text).unwrap(), paper);
+        let lead = serde_json::to_string(&AlignerConfig::default()).unwrap();
+        assert!(lead.contains(r#""centre":"lead""#), "{lead}");
+    }
+
+    #[test]
+    fn the_kept_paths_are_checked() {
+        for bad in [-1.0, 61.0, f64::NAN] {
+            let cfg = AlignerConfig {
+                keep_paths_db: bad,
+                ..AlignerConfig::default()
+            };
+            let e = cfg.validate().unwrap_err().to_string();
+            assert!(e.contains("keep_paths_db"), "{e}");
+        }
+        assert!(AlignerConfig::default()
+            .with_paper_windows()
+            .validate()
+            .is_ok());
     }
 }

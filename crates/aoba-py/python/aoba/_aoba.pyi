@@ -134,6 +134,8 @@ def evaluate(
     *,
     strategy: Optional[str] = None,
     tracking_beams: Optional[int] = None,
+    centre: Optional[str] = None,
+    keep_paths_db: Optional[float] = None,
     switching: Optional[str] = None,
     every: int = 4,
     drop_db: float = 6.0,
@@ -149,7 +151,10 @@ def evaluate(
     ``predictor``: an ``aoba.Model``, an ``aoba.baselines`` predictor or any
     object with ``predict(view)`` (``aoba.Predictor``). ``switching``:
     ``track-only``, ``scan-every-t``, ``periodic``, ``adaptive`` or
-    ``triggered``; ``strategy``: ``even``, ``uneven`` or ``interleaved``.
+    ``triggered``; ``strategy``: ``even``, ``uneven`` or ``interleaved``;
+    ``centre`` (of the tracking windows): ``lead`` (the default), ``measured``
+    (the paper's) or ``predicted``; ``keep_paths_db``: beams within this many dB
+    of the strongest stay in the window (0: the paper's window; default 3).
     """
     ...
 
@@ -160,6 +165,8 @@ def run(
     trajectories: Optional[Sequence[int]] = None,
     strategy: Optional[str] = None,
     tracking_beams: Optional[int] = None,
+    centre: Optional[str] = None,
+    keep_paths_db: Optional[float] = None,
     switching: Optional[str] = None,
     every: int = 4,
     drop_db: float = 6.0,
