@@ -49,6 +49,11 @@ pub struct TrainPlan {
     /// Design of the ODE-LSTMs.
     #[serde(default = "refined")]
     pub refinements: Refinements,
+    /// Also train the authors' design (`paper` preset) on the uneven tracking
+    /// beams, so the report shows both designs side by side (skipped when
+    /// `refinements` already is the paper's).
+    #[serde(default)]
+    pub paper_track: bool,
     /// Tracking beams S.
     pub tracking_beams: usize,
     /// Seed.
@@ -75,6 +80,7 @@ impl TrainPlan {
             lstm: true,
             lstm_track: true,
             refinements: Refinements::of(Preset::Refined),
+            paper_track: true,
             tracking_beams: 11,
             seed,
         }
@@ -103,6 +109,7 @@ pub struct TrainedModels {
     scanning: Option<Factory>,
     lstm: Option<Factory>,
     lstm_track: Option<Factory>,
+    paper_track: Option<Factory>,
     notes: Vec<String>,
 }
 
@@ -118,6 +125,9 @@ impl LearnedModels for TrainedModels {
     }
     fn lstm_tracking(&self) -> Option<Factory> {
         self.lstm_track.clone()
+    }
+    fn paper_tracking(&self) -> Option<Factory> {
+        self.paper_track.clone()
     }
     fn describe(&self) -> Vec<String> {
         self.notes.clone()
@@ -196,6 +206,7 @@ pub fn train_models(
         scanning: None,
         lstm: None,
         lstm_track: None,
+        paper_track: None,
         notes: vec![format!(
             "trained on {} trajectories (speeds {:?} mixed, one model for all speeds), {} epochs (all-beam models {}), lr {}, batch {}; ODE-LSTM design `{}`",
             plan.train_trajectories, plan.speeds_mps, plan.epochs, plan.scan_epochs, plan.lr, plan.batch_size, plan.refinements
@@ -235,6 +246,15 @@ pub fn train_models(
         out.tracking.insert(st.to_string(), f);
     }
     let uneven = CandidateStrategy::Uneven { j0: 2 };
+    let paper = Refinements::of(Preset::Paper);
+    if plan.paper_track && plan.refinements != paper {
+        let r = ModelRecipe {
+            refinements: paper,
+            ..recipe(ModelKind::Track).with_strategy(uneven)
+        };
+        let sub = dir.join(paper.slug()).join("ode_lstm_track_uneven");
+        out.paper_track = Some(train(r, "ODE-LSTM", sub, &tc)?);
+    }
     if plan.lstm_track {
         let r = recipe(ModelKind::LstmTrack).with_strategy(uneven);
         out.lstm_track = Some(train(r, "LSTM", dir.join("lstm_track"), &tc)?);

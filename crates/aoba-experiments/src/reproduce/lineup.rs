@@ -88,6 +88,13 @@ impl<'a> Lineup<'a> {
                 track.clone(),
             ));
         }
+        if let Some(f) = models.paper_tracking() {
+            one_s.push(Method::new(
+                "AOBA ODE-LSTM, paper design (track, uneven)",
+                f,
+                track.clone(),
+            ));
+        }
         if let Some(f) = models.lstm() {
             one_s.push(Method::new("LSTM (scan every T)", f, scan.clone()));
         }

@@ -16,6 +16,11 @@ pub trait LearnedModels: Sync {
     fn lstm_tracking(&self) -> Option<Factory> {
         None
     }
+    /// The authors' ODE-LSTM design (`paper` preset) on the S tracking beams
+    /// (uneven), beside the default design.
+    fn paper_tracking(&self) -> Option<Factory> {
+        None
+    }
     /// One line per model: what it is and how it was trained.
     fn describe(&self) -> Vec<String>;
 }
