@@ -237,12 +237,8 @@ pub fn train_models(
         )
     };
     for &st in &plan.strategies {
-        let sub = format!(
-            "ode_lstm_track_{}",
-            st.to_string().replace(['(', ')', '='], "_")
-        );
         let r = recipe(ModelKind::Track).with_strategy(st);
-        let f = train(r, "ODE-LSTM", ode_dir.join(sub), &tc)?;
+        let f = train(r, "ODE-LSTM", ode_dir.join(track_folder(st)), &tc)?;
         out.tracking.insert(st.to_string(), f);
     }
     let uneven = CandidateStrategy::Uneven { j0: 2 };
@@ -252,7 +248,8 @@ pub fn train_models(
             refinements: paper,
             ..recipe(ModelKind::Track).with_strategy(uneven)
         };
-        let sub = dir.join(paper.slug()).join("ode_lstm_track_uneven");
+        // The folder a `paper` run trains the same model in, so the two share it.
+        let sub = dir.join(paper.slug()).join(track_folder(uneven));
         out.paper_track = Some(train(r, "ODE-LSTM", sub, &tc)?);
     }
     if plan.lstm_track {
@@ -273,6 +270,14 @@ pub fn train_models(
     }
     out.notes.extend(notes);
     Ok(out)
+}
+
+/// The folder, inside its design's, of the tracking ODE-LSTM for `strategy`.
+fn track_folder(strategy: CandidateStrategy) -> String {
+    format!(
+        "ode_lstm_track_{}",
+        strategy.to_string().replace(['(', ')', '='], "_")
+    )
 }
 
 /// Train (or reuse) one model, note how it went, and return its factory.

@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use aoba_dataset::Dataset;
 use aoba_protocol::{
     AlignerConfig, CandidateStrategy, CentreRule, GainSource, PilotReport, SwitchingRule,
-    PAPER_SCAN_EVERY,
+    KEEP_PATHS_MAX_DB, PAPER_SCAN_EVERY,
 };
 use std::path::Path;
 
@@ -145,8 +145,10 @@ impl ProtocolOptions {
             cfg.centre = c;
         }
         if let Some(db) = self.keep_paths_db {
-            if !(db.is_finite() && (0.0..=60.0).contains(&db)) {
-                bail!("--keep-paths-db {db}: must be in 0..=60 dB (0: the paper's window)");
+            if !(db.is_finite() && (0.0..=KEEP_PATHS_MAX_DB).contains(&db)) {
+                bail!(
+                    "--keep-paths-db {db}: must be in 0..={KEEP_PATHS_MAX_DB} dB (0: the paper's window)"
+                );
             }
             cfg.keep_paths_db = db;
         }

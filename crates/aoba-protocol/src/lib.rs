@@ -26,6 +26,7 @@ mod switching;
 // The online aligner, its settings and what a run leaves.
 pub use aligner::{
     AlignError, AlignerConfig, BeamAligner, CentreRule, PeriodRecord, RunRecord, KEEP_PATHS_DB,
+    KEEP_PATHS_MAX_DB,
 };
 // Candidate sets of the tracking mode.
 pub use candidates::{candidate_set, CandidateStrategy, Direction};

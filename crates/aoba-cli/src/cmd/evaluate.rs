@@ -31,7 +31,7 @@ pub struct EvaluateArgs {
     /// led ahead when the beam moves faster than the window reaches), `measured`
     /// (that beam, the paper's) or `predicted` (the last predicted beam).
     /// Default: the model's, or lead.
-    #[arg(long, value_parser = parse_centre)]
+    #[arg(long)]
     centre: Option<CentreRule>,
     /// Beams measured within this many dB of the strongest stay in the tracking
     /// window (0: only the strongest, the paper's window). Default: the model's, or 3.
@@ -184,9 +184,4 @@ fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> R
         genie_candidates: a.genie_candidates,
     }
     .apply(set, &a.method.dataset, cfg)
-}
-
-/// `--centre NAME`.
-fn parse_centre(s: &str) -> Result<CentreRule, String> {
-    s.parse()
 }

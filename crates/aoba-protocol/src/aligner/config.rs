@@ -59,6 +59,9 @@ impl std::fmt::Display for CentreRule {
 /// another path (or the main lobe's neighbour, already in the window) passes.
 pub const KEEP_PATHS_DB: f64 = 3.0;
 
+/// Largest [`AlignerConfig::keep_paths_db`] accepted (dB).
+pub const KEEP_PATHS_MAX_DB: f64 = 60.0;
+
 fn default_keep_paths_db() -> f64 {
     KEEP_PATHS_DB
 }
@@ -119,7 +122,7 @@ impl AlignerConfig {
 
     /// Checks every setting: `tracking_beams` >= 1, `strategy`'s J0 in
     /// `1..tracking_beams`, a periodic rule's `every` >= 1, a triggered rule's
-    /// `drop_db` finite and >= 0, `keep_paths_db` in 0..=60. The error names the
+    /// `drop_db` finite and >= 0, `keep_paths_db` in 0..=[`KEEP_PATHS_MAX_DB`]. The error names the
     /// field, value and range.
     pub fn validate(&self) -> Result<(), AlignError> {
         let bad = |field: &str, value: String, allowed: String| {
@@ -141,11 +144,13 @@ impl AlignerConfig {
                 );
             }
         }
-        if !(self.keep_paths_db.is_finite() && (0.0..=60.0).contains(&self.keep_paths_db)) {
+        if !(self.keep_paths_db.is_finite()
+            && (0.0..=KEEP_PATHS_MAX_DB).contains(&self.keep_paths_db))
+        {
             return bad(
                 "keep_paths_db",
                 self.keep_paths_db.to_string(),
-                "finite, 0..=60 dB (0: the paper's window)".into(),
+                format!("finite, 0..={KEEP_PATHS_MAX_DB} dB (0: the paper's window)"),
             );
         }
         if let PilotReport::Rsrp {

@@ -19,7 +19,7 @@ mod error;
 mod gain;
 mod record;
 
-pub use config::{AlignerConfig, CentreRule, KEEP_PATHS_DB};
+pub use config::{AlignerConfig, CentreRule, KEEP_PATHS_DB, KEEP_PATHS_MAX_DB};
 pub use error::AlignError;
 pub use record::{PeriodRecord, RunRecord};
 
