@@ -104,7 +104,7 @@ fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBa
 }
 
 /// [`random_batch`] with `channels` input channels per beam.
-fn random_batch_channels(
+pub(crate) fn random_batch_channels(
     channels: usize,
     beams: usize,
     b: usize,

@@ -18,15 +18,26 @@ pub fn dropout<const D: usize>(layer: &Dropout, x: Tensor<D>) -> Tensor<D> {
         return x;
     }
     let device = x.device();
-    let keep = 1.0 - layer.prob;
-    let draw = Tensor::<1>::random([2], Distribution::Uniform(0.0, 1.0), &device)
+    let shape = x.shape();
+    let mask = mask(mask_seed(&device), shape.num_elements(), layer.prob);
+    x * Tensor::<D>::from_data(TensorData::new(mask, shape), &device)
+}
+
+/// The seed of a dropout mask: two uniform draws from burn's backend RNG of `device`
+/// (the draw [`dropout`] makes; the native engine makes the same one).
+pub(crate) fn mask_seed(device: &burn::tensor::Device) -> u64 {
+    let draw = Tensor::<1>::random([2], Distribution::Uniform(0.0, 1.0), device)
         .into_data()
         .try_into_vec::<f32>()
         .expect("f32 draw");
-    let seed = (u64::from(draw[0].to_bits()) << 32) | u64::from(draw[1].to_bits());
+    (u64::from(draw[0].to_bits()) << 32) | u64::from(draw[1].to_bits())
+}
+
+/// The mask of `n` elements for drop probability `prob` from `seed`: SplitMix64, two
+/// elements per 64-bit draw, kept elements `1 / (1 - prob)`, dropped ones 0.
+pub(crate) fn mask(seed: u64, n: usize, prob: f64) -> Vec<f32> {
+    let keep = 1.0 - prob;
     let mut rng = SeedRng::new(seed);
-    let shape = x.shape();
-    let n = shape.num_elements();
     let threshold = (keep * 4_294_967_296.0) as u64; // P(u32 < threshold) = keep
     let scale = (1.0 / keep) as f32;
     let mut mask = Vec::with_capacity(n + 1);
@@ -37,7 +48,7 @@ pub fn dropout<const D: usize>(layer: &Dropout, x: Tensor<D>) -> Tensor<D> {
         }
     }
     mask.truncate(n);
-    x * Tensor::<D>::from_data(TensorData::new(mask, shape), &device)
+    mask
 }
 
 #[cfg(test)]

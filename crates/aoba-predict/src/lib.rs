@@ -60,8 +60,10 @@ pub use rng::{with_backend_seed, SeedRng, BACKEND_RNG_LOCK};
 pub use train::{
     check_checkpoint_file, evaluate, init_seeded, BatchProgress, CheckpointError, EarlyStopConfig,
     EarlyStopState, EpochStats, EvalStats, GradClip, OnEpoch, PlateauConfig, PlateauState,
-    TrainConfig, TrainError, TrainObserver, TrainState, Trainer,
+    TrainConfig, TrainEngine, TrainError, TrainObserver, TrainState, Trainer,
 };
+// The native training engine's view of a model.
+pub use native::NativeTrainable;
 
 // Model files.
 pub use files::{

@@ -15,6 +15,10 @@ mod extract;
 
 pub use extract::ToNative;
 mod kernels;
+mod train;
+
+pub use train::NativeTrainable;
+pub(crate) use train::{Adam, BatchView, Mode, NetState};
 
 use crate::error::PredictError;
 use crate::ode::OdeSolver;

@@ -17,6 +17,41 @@ pub enum GradClip {
     PerTensorNorm(f32),
 }
 
+/// Which implementation computes the training steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrainEngine {
+    /// burn's autodiff on the model's device (the reference, and the GPU path).
+    #[default]
+    Burn,
+    /// The native CPU engine: hand-written forward and backward passes on `f32`
+    /// arrays, rayon threads over fixed chunks of the batch.
+    Native,
+}
+
+impl std::fmt::Display for TrainEngine {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Burn => "burn",
+            Self::Native => "native",
+        })
+    }
+}
+
+impl std::str::FromStr for TrainEngine {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "burn" => Ok(Self::Burn),
+            "native" => Ok(Self::Native),
+            other => Err(format!(
+                "unknown engine `{other}` (expected `native` or `burn`)"
+            )),
+        }
+    }
+}
+
 /// Training hyper-parameters (defaults: the authors' values).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
@@ -39,6 +74,11 @@ pub struct TrainConfig {
     /// Early stopping (default: none, the authors ran a fixed number of epochs).
     #[serde(default)]
     pub early_stop: Option<EarlyStopConfig>,
+    /// The engine that computes the steps (absent in older files: burn). A finished
+    /// run is reused whichever engine asks for it; an unfinished one resumes only on
+    /// the engine that started it.
+    #[serde(default)]
+    pub engine: TrainEngine,
 }
 
 impl Default for TrainConfig {
@@ -53,6 +93,7 @@ impl Default for TrainConfig {
             grad_clip: GradClip::PerTensorNorm(1.0),
             seed: 0,
             early_stop: None,
+            engine: TrainEngine::Burn,
         }
     }
 }

@@ -76,6 +76,9 @@ pub enum TrainError {
         /// Each differing setting: expected (this run) and found (the checkpoint).
         diffs: Vec<FieldDiff>,
     },
+    /// The native engine could not read the model.
+    #[error("native training engine: {0}")]
+    Native(#[from] crate::error::NativeError),
 }
 
 impl From<CheckpointError> for TrainError {

@@ -47,7 +47,7 @@ mod state;
 mod trainer;
 
 pub use checkpoint::check_checkpoint_file;
-pub use config::{GradClip, TrainConfig};
+pub use config::{GradClip, TrainConfig, TrainEngine};
 pub use errors::{CheckpointError, TrainError};
 pub use observe::{BatchProgress, EpochStats, EvalStats, OnEpoch, TrainObserver};
 pub use pass::evaluate;

@@ -6,6 +6,7 @@ use super::observe::EvalStats;
 use crate::batch::{BatchSource, HostBatch};
 use crate::beam_model::BeamModel;
 use crate::loss::{query_cross_entropy, top1_counts};
+use crate::native::{BatchView, Mode, NetState};
 use crate::rng::SeedRng;
 use burn::tensor::Device;
 
@@ -82,6 +83,37 @@ pub fn evaluate<M: BeamModel>(
         let logits = model.forward_queries(x, o);
         let loss: f64 = query_cross_entropy(logits.clone(), y.clone()).into_scalar::<f32>() as f64;
         tally.add(loss, batch.batch_size(), top1_counts(logits, y));
+        batch_idx += 1;
+    }
+    tally.finish(epoch)
+}
+
+/// The batch's arrays as the native engine reads them.
+pub(super) fn view(batch: &HostBatch) -> BatchView<'_> {
+    let [b, _, p, _] = batch.pilots_shape;
+    BatchView {
+        pilots: &batch.pilots,
+        offsets: &batch.offsets,
+        labels: &batch.labels,
+        batch: b,
+        periods: p,
+        queries: batch.queries,
+    }
+}
+
+/// [`evaluate`] on the native engine (running statistics, no dropout).
+pub(super) fn evaluate_net(
+    net: &NetState,
+    source: &mut dyn BatchSource,
+    epoch: usize,
+    rng: &mut SeedRng,
+) -> Result<EvalStats, TrainError> {
+    source.start_epoch(epoch, rng);
+    let mut tally = Tally::default();
+    let mut batch_idx = 0;
+    while let Some(batch) = next_checked(source, epoch, batch_idx)? {
+        let out = net.step(&view(&batch), Mode::Eval);
+        tally.add(out.loss, batch.batch_size(), (out.correct, out.total));
         batch_idx += 1;
     }
     tally.finish(epoch)

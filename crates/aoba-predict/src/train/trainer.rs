@@ -3,9 +3,10 @@
 
 use super::checkpoint::{self, CheckpointMeta};
 use super::config::TrainConfig;
+use super::config::TrainEngine;
 use super::errors::{CheckpointError, TrainError};
 use super::observe::{BatchProgress, EpochStats, TrainObserver};
-use super::pass::{evaluate, next_checked, Tally};
+use super::pass::{evaluate, evaluate_net, next_checked, view, Tally};
 use super::schedule::{EarlyStopState, PlateauState};
 use super::state::TrainState;
 use crate::batch::BatchSource;
@@ -14,6 +15,7 @@ use crate::files::{
     config_diff, diff_values, model_from_bytes, model_to_bytes, write_atomic, FieldDiff,
 };
 use crate::loss::{query_cross_entropy, top1_counts};
+use crate::native::{Adam, Mode, NativeTrainable};
 use crate::rng::{derive_seed, with_backend_seed, SeedRng};
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::{GradientsParams, ModuleOptimizer};
@@ -56,9 +58,11 @@ pub struct Trainer<M: BeamModel> {
     /// and `restore_best`). A byte snapshot, not a clone: clones of a burn module share
     /// their BatchNorm running statistics, which later epochs keep updating.
     best: Option<Vec<u8>>,
+    /// The native engine's Adam state (native runs; `None` until the first step).
+    native_adam: Option<Adam>,
 }
 
-impl<M: BeamModel> Trainer<M> {
+impl<M: BeamModel + NativeTrainable> Trainer<M> {
     /// A fresh run: weights from [`init_seeded`] with `config.seed`. `device` is made an
     /// autodiff device if it is not one.
     pub fn new(model_config: &M::Config, config: TrainConfig, device: &Device) -> Self {
@@ -89,6 +93,7 @@ impl<M: BeamModel> Trainer<M> {
             checkpoint: None,
             context: serde_json::Value::Null,
             best: None,
+            native_adam: None,
         }
     }
 
@@ -200,25 +205,67 @@ impl<M: BeamModel> Trainer<M> {
         let batches_per_pass = train.batches_per_pass();
         let mut model = self.model.clone();
         let mut optim = self.optim.clone();
+        let mut native = match self.config.engine {
+            TrainEngine::Burn => None,
+            TrainEngine::Native => {
+                let net = model.to_net()?;
+                let adam = self
+                    .native_adam
+                    .clone()
+                    .unwrap_or_else(|| Adam::new(&self.config, net.params.data.len()));
+                Some((net, adam))
+            }
+        };
         let mut tally = Tally::default();
         let mut batch_idx = 0usize;
         while let Some(batch) = next_checked(train, epoch, batch_idx)? {
-            let (x, o, y) = batch.to_tensors(&self.device);
             let dropout_seed = derive_seed(seed, &[epoch as u64, batch_idx as u64]);
-            let logits =
-                with_backend_seed(&self.device, dropout_seed, || model.forward_queries(x, o));
-            let loss = query_cross_entropy(logits.clone(), y.clone());
-            let value = loss.clone().into_scalar::<f32>() as f64;
-            if !value.is_finite() {
-                return Err(TrainError::NonFiniteLoss {
-                    epoch,
-                    batch: batch_idx,
-                    value,
-                });
-            }
-            let counts = top1_counts(logits, y);
-            let grads = GradientsParams::from_grads(loss.backward(), &model);
-            model = optim.step(lr, model, grads);
+            let (value, counts) = match native.as_mut() {
+                Some((net, adam)) => {
+                    let [b, _, p, _] = batch.pilots_shape;
+                    let mask = (net.net.dropout > 0.0).then(|| {
+                        let seed = with_backend_seed(&self.device, dropout_seed, || {
+                            crate::dropout::mask_seed(&self.device)
+                        });
+                        crate::dropout::mask(
+                            seed,
+                            net.mask_len(b, p, batch.queries),
+                            net.net.dropout,
+                        )
+                    });
+                    let out = net.step(&view(&batch), Mode::Train(mask.as_deref()));
+                    if !out.loss.is_finite() {
+                        return Err(TrainError::NonFiniteLoss {
+                            epoch,
+                            batch: batch_idx,
+                            value: out.loss,
+                        });
+                    }
+                    net.update_running(&out.stats);
+                    let mut grads = out.grads.expect("a training step has gradients");
+                    adam.step(&mut net.params, &mut grads, lr);
+                    (out.loss, (out.correct, out.total))
+                }
+                None => {
+                    let (x, o, y) = batch.to_tensors(&self.device);
+                    let logits = with_backend_seed(&self.device, dropout_seed, || {
+                        model.forward_queries(x, o)
+                    });
+                    let loss = query_cross_entropy(logits.clone(), y.clone());
+                    let value = loss.clone().into_scalar::<f32>() as f64;
+                    if !value.is_finite() {
+                        return Err(TrainError::NonFiniteLoss {
+                            epoch,
+                            batch: batch_idx,
+                            value,
+                        });
+                    }
+                    let counts = top1_counts(logits, y);
+                    let grads = GradientsParams::from_grads(loss.backward(), &model);
+                    model = optim.step(lr, model, grads);
+                    (value, counts)
+                }
+            };
             tally.add(value, batch.batch_size(), counts);
             batch_idx += 1;
             let so_far = tally.stats();
@@ -233,11 +280,21 @@ impl<M: BeamModel> Trainer<M> {
                 lr,
             });
         }
+        let (native_adam, native_net) = match native {
+            Some((net, adam)) => {
+                model = model.with_net(&net);
+                (Some(adam), Some(net))
+            }
+            None => (self.native_adam.clone(), None),
+        };
         let train_stats = tally.finish(epoch)?;
         let valid_stats = match valid {
             Some(src) => {
                 let mut vrng = SeedRng::new(derive_seed(seed, &[0xa11d, epoch as u64]));
-                Some(evaluate(&model, src, &self.device, epoch, &mut vrng)?)
+                Some(match &native_net {
+                    Some(net) => evaluate_net(net, src, epoch, &mut vrng)?,
+                    None => evaluate(&model, src, &self.device, epoch, &mut vrng)?,
+                })
             }
             None => None,
         };
@@ -261,6 +318,7 @@ impl<M: BeamModel> Trainer<M> {
         // Commit the epoch.
         self.model = model;
         self.optim = optim;
+        self.native_adam = native_adam;
         self.best = best;
         self.state.epochs_done = epoch + 1;
         self.state.lr = next_lr;
@@ -285,10 +343,18 @@ impl<M: BeamModel> Trainer<M> {
         };
         let meta = serde_json::to_vec(&meta).expect("checkpoint meta serialises");
         let weights = model_to_bytes(&self.model)?;
-        let optim = self
-            .optim
-            .into_bytes()
-            .map_err(|e| CheckpointError::Optimizer(e.to_string()))?;
+        let optim = match self.config.engine {
+            TrainEngine::Burn => self
+                .optim
+                .into_bytes()
+                .map_err(|e| CheckpointError::Optimizer(e.to_string()))?
+                .to_vec(),
+            TrainEngine::Native => self
+                .native_adam
+                .as_ref()
+                .map(Adam::to_bytes)
+                .unwrap_or_default(),
+        };
         let best = self.best.as_deref().unwrap_or(&[]);
         let out = checkpoint::encode([&meta, &weights, &optim, best]);
         write_atomic(path.as_ref(), &out)?;
@@ -341,6 +407,7 @@ impl<M: BeamModel> Trainer<M> {
         let mut diffs = config_diff(model_config, &stored);
         let comparable = TrainConfig {
             epochs: meta.train_config.epochs,
+            engine: meta.train_config.engine,
             ..config.clone()
         };
         diffs.extend(config_diff(&comparable, &meta.train_config));
@@ -360,13 +427,45 @@ impl<M: BeamModel> Trainer<M> {
                 diffs,
             });
         }
+        let stored_engine = meta.train_config.engine;
+        let finished = meta.state.epochs_done >= config.epochs
+            || (config.early_stop.is_some() && meta.state.early_stop.stopped_after.is_some());
+        if stored_engine != config.engine && !finished {
+            return Err(TrainError::ResumeMismatch {
+                path: path.to_path_buf(),
+                diffs: vec![FieldDiff {
+                    path: "engine".into(),
+                    expected: config.engine.to_string(),
+                    found: stored_engine.to_string(),
+                }],
+            });
+        }
         let device = device.clone().autodiff();
         let model = model_from_bytes(stored.init(&device), parts[1].clone())?;
         let best = parts.get(3).filter(|p| !p.is_empty()).cloned();
-        let optim = config
-            .optimizer()
-            .from_bytes(Bytes::from_bytes_vec(parts[2].clone()))
-            .map_err(|e| CheckpointError::Optimizer(e.to_string()))?;
+        // A finished run on the other engine trains no further: its optimizer state is
+        // not needed, so it is not read.
+        let (optim, native_adam) = match (stored_engine, config.engine) {
+            (TrainEngine::Burn, TrainEngine::Burn) => (
+                config
+                    .optimizer()
+                    .from_bytes(Bytes::from_bytes_vec(parts[2].clone()))
+                    .map_err(|e| CheckpointError::Optimizer(e.to_string()))?,
+                None,
+            ),
+            (TrainEngine::Native, TrainEngine::Native) if !parts[2].is_empty() => {
+                let len = model.to_net()?.params.data.len();
+                let adam = Adam::from_bytes(&config, len, &parts[2]).ok_or_else(|| {
+                    CheckpointError::Optimizer(format!(
+                        "native Adam state of {} bytes, expected {} for {len} parameters",
+                        parts[2].len(),
+                        8 + 8 * len
+                    ))
+                })?;
+                (config.optimizer(), Some(adam))
+            }
+            _ => (config.optimizer(), None),
+        };
         Ok(Self {
             model,
             optim,
@@ -376,6 +475,7 @@ impl<M: BeamModel> Trainer<M> {
             checkpoint: None,
             context: meta.context,
             best,
+            native_adam,
         })
     }
 

@@ -1,0 +1,62 @@
+//! The native training engine: forward and analytic backward passes written for the
+//! ODE-LSTM and the one-step LSTM (input and conv BatchNorm in training mode, the conv
+//! extractor, the LSTM cell through time, the ODE through every Euler, Heun or RK4
+//! stage, dropout, the head, the pilot skip, the anchor gate, the bump head, the
+//! cross-entropy summed over query instants), Adam with burn's clipping, on plain `f32`
+//! arrays with the `gemm` crate's kernels and rayon threads over fixed chunks of the
+//! batch. [`crate::Trainer`] runs it when [`crate::TrainConfig::engine`] is
+//! [`crate::TrainEngine::Native`]; the burn model stays the reference
+//! (`tests/native_train.rs` compares gradients and loss curves) and holds the weights
+//! between epochs, so checkpoints and model folders are the same files for both engines.
+
+mod adam;
+mod extract;
+mod gemm;
+mod net;
+mod sequence;
+mod step;
+
+pub(crate) use adam::Adam;
+pub use net::NativeTrainable;
+pub(crate) use net::NetState;
+pub(crate) use step::{BatchView, Mode};
+
+impl NetState {
+    /// Moves each BatchNorm's running statistics towards the batch statistics `stats`
+    /// (burn's update: `running * (1 - momentum) + batch * momentum`).
+    pub(crate) fn update_running(&mut self, stats: &[net::Running]) {
+        let bns: Vec<net::Bn> = self
+            .net
+            .input_bn
+            .iter()
+            .copied()
+            .chain(self.net.convs.iter().filter_map(|c| c.bn))
+            .collect();
+        for bn in bns {
+            let (keep, take) = ((1.0 - bn.momentum) as f32, bn.momentum as f32);
+            let r = &mut self.running[bn.run];
+            let s = &stats[bn.run];
+            for (a, &b) in r.mean.iter_mut().zip(&s.mean) {
+                *a = *a * keep + b * take;
+            }
+            for (a, &b) in r.var.iter_mut().zip(&s.var) {
+                *a = *a * keep + b * take;
+            }
+        }
+    }
+}
+
+impl NetState {
+    /// Elements of the dropout mask of a batch of `b` samples, `p` periods and `k`
+    /// queries: the ODE states `[b * p][k][hidden]`, or the one-step LSTM's hidden
+    /// states `[b * p][hidden]`.
+    pub(crate) fn mask_len(&self, b: usize, p: usize, k: usize) -> usize {
+        match self.net.ode {
+            Some(_) => b * p * k * self.net.hidden,
+            None => b * p * self.net.hidden,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,175 @@
+//! The engine against burn autodiff: loss, every parameter's gradient and the
+//! BatchNorm running statistics after one training step, for every preset and solver,
+//! on random weights and batches with dropout; and the same numbers on 1 and 2 threads.
+
+use super::{BatchView, Mode, NativeTrainable, NetState};
+use crate::beam_model::{BeamModel, BeamModelConfig};
+use crate::bench::random_batch_channels;
+use crate::extractor::Pooling;
+use crate::loss::query_cross_entropy;
+use crate::ode::OdeSolver;
+use crate::rng::{with_backend_seed, SeedRng};
+use crate::train::init_seeded;
+use crate::{HostBatch, LstmBaselineConfig, OdeLstmConfig};
+use burn::module::Module;
+use burn::tensor::Device;
+
+fn view(b: &HostBatch) -> BatchView<'_> {
+    BatchView {
+        pilots: &b.pilots,
+        offsets: &b.offsets,
+        labels: &b.labels,
+        batch: b.pilots_shape[0],
+        periods: b.pilots_shape[2],
+        queries: b.queries,
+    }
+}
+
+fn mask(st: &NetState, device: &Device, seed: u64, b: &HostBatch) -> Option<Vec<f32>> {
+    (st.net.dropout > 0.0).then(|| {
+        let s = with_backend_seed(device, seed, || crate::dropout::mask_seed(device));
+        let [n, _, p, _] = b.pilots_shape;
+        crate::dropout::mask(s, st.mask_len(n, p, b.queries), st.net.dropout)
+    })
+}
+
+/// Largest `|a - b|` over a tensor, relative to the tensor's largest `|b|`.
+fn rel(a: &[f32], b: &[f32]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, &v| m.max(f64::from(v).abs()));
+    let diff = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (&x, &y)| m.max(f64::from(x - y).abs()));
+    if scale < 1e-6 {
+        diff
+    } else {
+        diff / scale
+    }
+}
+
+/// One training step of `cfg` (its initial weights moved by N(0, 0.05^2) each, so that
+/// the zero-initialised heads take part; 12 samples: two chunks) natively and in burn;
+/// loss, every gradient and the running statistics must agree. (With moves of 0.2 the
+/// scanning presets saturate and f32 rounding alone parts the two by up to 7e-4.)
+fn check<C: BeamModelConfig>(cfg: &C, label: &str)
+where
+    C::Model: NativeTrainable,
+{
+    let device = Device::flex().autodiff();
+    let model = init_seeded(cfg, &device, 5).train();
+    let mut st = model.to_net().unwrap();
+    let mut rng = SeedRng::new(9);
+    for v in st.params.data.iter_mut() {
+        *v += 0.05 * rng.normal() as f32;
+    }
+    // The bump's width: at its initial exp(9) and with the unit-variance beam positions
+    // of a random batch (real ones lie in [0, 1]), f32 rounding of the centre alone moves
+    // burn's and our gradients apart by 1e-4; a wider bump keeps the comparison about
+    // the algebra.
+    if let Some(b) = st.net.bump {
+        let (o, _) = st.params.slots[b.log_kappa];
+        st.params.data[o] = 2.0;
+    }
+    let model = model.with_net(&st);
+    let hb = random_batch_channels(model.in_channels(), model.num_beams(), 12, 4, 3, 7);
+    let seed = 77;
+    let (x, o, y) = hb.to_tensors(&device);
+    let logits = with_backend_seed(&device, seed, || model.forward_queries(x, o));
+    let loss = query_cross_entropy(logits, y);
+    let burn_loss = f64::from(loss.clone().into_scalar::<f32>());
+    let want = model.grads_net(&loss.backward()).unwrap();
+    let m = mask(&st, &device, seed, &hb);
+    let out = st.step(&view(&hb), Mode::Train(m.as_deref()));
+    assert!(
+        (out.loss - burn_loss).abs() <= 1e-5 * burn_loss.abs(),
+        "{label}: loss {} vs burn {burn_loss}",
+        out.loss
+    );
+    let got = out.grads.clone().unwrap();
+    // Gradients that are zero but for rounding (a conv bias under BatchNorm, the bump
+    // shift's bias, which cancels) are held to 1e-6 of the largest gradient instead.
+    let global = want.iter().fold(0.0f64, |m, &v| m.max(f64::from(v).abs()));
+    for (i, _) in st.params.slots.iter().enumerate() {
+        let (a, b) = (st.params.of(&got, i), st.params.of(&want, i));
+        let r = rel(a, b);
+        let diff = a
+            .iter()
+            .zip(b)
+            .fold(0.0f64, |m, (&x, &y)| m.max(f64::from(x - y).abs()));
+        assert!(
+            r <= 1e-4 || diff <= 1e-6 * global,
+            "{label}: tensor {i} ({} values) gradient off by {r:e}: {a:?} vs {b:?}",
+            a.len()
+        );
+    }
+    // Running statistics after the step, as burn's forward left them.
+    st.update_running(&out.stats);
+    let burn_running = model.to_net().unwrap().running;
+    for (j, (a, b)) in st.running.iter().zip(&burn_running).enumerate() {
+        assert!(rel(&a.mean, &b.mean) <= 1e-5, "{label}: running mean {j}");
+        assert!(rel(&a.var, &b.var) <= 1e-5, "{label}: running var {j}");
+    }
+    // Evaluation mode: the loss of burn's validation-mode model.
+    let valid = model.valid();
+    let plain = Device::flex();
+    let (x, o, y) = hb.to_tensors(&plain);
+    let eval_loss =
+        f64::from(query_cross_entropy(valid.forward_queries(x, o), y).into_scalar::<f32>());
+    let mut st_eval = valid.to_net().unwrap();
+    st_eval.running = burn_running;
+    let ev = st_eval.step(&view(&hb), Mode::Eval);
+    assert!(
+        (ev.loss - eval_loss).abs() <= 1e-5 * eval_loss.abs(),
+        "{label}: eval loss {} vs burn {eval_loss}",
+        ev.loss
+    );
+}
+
+#[test]
+fn ode_lstm_presets_and_solvers_match_burn_autodiff() {
+    for solver in [OdeSolver::Euler, OdeSolver::Heun, OdeSolver::Rk4] {
+        check(
+            &OdeLstmConfig::tracking().with_solver(solver, 2),
+            &format!("tracking {solver:?}"),
+        );
+        check(
+            &OdeLstmConfig::tracking_refined().with_solver(solver, 2),
+            &format!("tracking refined {solver:?}"),
+        );
+    }
+    check(&OdeLstmConfig::scanning(), "scanning");
+    check(&OdeLstmConfig::scanning_refined(), "scanning refined");
+    let mut bare = OdeLstmConfig::tracking().with_solver(OdeSolver::Euler, 1);
+    bare.extractor.input_norm = false;
+    bare.extractor.conv_norm = false;
+    bare.extractor.pooling = Pooling::Flatten { features: 16 };
+    bare.pilot_skip = true;
+    check(&bare, "no norms, flatten, skip, one sub-step");
+    check(&OdeLstmConfig::tracking().with_dropout(0.0), "no dropout");
+}
+
+#[test]
+fn lstm_baseline_presets_match_burn_autodiff() {
+    check(&LstmBaselineConfig::tracking(), "lstm tracking");
+    check(&LstmBaselineConfig::scanning(), "lstm scanning");
+}
+
+#[test]
+fn one_and_two_threads_give_the_same_bits() {
+    let device = Device::flex().autodiff();
+    let model = init_seeded(&OdeLstmConfig::tracking_refined(), &device, 2).train();
+    let st = model.to_net().unwrap();
+    let hb = random_batch_channels(5, 11, 29, 5, 4, 3);
+    let m = mask(&st, &device, 4, &hb);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| st.step(&view(&hb), Mode::Train(m.as_deref())))
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.loss.to_bits(), b.loss.to_bits());
+    assert_eq!(a.grads, b.grads);
+    assert_eq!(a.stats, b.stats);
+}
