@@ -13,7 +13,7 @@ use aoba_predict::bridge::{
     protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements,
 };
 use aoba_predict::burn::tensor::Device;
-use aoba_predict::{EpochStats, OnEpoch, TrainConfig};
+use aoba_predict::{EpochStats, OnEpoch, TrainConfig, TrainEngine};
 use aoba_protocol::CandidateStrategy;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -58,6 +58,9 @@ pub struct TrainPlan {
     pub tracking_beams: usize,
     /// Seed.
     pub seed: u64,
+    /// The engine that trains every model (absent in older files: burn).
+    #[serde(default)]
+    pub engine: TrainEngine,
 }
 
 impl TrainPlan {
@@ -81,6 +84,7 @@ impl TrainPlan {
             lstm_track: true,
             refinements: Refinements::of(Preset::Refined),
             paper_track: true,
+            engine: TrainEngine::Burn,
             tracking_beams: 11,
             seed,
         }
@@ -199,6 +203,7 @@ pub fn train_models(
         epochs: plan.epochs,
         lr: plan.lr,
         seed: plan.seed,
+        engine: plan.engine,
         ..TrainConfig::default()
     };
     let mut out = TrainedModels {

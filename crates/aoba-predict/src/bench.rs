@@ -11,9 +11,9 @@ use crate::infer::SingleUserPredictor;
 use crate::loss::query_cross_entropy;
 use crate::lstm_baseline::LstmBaselineConfig;
 use crate::model::OdeLstmConfig;
-use crate::native::ToNative;
+use crate::native::{Adam, BatchView, Mode, NativeTrainable, ToNative};
 use crate::prediction::UserPredictor;
-use crate::rng::SeedRng;
+use crate::rng::{with_backend_seed, SeedRng};
 use crate::train::init_seeded;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::Device;
@@ -177,6 +177,67 @@ fn train_config<C: BeamModelConfig>(
         seconds_per_step: seconds,
         samples_per_second: batch as f64 / seconds,
     }
+}
+
+/// [`train_speed`] on the native engine (the step [`crate::Trainer`] runs with
+/// [`crate::TrainEngine::Native`]: dropout mask, forward, loss, backward, running
+/// statistics, Adam) from the same initial weights and batch.
+pub fn train_speed_native(
+    model: BenchModel,
+    batch: usize,
+    steps: usize,
+) -> Result<TrainSpeed, BenchError> {
+    match model {
+        BenchModel::OdeTrack => native_config(&OdeLstmConfig::tracking(), model, batch, steps),
+        BenchModel::OdeScan => native_config(&OdeLstmConfig::scanning(), model, batch, steps),
+        BenchModel::LstmTrack => {
+            native_config(&LstmBaselineConfig::tracking(), model, batch, steps)
+        }
+        BenchModel::LstmScan => native_config(&LstmBaselineConfig::scanning(), model, batch, steps),
+    }
+}
+
+fn native_config<C: BeamModelConfig>(
+    cfg: &C,
+    model: BenchModel,
+    batch: usize,
+    steps: usize,
+) -> Result<TrainSpeed, BenchError>
+where
+    C::Model: NativeTrainable,
+{
+    let device = Device::flex().autodiff();
+    let mut net = init_seeded(cfg, &device, 1).to_net()?;
+    let tc = crate::TrainConfig::default();
+    let mut adam = Adam::new(&tc, net.params.data.len());
+    let hb = random_batch(model.beams(), batch, 10, 9, 2);
+    let view = BatchView {
+        pilots: &hb.pilots,
+        offsets: &hb.offsets,
+        labels: &hb.labels,
+        batch,
+        periods: 10,
+        queries: 9,
+    };
+    let mut step = 0u64;
+    let seconds = timed(steps, || {
+        step += 1;
+        let mask = (net.net.dropout > 0.0).then(|| {
+            let seed = with_backend_seed(&device, step, || crate::dropout::mask_seed(&device));
+            crate::dropout::mask(seed, net.mask_len(batch, 10, 9), net.net.dropout)
+        });
+        let out = net.step(&view, Mode::Train(mask.as_deref()));
+        std::hint::black_box(out.loss);
+        net.update_running(&out.stats);
+        let mut grads = out.grads.expect("training step");
+        adam.step(&mut net.params, &mut grads, 1e-4);
+    });
+    Ok(TrainSpeed {
+        model,
+        batch,
+        seconds_per_step: seconds,
+        samples_per_second: batch as f64 / seconds,
+    })
 }
 
 /// Training speed of `model` at `batch` samples (P = 10 pilots, K = 9 queries per period),

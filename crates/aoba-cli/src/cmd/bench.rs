@@ -8,7 +8,7 @@ use crate::common::load_scene;
 use anyhow::{bail, Result};
 use aoba_dataset::{DatasetKind, DatasetSpec};
 use aoba_experiments::{dataset_generation_time, trace_throughput};
-use aoba_predict::bench::{infer_latency, train_speed, BenchModel, Engine};
+use aoba_predict::bench::{infer_latency, train_speed, train_speed_native, BenchModel, Engine};
 use clap::{Args, Subcommand, ValueEnum};
 
 /// Most positions of `aoba bench trace`.
@@ -71,6 +71,9 @@ enum BenchWhat {
         /// Timed steps (the median is reported), after 2 warm-up steps.
         #[arg(long, default_value_t = 15)]
         steps: usize,
+        /// Training engine.
+        #[arg(long, value_enum, default_value = "both")]
+        engine: EngineArg,
     },
     /// Latency of one user's prediction at the instants of a period.
     Infer {
@@ -114,7 +117,7 @@ impl Preset {
     }
 }
 
-/// Engines of `aoba bench infer`.
+/// Engines of `aoba bench train|infer`.
 #[derive(Clone, Copy, ValueEnum)]
 enum EngineArg {
     /// burn (flex CPU backend).
@@ -154,6 +157,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             model,
             batch,
             steps,
+            engine,
         } => {
             if batch == 0 {
                 bail!("--batch must be at least 1");
@@ -164,12 +168,20 @@ pub fn run(a: BenchArgs) -> Result<()> {
             );
             let device = aoba_predict::cpu_device();
             for m in Preset::models(model) {
-                let t = train_speed(m, batch, steps, &device);
-                println!(
-                    "train  {m:<22} {:>8.1} ms/step  {:>8.0} samples/s",
-                    t.seconds_per_step * 1e3,
-                    t.samples_per_second
-                );
+                let mut runs = Vec::new();
+                if !matches!(engine, EngineArg::Native) {
+                    runs.push(("train ", train_speed(m, batch, steps, &device)));
+                }
+                if !matches!(engine, EngineArg::Burn) {
+                    runs.push(("train-native", train_speed_native(m, batch, steps)?));
+                }
+                for (tag, t) in runs {
+                    println!(
+                        "{tag} {m:<22} {:>8.1} ms/step  {:>8.0} samples/s",
+                        t.seconds_per_step * 1e3,
+                        t.samples_per_second
+                    );
+                }
             }
             Ok(())
         }

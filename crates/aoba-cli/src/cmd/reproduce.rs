@@ -6,6 +6,7 @@ use crate::cmd::train::DesignArgs;
 use crate::common::lock_output;
 use anyhow::Result;
 use aoba_experiments::{reproduce, train_models, NoModels, ReproduceConfig, Setting, TrainPlan};
+use aoba_predict::TrainEngine;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -36,6 +37,10 @@ pub struct ReproduceArgs {
     /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
+    /// Training engine: `burn` (autodiff on --device) or `native` (the CPU engine
+    /// written for these models; --device cpu only).
+    #[arg(long, default_value = "burn")]
+    engine: TrainEngine,
     #[command(flatten)]
     design: DesignArgs,
 }
@@ -43,6 +48,7 @@ pub struct ReproduceArgs {
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let device = aoba_predict::device_named(&a.device)?;
+    super::check_engine(a.engine, &a.device)?;
     let mut cfg = if a.full {
         ReproduceConfig::full()
     } else {
@@ -73,6 +79,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             TrainPlan::quick(a.seed)
         };
         plan.refinements = a.design.refinements();
+        plan.engine = a.engine;
         if let Some(e) = a.epochs {
             plan.epochs = e;
             plan.scan_epochs = e;

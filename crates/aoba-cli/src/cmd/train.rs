@@ -12,6 +12,7 @@ use aoba_experiments::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{
     train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements,
 };
+use aoba_predict::TrainEngine;
 use aoba_predict::{EarlyStopConfig, TrainConfig};
 use aoba_protocol::CandidateStrategy;
 use clap::{Args, ValueEnum};
@@ -205,10 +206,16 @@ pub struct TrainArgs {
     /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
+    /// Training engine: `burn` (autodiff on --device) or `native` (the CPU engine
+    /// written for these models, several times faster; --device cpu only). A
+    /// checkpoint resumes only on the engine that wrote it.
+    #[arg(long, default_value = "burn")]
+    engine: TrainEngine,
 }
 
 /// The settings that need no data, checked before any is made.
 fn check_settings(a: &TrainArgs) -> Result<()> {
+    super::check_engine(a.engine, &a.device)?;
     if !(a.lr.is_finite() && a.lr > 0.0 && a.lr <= 1.0) {
         bail!(
             "--lr {}: the learning rate must be finite and in (0, 1]",
@@ -272,6 +279,7 @@ fn train(a: &TrainArgs, device: &aoba_predict::burn::tensor::Device) -> Result<(
         lr: a.lr,
         seed: a.seed,
         early_stop: (a.early_stop > 0).then(|| EarlyStopConfig::new(a.early_stop)),
+        engine: a.engine,
         ..TrainConfig::default()
     };
     let recipe = ModelRecipe {

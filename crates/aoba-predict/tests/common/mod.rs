@@ -78,6 +78,36 @@ impl Synthetic {
         .unwrap()
     }
 
+    /// The same samples with `channels` (> 2) input channels: real, imaginary, the
+    /// beam positions `j / (beams - 1)`, then the first pilot's value of channel 0.
+    #[allow(dead_code)]
+    pub fn source_channels(&self, batch: usize, channels: usize) -> InMemorySource {
+        let (n, p) = (self.n, self.p);
+        let mut pilots = vec![0f32; n * channels * p * BEAMS];
+        for s in 0..n {
+            for c in 0..channels {
+                for pp in 0..p {
+                    for b in 0..BEAMS {
+                        pilots[((s * channels + c) * p + pp) * BEAMS + b] = match c {
+                            0 | 1 => self.pilots[((s * 2 + c) * p + pp) * BEAMS + b],
+                            2 => b as f32 / (BEAMS - 1) as f32,
+                            _ => self.pilots[(s * 2 * p + pp) * BEAMS],
+                        };
+                    }
+                }
+            }
+        }
+        InMemorySource::new(
+            pilots,
+            [n, channels, p, BEAMS],
+            self.offsets.clone(),
+            self.labels.clone(),
+            self.k,
+            batch,
+        )
+        .unwrap()
+    }
+
     /// The whole set as one batch.
     pub fn batch(&self) -> HostBatch {
         HostBatch::new(

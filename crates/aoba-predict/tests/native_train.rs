@@ -1,0 +1,209 @@
+//! The native training engine through `Trainer`: the same loss curve as burn over 50
+//! steps from the same weights and batches, resume after a kill, a checkpoint that
+//! resumes only on its own engine, and a natively trained model that saves, loads and
+//! predicts as a burn model.
+
+mod common;
+
+use aoba_predict::ExtractorConfig;
+use aoba_predict::*;
+use common::{synthetic, FailAt};
+
+fn small_ode() -> OdeLstmConfig {
+    OdeLstmConfig::new(ExtractorConfig::with_channels(11, vec![8, 16]), 16).with_dropout(0.1)
+}
+
+fn small_lstm() -> LstmBaselineConfig {
+    LstmBaselineConfig {
+        extractor: ExtractorConfig::with_channels(11, vec![8, 16]),
+        hidden_size: 16,
+        dropout: 0.1,
+    }
+}
+
+fn config(epochs: usize, engine: TrainEngine) -> TrainConfig {
+    TrainConfig {
+        epochs,
+        lr: 3e-3,
+        seed: 4,
+        engine,
+        ..TrainConfig::default()
+    }
+}
+
+/// The loss of every batch of a run.
+struct BatchLosses(Vec<f64>);
+
+impl TrainObserver for BatchLosses {
+    fn on_batch(&mut self, p: &BatchProgress) {
+        self.0.push(p.batch_loss);
+    }
+}
+
+fn curve<C: BeamModelConfig>(cfg: &C, engine: TrainEngine) -> (Vec<f64>, Vec<EpochStats>)
+where
+    C::Model: NativeTrainable,
+{
+    let data = synthetic(160, 2, 4, 1);
+    let val = synthetic(48, 2, 4, 2);
+    let mut t = Trainer::<C::Model>::new(cfg, config(5, engine), &cpu_device());
+    let mut seen = BatchLosses(Vec::new());
+    t.fit(&mut data.source(16), Some(&mut val.source(48)), &mut seen)
+        .unwrap();
+    (seen.0, t.history().to_vec())
+}
+
+fn same_curves<C: BeamModelConfig>(cfg: &C, label: &str)
+where
+    C::Model: NativeTrainable,
+{
+    let (burn, hb) = curve(cfg, TrainEngine::Burn);
+    let (native, hn) = curve(cfg, TrainEngine::Native);
+    assert_eq!(burn.len(), 50, "{label}: 50 steps");
+    assert_eq!(native.len(), 50);
+    for (i, (a, b)) in native.iter().zip(&burn).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-3 * b.abs(),
+            "{label}: step {i}: native loss {a} vs burn {b}"
+        );
+    }
+    for (a, b) in hn.iter().zip(&hb) {
+        // The weights drift apart by rounding over the steps; each epoch's validation
+        // loss agrees within 2e-3.
+        let (va, vb) = (a.valid.unwrap().loss, b.valid.unwrap().loss);
+        assert!(
+            (va - vb).abs() <= 2e-3 * vb,
+            "{label}: validation loss {va} vs {vb}"
+        );
+    }
+    // The curve is a curve: training lowered the loss.
+    assert!(
+        native[49] < 0.8 * native[0],
+        "{label}: {} -> {}",
+        native[0],
+        native[49]
+    );
+}
+
+#[test]
+fn native_and_burn_give_the_same_loss_curve_over_50_steps() {
+    same_curves(&small_ode(), "ode-lstm");
+    same_curves(&small_lstm(), "one-step lstm");
+}
+
+#[test]
+fn native_resume_after_a_kill_reproduces_the_uninterrupted_run() {
+    let data = synthetic(96, 2, 3, 5);
+    let val = synthetic(32, 2, 3, 6);
+    let device = cpu_device();
+    let dir = std::env::temp_dir().join(format!("aoba-native-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (ck_a, ck_b) = (dir.join("a.ckpt"), dir.join("b.ckpt"));
+    let cfg = config(4, TrainEngine::Native);
+    let mut a =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), cfg.clone(), &device, &ck_a).unwrap();
+    a.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
+        .unwrap();
+    let mut b =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), cfg.clone(), &device, &ck_b).unwrap();
+    let err = b
+        .fit(
+            &mut FailAt::new(data.source(16), 2, 3),
+            Some(&mut val.source(32)),
+            &mut (),
+        )
+        .unwrap_err();
+    assert!(matches!(err, TrainError::Source { epoch: 2, .. }), "{err}");
+    drop(b);
+    let mut b =
+        Trainer::<OdeLstm>::resume_or_new(&small_ode(), cfg.clone(), &device, &ck_b).unwrap();
+    assert_eq!(b.state().epochs_done, 2);
+    b.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
+        .unwrap();
+    let losses = |t: &Trainer<OdeLstm>| -> Vec<(f64, f64)> {
+        t.history()
+            .iter()
+            .map(|e| (e.train.loss, e.valid.unwrap().loss))
+            .collect()
+    };
+    assert_eq!(losses(&a), losses(&b));
+    // The same weights: the same predictions, bit for bit.
+    let pilots: Vec<f32> = (0..2 * 3 * 11)
+        .map(|i| ((i * 37) % 17) as f32 / 17.0)
+        .collect();
+    let predict = |t: Trainer<OdeLstm>| {
+        t.into_valid_model()
+            .native()
+            .unwrap()
+            .predict(&pilots, 3, &[0.2, 0.6])
+            .unwrap()
+            .probabilities
+    };
+    assert_eq!(predict(a), predict(b));
+
+    // An unfinished native checkpoint does not resume on burn, naming the engine ...
+    let ck_c = dir.join("c.ckpt");
+    let mut c = Trainer::<OdeLstm>::resume_or_new(
+        &small_ode(),
+        config(1, TrainEngine::Native),
+        &device,
+        &ck_c,
+    )
+    .unwrap();
+    c.fit(&mut data.source(16), None, &mut ()).unwrap();
+    let err = Trainer::<OdeLstm>::resume_or_new(
+        &small_ode(),
+        config(2, TrainEngine::Burn),
+        &device,
+        &ck_c,
+    )
+    .err()
+    .expect("engine mismatch");
+    let msg = err.to_string();
+    assert!(msg.contains("engine") && msg.contains("native"), "{msg}");
+    // ... but a finished one is reused by either engine.
+    let done = Trainer::<OdeLstm>::resume_or_new(
+        &small_ode(),
+        config(1, TrainEngine::Burn),
+        &device,
+        &ck_c,
+    )
+    .unwrap();
+    assert!(done.finished());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_natively_trained_model_saves_loads_and_predicts_as_burn() {
+    let data = synthetic(64, 2, 3, 8);
+    let device = cpu_device();
+    let cfg = OdeLstmConfig::tracking_refined();
+    let mut t = Trainer::<OdeLstm>::new(&cfg, config(2, TrainEngine::Native), &device);
+    let mut src = data.source_channels(16, 5);
+    t.fit(&mut src, None, &mut ()).unwrap();
+    let model = t.into_valid_model();
+    let dir = std::env::temp_dir().join(format!("aoba-native-model-{}", std::process::id()));
+    save_model(&model, &dir).unwrap();
+    let back: OdeLstm = load_model(&dir, &cfg, &device).unwrap();
+    let pilots: Vec<f32> = (0..5 * 3 * 11)
+        .map(|i| ((i * 37) % 17) as f32 / 17.0)
+        .collect();
+    let offsets = [0.1f32, 0.5, 0.9];
+    let a = SingleUserPredictor::new(model, &device)
+        .predict(&pilots, 3, &offsets)
+        .unwrap();
+    let b = back
+        .native()
+        .unwrap()
+        .predict(&pilots, 3, &offsets)
+        .unwrap();
+    for (x, y) in a
+        .probabilities
+        .iter()
+        .flatten()
+        .zip(b.probabilities.iter().flatten())
+    {
+        assert!((x - y).abs() < 2e-5, "{x} vs {y}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
