@@ -24,7 +24,8 @@ pub trait BeamModelConfig:
 }
 
 /// A beam predictor: pilots in, logits over the probed beams at every query instant out.
-pub trait BeamModel: Module + Clone + Debug + Send + 'static {
+/// Every model can also be trained by the native engine ([`crate::NativeTrainable`]).
+pub trait BeamModel: Module + Clone + Debug + Send + 'static + crate::NativeTrainable {
     /// Its configuration type.
     type Config: BeamModelConfig<Model = Self>;
 

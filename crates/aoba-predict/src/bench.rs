@@ -202,10 +202,7 @@ fn native_config<C: BeamModelConfig>(
     model: BenchModel,
     batch: usize,
     steps: usize,
-) -> Result<TrainSpeed, BenchError>
-where
-    C::Model: NativeTrainable,
-{
+) -> Result<TrainSpeed, BenchError> {
     let device = Device::flex().autodiff();
     let mut net = init_seeded(cfg, &device, 1).to_net()?;
     let tc = crate::TrainConfig::default();

@@ -40,10 +40,7 @@ impl TrainObserver for BatchLosses {
     }
 }
 
-fn curve<C: BeamModelConfig>(cfg: &C, engine: TrainEngine) -> (Vec<f64>, Vec<EpochStats>)
-where
-    C::Model: NativeTrainable,
-{
+fn curve<C: BeamModelConfig>(cfg: &C, engine: TrainEngine) -> (Vec<f64>, Vec<EpochStats>) {
     let data = synthetic(160, 2, 4, 1);
     let val = synthetic(48, 2, 4, 2);
     let mut t = Trainer::<C::Model>::new(cfg, config(5, engine), &cpu_device());
@@ -53,10 +50,7 @@ where
     (seen.0, t.history().to_vec())
 }
 
-fn same_curves<C: BeamModelConfig>(cfg: &C, label: &str)
-where
-    C::Model: NativeTrainable,
-{
+fn same_curves<C: BeamModelConfig>(cfg: &C, label: &str) {
     let (burn, hb) = curve(cfg, TrainEngine::Burn);
     let (native, hn) = curve(cfg, TrainEngine::Native);
     assert_eq!(burn.len(), 50, "{label}: 50 steps");

@@ -87,10 +87,7 @@ pub fn train_on_sets<C: BeamModelConfig>(
     dir: &Path,
     device: &Device,
     observer: &mut dyn TrainObserver,
-) -> Result<TrainedModel<C::Model>, TrainModelError>
-where
-    C::Model: crate::NativeTrainable,
-{
+) -> Result<TrainedModel<C::Model>, TrainModelError> {
     let ckpt = dir.join("checkpoint.bin");
     if !ckpt.exists() && dir.join("weights.bpk").exists() {
         if let Ok(model) = load_model::<C::Model>(dir, config, device) {

@@ -15,7 +15,7 @@ use crate::files::{
     config_diff, diff_values, model_from_bytes, model_to_bytes, write_atomic, FieldDiff,
 };
 use crate::loss::{query_cross_entropy, top1_counts};
-use crate::native::{Adam, Mode, NativeTrainable};
+use crate::native::{Adam, Mode};
 use crate::rng::{derive_seed, with_backend_seed, SeedRng};
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::{GradientsParams, ModuleOptimizer};
@@ -62,7 +62,7 @@ pub struct Trainer<M: BeamModel> {
     native_adam: Option<Adam>,
 }
 
-impl<M: BeamModel + NativeTrainable> Trainer<M> {
+impl<M: BeamModel> Trainer<M> {
     /// A fresh run: weights from [`init_seeded`] with `config.seed`. `device` is made an
     /// autodiff device if it is not one.
     pub fn new(model_config: &M::Config, config: TrainConfig, device: &Device) -> Self {

@@ -4,7 +4,6 @@
 //! statistics, and the conversions from and to the burn models ([`NativeTrainable`]),
 //! which is how a natively trained model is saved in the ordinary model folder format.
 
-use crate::beam_model::BeamModel;
 use crate::error::NativeError;
 use crate::extractor::{ExtractorConfig, FeatureExtractor, Pooling};
 use crate::lstm_baseline::{LstmBaseline, LstmBaselineConfig};
@@ -159,6 +158,9 @@ fn set<const D: usize>(p: &Param<Tensor<D>>, values: &[f32]) -> Param<Tensor<D>>
         .set_require_grad(true)
 }
 
+/// The extractor's layers: input BatchNorm, convolutions, projection.
+type Extracted = (Option<Bn>, Vec<Conv>, Option<Lin>);
+
 /// Reads a burn model's tensors (or, with `grads`, their gradients) into [`Params`] in
 /// a fixed order.
 struct Reader<'g> {
@@ -227,7 +229,7 @@ impl Reader<'_> {
         &mut self,
         e: &FeatureExtractor,
         cfg: &ExtractorConfig,
-    ) -> Result<(Option<Bn>, Vec<Conv>, Option<Lin>), NativeError> {
+    ) -> Result<Extracted, NativeError> {
         let input_bn = match &e.input_norm {
             Some(bn) => Some(self.bn(bn)?),
             None => None,
@@ -327,7 +329,7 @@ impl Writer<'_> {
 
 /// A burn model that the native engine can train: read into a [`NetState`] and
 /// rebuilt from one.
-pub trait NativeTrainable: BeamModel {
+pub trait NativeTrainable {
     /// The model's layers, parameters and running statistics as they are now.
     #[doc(hidden)]
     fn to_net(&self) -> Result<NetState, NativeError>;
@@ -345,10 +347,10 @@ fn shared(
     e: &FeatureExtractor,
     cfg: &ExtractorConfig,
     lstm: &crate::cell::LstmCell,
-) -> Result<(Option<Bn>, Vec<Conv>, Option<Lin>, Lin), NativeError> {
-    let (input_bn, convs, project) = r.extractor(e, cfg)?;
+) -> Result<(Extracted, Lin), NativeError> {
+    let extracted = r.extractor(e, cfg)?;
     let lstm = r.linear(&lstm.gates)?;
-    Ok((input_bn, convs, project, lstm))
+    Ok((extracted, lstm))
 }
 
 impl NativeTrainable for OdeLstm {
@@ -390,7 +392,7 @@ fn read_ode_lstm(m: &OdeLstm, grads: Option<&Gradients>) -> Result<NetState, Nat
         let this = m;
         let cfg: &OdeLstmConfig = &this.config;
         let mut r = Reader::new(grads);
-        let (input_bn, convs, project, lstm) =
+        let ((input_bn, convs, project), lstm) =
             shared(&mut r, &this.extractor, &cfg.extractor, &this.lstm)?;
         let inner = r.linear(&this.ode.inner)?;
         let outer = r.linear(&this.ode.outer)?;
@@ -470,7 +472,7 @@ fn read_lstm_baseline(
         let this = m;
         let cfg: &LstmBaselineConfig = &this.config;
         let mut r = Reader::new(grads);
-        let (input_bn, convs, project, lstm) =
+        let ((input_bn, convs, project), lstm) =
             shared(&mut r, &this.extractor, &cfg.extractor, &this.lstm)?;
         let head = r.linear(&this.head)?;
         let net = Net {

@@ -51,10 +51,7 @@ fn rel(a: &[f32], b: &[f32]) -> f64 {
 /// the zero-initialised heads take part; 12 samples: two chunks) natively and in burn;
 /// loss, every gradient and the running statistics must agree. (With moves of 0.2 the
 /// scanning presets saturate and f32 rounding alone parts the two by up to 7e-4.)
-fn check<C: BeamModelConfig>(cfg: &C, label: &str)
-where
-    C::Model: NativeTrainable,
-{
+fn check<C: BeamModelConfig>(cfg: &C, label: &str) {
     let device = Device::flex().autodiff();
     let model = init_seeded(cfg, &device, 5).train();
     let mut st = model.to_net().unwrap();
