@@ -327,8 +327,8 @@ impl Writer<'_> {
     }
 }
 
-/// A burn model that the native engine can train: read into a [`NetState`] and
-/// rebuilt from one.
+/// A burn model that the native engine can train: read into the engine's plain arrays
+/// and written back from them (implemented by both models).
 pub trait NativeTrainable {
     /// The model's layers, parameters and running statistics as they are now.
     #[doc(hidden)]
