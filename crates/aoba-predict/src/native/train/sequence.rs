@@ -84,10 +84,13 @@ fn axpy_rows(a: &mut [f32], v: &[f32], h: usize, scale: impl Fn(usize) -> f32) {
     }
 }
 
-/// The ODE's stored evaluations of one chunk.
+/// The ODE's stored evaluations of one chunk, and the gradients of their two layers'
+/// outputs (filled by the backward pass).
 struct OdeTape<'a> {
     ins: &'a [f32],
     acts: &'a [f32],
+    d_outer: Vec<f32>,
+    d_inner: Vec<f32>,
     rows: usize,
 }
 
@@ -110,23 +113,75 @@ impl NetState {
     }
 
     /// Backward through evaluation `e` of `f`: `gk` is the gradient of its output;
-    /// returns the gradient of its input.
-    fn ode_eval_back(
-        &self,
-        ode: &Ode,
-        tape: &OdeTape<'_>,
-        e: usize,
-        gk: &[f32],
-        grads: &mut [f32],
-    ) -> Vec<f32> {
+    /// returns the gradient of its input, and keeps `gk` and the gradient of the inner
+    /// layer's output in `tape` for the weight gradients, which
+    /// [`NetState::ode_weight_grads`] takes over all evaluations at once.
+    fn ode_eval_back(&self, ode: &Ode, tape: &mut OdeTape<'_>, e: usize, gk: &[f32]) -> Vec<f32> {
         let (h, hi, rows) = (ode.inner.inputs, ode.inner.outputs, tape.rows);
         let act = &tape.acts[e * rows * hi..][..rows * hi];
-        let ins = &tape.ins[e * rows * h..][..rows * h];
-        let mut du = lin_backward(self, &ode.outer, act, gk, rows, grads, true).expect("input");
+        let du = &mut tape.d_inner[e * rows * hi..][..rows * hi];
+        mm(
+            du,
+            rows,
+            hi,
+            h,
+            gk,
+            false,
+            self.params.get(ode.outer.w),
+            true,
+            false,
+        );
         for (d, &a) in du.iter_mut().zip(act) {
             *d *= 1.0 - a * a;
         }
-        lin_backward(self, &ode.inner, ins, &du, rows, grads, true).expect("input")
+        tape.d_outer[e * rows * h..][..rows * h].copy_from_slice(gk);
+        let mut gp = vec![0.0f32; rows * h];
+        mm(
+            &mut gp,
+            rows,
+            h,
+            hi,
+            du,
+            false,
+            self.params.get(ode.inner.w),
+            true,
+            false,
+        );
+        gp
+    }
+
+    /// The weight and bias gradients of `f` over every evaluation of the tape: two
+    /// products with `evals * rows` terms instead of two per evaluation.
+    fn ode_weight_grads(&self, ode: &Ode, tape: &OdeTape<'_>, grads: &mut [f32]) {
+        let n = tape.acts.len() / ode.inner.outputs;
+        mm(
+            self.params.of_mut(grads, ode.outer.w),
+            ode.outer.inputs,
+            ode.outer.outputs,
+            n,
+            tape.acts,
+            true,
+            &tape.d_outer,
+            false,
+            true,
+        );
+        if let Some(b) = ode.outer.b {
+            add_col_sums(self.params.of_mut(grads, b), &tape.d_outer);
+        }
+        mm(
+            self.params.of_mut(grads, ode.inner.w),
+            ode.inner.inputs,
+            ode.inner.outputs,
+            n,
+            tape.ins,
+            true,
+            &tape.d_inner,
+            false,
+            true,
+        );
+        if let Some(b) = ode.inner.b {
+            add_col_sums(self.params.of_mut(grads, b), &tape.d_inner);
+        }
     }
 
     /// The per-chunk forward pass from the last map to the loss, and in training the
@@ -590,9 +645,11 @@ impl NetState {
             }
         }
         // ODE backward, query by query, step by step, stage by stage.
-        let tape = OdeTape {
+        let mut tape = OdeTape {
             ins: &ins,
             acts: &acts,
+            d_outer: vec![0.0f32; ins.len()],
+            d_inner: vec![0.0f32; acts.len()],
             rows,
         };
         let mut g = vec![0.0f32; rows * h];
@@ -613,37 +670,36 @@ impl NetState {
                     axpy_rows(&mut out, v, h, f);
                     out
                 };
-                let grads = &mut c.grads;
                 match ode.solver {
                     OdeSolver::Euler => {
                         let gk1 = scaled(&g, &|r| hs[r]);
-                        let gp0 = self.ode_eval_back(ode, &tape, e0, &gk1, grads);
+                        let gp0 = self.ode_eval_back(ode, &mut tape, e0, &gk1);
                         for (a, b) in g.iter_mut().zip(gp0) {
                             *a += b;
                         }
                     }
                     OdeSolver::Heun => {
                         let w = scaled(&g, &|r| hs[r] * 0.5);
-                        let gp1 = self.ode_eval_back(ode, &tape, e0 + 1, &w, grads);
+                        let gp1 = self.ode_eval_back(ode, &mut tape, e0 + 1, &w);
                         let mut gk1 = w;
                         axpy_rows(&mut gk1, &gp1, h, |r| hs[r]);
-                        let gp0 = self.ode_eval_back(ode, &tape, e0, &gk1, grads);
+                        let gp0 = self.ode_eval_back(ode, &mut tape, e0, &gk1);
                         for i in 0..g.len() {
                             g[i] += gp1[i] + gp0[i];
                         }
                     }
                     OdeSolver::Rk4 => {
                         let w = scaled(&g, &|r| hs[r] / 6.0);
-                        let gp3 = self.ode_eval_back(ode, &tape, e0 + 3, &w, grads);
+                        let gp3 = self.ode_eval_back(ode, &mut tape, e0 + 3, &w);
                         let mut gk3: Vec<f32> = w.iter().map(|v| v * 2.0).collect();
                         axpy_rows(&mut gk3, &gp3, h, |r| hs[r]);
-                        let gp2 = self.ode_eval_back(ode, &tape, e0 + 2, &gk3, grads);
+                        let gp2 = self.ode_eval_back(ode, &mut tape, e0 + 2, &gk3);
                         let mut gk2: Vec<f32> = w.iter().map(|v| v * 2.0).collect();
                         axpy_rows(&mut gk2, &gp2, h, |r| hs[r] * 0.5);
-                        let gp1 = self.ode_eval_back(ode, &tape, e0 + 1, &gk2, grads);
+                        let gp1 = self.ode_eval_back(ode, &mut tape, e0 + 1, &gk2);
                         let mut gk1 = w;
                         axpy_rows(&mut gk1, &gp1, h, |r| hs[r] * 0.5);
-                        let gp0 = self.ode_eval_back(ode, &tape, e0, &gk1, grads);
+                        let gp0 = self.ode_eval_back(ode, &mut tape, e0, &gk1);
                         for i in 0..g.len() {
                             g[i] += gp3[i] + gp2[i] + gp1[i] + gp0[i];
                         }
@@ -651,6 +707,7 @@ impl NetState {
                 }
             }
         }
+        self.ode_weight_grads(ode, &tape, &mut c.grads);
         for (a, b) in d_hidden.iter_mut().zip(g) {
             *a += b;
         }
