@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Side-by-side speed of aoba-predict (burn 0.22.1, flex CPU) and the same models in PyTorch CPU.
 #
-# Runs the Rust bench (`aoba bench train` then `aoba bench infer --engine both`) and
+# Runs the Rust bench (`aoba bench train --engine both`, i.e. burn then the native
+# training engine, then `aoba bench infer --engine both`) and
 # bench/pytorch_odelstm.py alternately, ROUNDS times (rust, python, rust, python, ...), each with 2 threads, then
 # prints per case the median over rounds of each side's per-run medians, and the ratio
 # burn / PyTorch in speed (training: samples/s ratio; inference: PyTorch ms / burn ms;
@@ -105,11 +106,13 @@ echo "# uptime after:  $(uptime)"
 
 # Lines: "train  <name...> <ms> ms/step  <sps> samples/s",
 #        "infer  <name...> <ms> ms / 99 instants (median of 50)" (burn and PyTorch) and
+#        "train-native  <name...> <ms> ms/step  <sps> samples/s" (aoba's native training engine),
 #        "infer-native  <name...> <ms> ms / 99 instants ..." (aoba's native engine).
 "$PYTHON" - "$OUTDIR" "$ROUNDS" <<'EOF'
 import re, statistics, sys
 outdir, rounds = sys.argv[1], int(sys.argv[2])
 tr = re.compile(r"^train\s+(.+?)\s+([\d.]+) ms/step\s+([\d.]+) samples/s")
+trn = re.compile(r"^train-native\s+(.+?)\s+([\d.]+) ms/step\s+([\d.]+) samples/s")
 inf = re.compile(r"^infer\s+(.+?)\s+([\d.]+) ms / 99 instants")
 nat = re.compile(r"^infer-native\s+(.+?)\s+([\d.]+) ms / 99 instants")
 data = {}  # (kind, side, name) -> list of values over rounds
@@ -118,6 +121,8 @@ for side, prefix in (("burn", "rust"), ("torch", "torch")):
         for line in open(f"{outdir}/{prefix}_{r}.txt"):
             if m := tr.match(line):
                 data.setdefault(("train", side, m[1]), []).append(float(m[3]))
+            elif m := trn.match(line):
+                data.setdefault(("train", "native", m[1]), []).append(float(m[3]))
             elif m := inf.match(line):
                 data.setdefault(("infer", side, m[1]), []).append(float(m[2]))
             elif m := nat.match(line):
@@ -130,11 +135,12 @@ med = lambda k: statistics.median(data[k]) if k in data else float("nan")
 spread = lambda k: (f"{min(data[k]):.4g}-{max(data[k]):.4g}" if k in data else "-")
 print()
 print(f"Training, batch 32, P=10, K=9 (samples/s, median of {rounds} runs; each run a median of the timed steps)")
-print(f"| model | burn flex | PyTorch | burn / PyTorch |")
-print(f"|---|---:|---:|---:|")
+print(f"| model | burn flex | aoba native | PyTorch | burn / PyTorch | native / PyTorch |")
+print(f"|---|---:|---:|---:|---:|---:|")
 for n in names:
-    b, t = med(("train", "burn", n)), med(("train", "torch", n))
-    print(f"| {n} | {b:.0f} ({spread(('train','burn',n))}) | {t:.0f} ({spread(('train','torch',n))}) | {b / t:.2f}x |")
+    b, v, t = med(("train", "burn", n)), med(("train", "native", n)), med(("train", "torch", n))
+    print(f"| {n} | {b:.0f} ({spread(('train','burn',n))}) | {v:.0f} ({spread(('train','native',n))}) "
+          f"| {t:.0f} ({spread(('train','torch',n))}) | {b / t:.2f}x | {v / t:.2f}x |")
 print()
 print(f"Single-user inference, 10 pilots, 99 instants (ms per call, median of {rounds} runs of median-of-50)")
 print(f"| model | burn flex | aoba native | PyTorch | burn speed / PyTorch | native speed / PyTorch |")

@@ -149,11 +149,13 @@ fn corrupt_checkpoint_is_a_clear_error_and_is_kept() {
 #[test]
 fn bench_train_and_infer_print_their_figures() {
     let (out, _) = ok(&["bench", "train", "--model", "track", "--steps", "1"]);
-    let line = out.lines().find(|l| l.starts_with("train ")).unwrap();
-    assert!(
-        line.contains("ode-lstm tracking S=11") && line.ends_with("samples/s"),
-        "{out}"
-    );
+    for tag in ["train ", "train-native "] {
+        let line = out.lines().find(|l| l.starts_with(tag)).unwrap();
+        assert!(
+            line.contains("ode-lstm tracking S=11") && line.ends_with("samples/s"),
+            "{out}"
+        );
+    }
     let (out, _) = ok(&["bench", "infer", "--model", "track", "--runs", "3"]);
     assert!(
         out.lines()
@@ -175,6 +177,18 @@ fn unknown_or_unbuilt_device_is_a_clear_error() {
     fail(
         &["reproduce", "--device", "wgpu", "--out", s(&out)],
         "--features wgpu",
+    );
+    fail(
+        &[
+            "train",
+            "--engine",
+            "native",
+            "--device",
+            "wgpu",
+            "--out",
+            s(&out),
+        ],
+        "--engine native trains on the CPU",
     );
     assert!(
         !out.exists(),

@@ -9,10 +9,19 @@ pub mod scene;
 pub mod trace;
 pub mod train;
 
-/// The native training engine runs on the CPU only.
-fn check_engine(engine: aoba_predict::TrainEngine, device: &str) -> anyhow::Result<()> {
-    if engine == aoba_predict::TrainEngine::Native && device != "cpu" {
-        anyhow::bail!("--engine native trains on the CPU; --device {device} needs --engine burn");
+/// The training engine of `--engine` on `--device`: by default the native engine on the
+/// CPU and burn elsewhere; the native engine runs on the CPU only.
+fn engine_for(
+    engine: Option<aoba_predict::TrainEngine>,
+    device: &str,
+) -> anyhow::Result<aoba_predict::TrainEngine> {
+    use aoba_predict::TrainEngine;
+    match engine {
+        Some(TrainEngine::Native) if device != "cpu" => anyhow::bail!(
+            "--engine native trains on the CPU; --device {device} needs --engine burn"
+        ),
+        Some(e) => Ok(e),
+        None if device == "cpu" => Ok(TrainEngine::Native),
+        None => Ok(TrainEngine::Burn),
     }
-    Ok(())
 }

@@ -37,10 +37,11 @@ pub struct ReproduceArgs {
     /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
-    /// Training engine: `burn` (autodiff on --device) or `native` (the CPU engine
-    /// written for these models; --device cpu only).
-    #[arg(long, default_value = "burn")]
-    engine: TrainEngine,
+    /// Training engine: `native` (the CPU engine written for these models; the
+    /// default with --device cpu) or `burn` (autodiff on --device, the reference; the
+    /// default with --device wgpu).
+    #[arg(long)]
+    engine: Option<TrainEngine>,
     #[command(flatten)]
     design: DesignArgs,
 }
@@ -48,7 +49,7 @@ pub struct ReproduceArgs {
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let device = aoba_predict::device_named(&a.device)?;
-    super::check_engine(a.engine, &a.device)?;
+    let engine = super::engine_for(a.engine, &a.device)?;
     let mut cfg = if a.full {
         ReproduceConfig::full()
     } else {
@@ -79,7 +80,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             TrainPlan::quick(a.seed)
         };
         plan.refinements = a.design.refinements();
-        plan.engine = a.engine;
+        plan.engine = engine;
         if let Some(e) = a.epochs {
             plan.epochs = e;
             plan.scan_epochs = e;

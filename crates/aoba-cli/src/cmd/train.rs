@@ -206,16 +206,17 @@ pub struct TrainArgs {
     /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
-    /// Training engine: `burn` (autodiff on --device) or `native` (the CPU engine
-    /// written for these models, several times faster; --device cpu only). A
+    /// Training engine: `native` (the CPU engine written for these models, several
+    /// times faster than burn; the default with --device cpu) or `burn` (autodiff on
+    /// --device, the reference; the default with --device wgpu). An unfinished
     /// checkpoint resumes only on the engine that wrote it.
-    #[arg(long, default_value = "burn")]
-    engine: TrainEngine,
+    #[arg(long)]
+    engine: Option<TrainEngine>,
 }
 
 /// The settings that need no data, checked before any is made.
 fn check_settings(a: &TrainArgs) -> Result<()> {
-    super::check_engine(a.engine, &a.device)?;
+    super::engine_for(a.engine, &a.device)?;
     if !(a.lr.is_finite() && a.lr > 0.0 && a.lr <= 1.0) {
         bail!(
             "--lr {}: the learning rate must be finite and in (0, 1]",
@@ -279,7 +280,7 @@ fn train(a: &TrainArgs, device: &aoba_predict::burn::tensor::Device) -> Result<(
         lr: a.lr,
         seed: a.seed,
         early_stop: (a.early_stop > 0).then(|| EarlyStopConfig::new(a.early_stop)),
-        engine: a.engine,
+        engine: super::engine_for(a.engine, &a.device)?,
         ..TrainConfig::default()
     };
     let recipe = ModelRecipe {
