@@ -74,6 +74,21 @@ pub enum BatchShapeError {
     /// A source was asked for batches of zero samples.
     #[error("batch_size must be > 0")]
     ZeroBatchSize,
+    /// A batch whose channels or beams are not the model's.
+    #[error(
+        "batch of {channels} channels x {beams} beams for a model of {model_channels} \
+         channels x {model_beams} beams"
+    )]
+    ModelShape {
+        /// Channels of the batch.
+        channels: usize,
+        /// Beams of the batch.
+        beams: usize,
+        /// Channels the model reads.
+        model_channels: usize,
+        /// Beams the model reads.
+        model_beams: usize,
+    },
 }
 
 /// A model configuration whose sizes do not fit together

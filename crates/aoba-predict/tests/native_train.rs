@@ -62,11 +62,13 @@ fn same_curves<C: BeamModelConfig>(cfg: &C, label: &str) {
         );
     }
     for (a, b) in hn.iter().zip(&hb) {
-        // The weights drift apart by rounding over the steps; each epoch's validation
-        // loss agrees within 2e-3.
+        // Validation runs on the running statistics, and those follow the conv biases
+        // under BatchNorm, whose gradients are rounding noise that Adam scales to full
+        // steps, so the engines' biases wander apart while the training losses agree
+        // (see `running_statistics_follow_burn_over_many_steps`): within 5e-3.
         let (va, vb) = (a.valid.unwrap().loss, b.valid.unwrap().loss);
         assert!(
-            (va - vb).abs() <= 2e-3 * vb,
+            (va - vb).abs() <= 5e-3 * vb,
             "{label}: validation loss {va} vs {vb}"
         );
     }
@@ -200,4 +202,22 @@ fn a_natively_trained_model_saves_loads_and_predicts_as_burn() {
         assert!((x - y).abs() < 2e-5, "{x} vs {y}");
     }
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_batch_of_other_channels_is_an_error_not_a_misread() {
+    let data = synthetic(32, 2, 3, 9);
+    let mut t = Trainer::<OdeLstm>::new(
+        &OdeLstmConfig::tracking_refined(),
+        config(1, TrainEngine::Native),
+        &cpu_device(),
+    );
+    let err = t.fit(&mut data.source(16), None, &mut ()).unwrap_err();
+    let msg = err.to_string();
+    assert!(
+        matches!(err, TrainError::BadBatch { batch: 0, .. })
+            && msg.contains("2 channels x 11 beams for a model of 5 channels x 11 beams"),
+        "{msg}"
+    );
+    assert_eq!(t.state().epochs_done, 0);
 }

@@ -122,7 +122,7 @@ impl Preset {
 enum EngineArg {
     /// burn (flex CPU backend).
     Burn,
-    /// The native frozen copy.
+    /// The native engine (inference: the frozen copy; training: the native trainer).
     Native,
     /// Both, one after the other.
     Both,

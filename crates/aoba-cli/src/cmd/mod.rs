@@ -9,6 +9,11 @@ pub mod scene;
 pub mod trace;
 pub mod train;
 
+/// Whether `--device` names the CPU (`cpu` or `flex`, as `aoba_predict::device_named`).
+fn cpu(device: &str) -> bool {
+    matches!(device, "cpu" | "flex")
+}
+
 /// The training engine of `--engine` on `--device`: by default the native engine on the
 /// CPU and burn elsewhere; the native engine runs on the CPU only.
 fn engine_for(
@@ -17,11 +22,11 @@ fn engine_for(
 ) -> anyhow::Result<aoba_predict::TrainEngine> {
     use aoba_predict::TrainEngine;
     match engine {
-        Some(TrainEngine::Native) if device != "cpu" => anyhow::bail!(
+        Some(TrainEngine::Native) if !cpu(device) => anyhow::bail!(
             "--engine native trains on the CPU; --device {device} needs --engine burn"
         ),
         Some(e) => Ok(e),
-        None if device == "cpu" => Ok(TrainEngine::Native),
+        None if cpu(device) => Ok(TrainEngine::Native),
         None => Ok(TrainEngine::Burn),
     }
 }

@@ -88,8 +88,33 @@ pub fn evaluate<M: BeamModel>(
     tally.finish(epoch)
 }
 
+/// The batch's arrays as the native engine reads them, once its channels and beams are
+/// checked against the model's (burn's model asserts them; the engine indexes by them).
+pub(super) fn checked_view<'a>(
+    net: &NetState,
+    batch: &'a HostBatch,
+    epoch: usize,
+    index: usize,
+) -> Result<BatchView<'a>, TrainError> {
+    let [_, c, _, n] = batch.pilots_shape;
+    let (model_channels, model_beams) = net.input_shape();
+    if (c, n) != (model_channels, model_beams) {
+        return Err(TrainError::BadBatch {
+            epoch,
+            batch: index,
+            problem: crate::error::BatchShapeError::ModelShape {
+                channels: c,
+                beams: n,
+                model_channels,
+                model_beams,
+            },
+        });
+    }
+    Ok(view(batch))
+}
+
 /// The batch's arrays as the native engine reads them.
-pub(super) fn view(batch: &HostBatch) -> BatchView<'_> {
+fn view(batch: &HostBatch) -> BatchView<'_> {
     let [b, _, p, _] = batch.pilots_shape;
     BatchView {
         pilots: &batch.pilots,
@@ -112,7 +137,7 @@ pub(super) fn evaluate_net(
     let mut tally = Tally::default();
     let mut batch_idx = 0;
     while let Some(batch) = next_checked(source, epoch, batch_idx)? {
-        let out = net.step(&view(&batch), Mode::Eval);
+        let out = net.step(&checked_view(net, &batch, epoch, batch_idx)?, Mode::Eval);
         tally.add(out.loss, batch.batch_size(), (out.correct, out.total));
         batch_idx += 1;
     }

@@ -6,7 +6,7 @@ use super::config::TrainConfig;
 use super::config::TrainEngine;
 use super::errors::{CheckpointError, TrainError};
 use super::observe::{BatchProgress, EpochStats, TrainObserver};
-use super::pass::{evaluate, evaluate_net, next_checked, view, Tally};
+use super::pass::{checked_view, evaluate, evaluate_net, next_checked, Tally};
 use super::schedule::{EarlyStopState, PlateauState};
 use super::state::TrainState;
 use crate::batch::BatchSource;
@@ -233,7 +233,8 @@ impl<M: BeamModel> Trainer<M> {
                             net.net.dropout,
                         )
                     });
-                    let out = net.step(&view(&batch), Mode::Train(mask.as_deref()));
+                    let v = checked_view(net, &batch, epoch, batch_idx)?;
+                    let out = net.step(&v, Mode::Train(mask.as_deref()));
                     if !out.loss.is_finite() {
                         return Err(TrainError::NonFiniteLoss {
                             epoch,
@@ -434,7 +435,7 @@ impl<M: BeamModel> Trainer<M> {
             return Err(TrainError::ResumeMismatch {
                 path: path.to_path_buf(),
                 diffs: vec![FieldDiff {
-                    path: "engine".into(),
+                    path: "engine (the run is unfinished: resume it on its engine, e.g. `--engine burn`)".into(),
                     expected: config.engine.to_string(),
                     found: stored_engine.to_string(),
                 }],

@@ -47,6 +47,11 @@ impl NetState {
 }
 
 impl NetState {
+    /// Channels and beams of the input the network reads.
+    pub(crate) fn input_shape(&self) -> (usize, usize) {
+        (self.net.channels, self.net.beams)
+    }
+
     /// Elements of the dropout mask of a batch of `b` samples, `p` periods and `k`
     /// queries: the ODE states `[b * p][k][hidden]`, or the one-step LSTM's hidden
     /// states `[b * p][hidden]`.

@@ -328,7 +328,9 @@ impl Writer<'_> {
 }
 
 /// A burn model that the native engine can train: read into the engine's plain arrays
-/// and written back from them (implemented by both models).
+/// and written back from them (implemented by both models). The engine trains every
+/// parameter: it does not honour parameters frozen in the burn model (none of this
+/// crate's models freezes any), and the model it writes back has all of them trainable.
 pub trait NativeTrainable {
     /// The model's layers, parameters and running statistics as they are now.
     #[doc(hidden)]

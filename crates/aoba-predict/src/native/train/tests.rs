@@ -170,3 +170,53 @@ fn one_and_two_threads_give_the_same_bits() {
     assert_eq!(a.grads, b.grads);
     assert_eq!(a.stats, b.stats);
 }
+
+#[test]
+fn running_statistics_follow_burn_over_many_steps() {
+    use burn::grad_clipping::GradientClipping;
+    use burn::optim::{AdamConfig, GradientsParams};
+    let device = Device::flex().autodiff();
+    let cfg = OdeLstmConfig::tracking();
+    let mut model = init_seeded(&cfg, &device, 5).train();
+    let mut st = model.to_net().unwrap();
+    let tc = crate::TrainConfig::default();
+    let mut adam = super::Adam::new(&tc, st.params.data.len());
+    let mut optim = AdamConfig::new()
+        .with_epsilon(tc.adam_epsilon)
+        .init()
+        .with_grad_clipping(GradientClipping::Norm(1.0));
+    for step in 0..20u64 {
+        let hb = random_batch_channels(2, 11, 16, 3, 3, 100 + step);
+        let (x, o, y) = hb.to_tensors(&device);
+        let logits = with_backend_seed(&device, step, || model.forward_queries(x, o));
+        let loss = query_cross_entropy(logits, y);
+        let grads = GradientsParams::from_grads(loss.backward(), &model);
+        model = optim.step(3e-3, model, grads);
+        let m = mask(&st, &device, step, &hb);
+        let out = st.step(&view(&hb), Mode::Train(m.as_deref()));
+        st.update_running(&out.stats);
+        let mut g = out.grads.unwrap();
+        adam.step(&mut st.params, &mut g, 3e-3);
+    }
+    // A conv bias under BatchNorm gets a gradient of rounding noise only, which Adam
+    // scales to full-size steps: the two engines' biases wander apart (BatchNorm makes
+    // the training outputs blind to them, so the losses agree). Everything else agrees.
+    let burn = model.valid().to_net().unwrap();
+    let noise: Vec<usize> = st
+        .net
+        .convs
+        .iter()
+        .filter(|c| c.bn.is_some())
+        .filter_map(|c| c.b)
+        .collect();
+    for i in 0..st.params.slots.len() {
+        if noise.contains(&i) {
+            continue;
+        }
+        let r = rel(st.params.get(i), burn.params.get(i));
+        assert!(r <= 1e-3, "tensor {i} after 20 steps: {r:e}");
+    }
+    for (j, (a, b)) in st.running.iter().zip(&burn.running).enumerate() {
+        assert!(rel(&a.var, &b.var) <= 1e-5, "running var {j}");
+    }
+}
