@@ -5,21 +5,8 @@
 
 mod common;
 
-use aoba_predict::ExtractorConfig;
 use aoba_predict::*;
-use common::{synthetic, FailAt};
-
-fn small_ode() -> OdeLstmConfig {
-    OdeLstmConfig::new(ExtractorConfig::with_channels(11, vec![8, 16]), 16).with_dropout(0.1)
-}
-
-fn small_lstm() -> LstmBaselineConfig {
-    LstmBaselineConfig {
-        extractor: ExtractorConfig::with_channels(11, vec![8, 16]),
-        hidden_size: 16,
-        dropout: 0.1,
-    }
-}
+use common::{small_lstm, small_ode, synthetic, FailAt};
 
 fn config(epochs: usize, engine: TrainEngine) -> TrainConfig {
     TrainConfig {

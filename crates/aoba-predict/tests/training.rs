@@ -4,22 +4,8 @@
 
 mod common;
 
-use aoba_predict::ExtractorConfig;
 use aoba_predict::*;
-use common::{synthetic, FailAt};
-
-/// A small ODE-LSTM for the synthetic task (11 beams).
-fn small_ode() -> OdeLstmConfig {
-    OdeLstmConfig::new(ExtractorConfig::with_channels(11, vec![8, 16]), 16).with_dropout(0.1)
-}
-
-fn small_lstm() -> LstmBaselineConfig {
-    LstmBaselineConfig {
-        extractor: ExtractorConfig::with_channels(11, vec![8, 16]),
-        hidden_size: 16,
-        dropout: 0.1,
-    }
-}
+use common::{small_lstm, small_ode, synthetic, FailAt};
 
 fn fast_train(epochs: usize, seed: u64) -> TrainConfig {
     TrainConfig {

@@ -7,6 +7,24 @@ use aoba_predict::{BatchError, BatchSource, HostBatch, InMemorySource};
 
 pub const BEAMS: usize = 11;
 
+/// A small ODE-LSTM for the synthetic task (11 beams).
+pub fn small_ode() -> aoba_predict::OdeLstmConfig {
+    aoba_predict::OdeLstmConfig::new(
+        aoba_predict::ExtractorConfig::with_channels(BEAMS, vec![8, 16]),
+        16,
+    )
+    .with_dropout(0.1)
+}
+
+/// A small one-step LSTM for the synthetic task.
+pub fn small_lstm() -> aoba_predict::LstmBaselineConfig {
+    aoba_predict::LstmBaselineConfig {
+        extractor: aoba_predict::ExtractorConfig::with_channels(BEAMS, vec![8, 16]),
+        hidden_size: 16,
+        dropout: 0.1,
+    }
+}
+
 /// Synthetic data set: per sample a bump at beam `c_p = c_0 + d*p` in period `p`
 /// (`d = ±1`, shown in the sign of the imaginary part), small noise; the label at offset
 /// `tau` is `c_p` for `tau < 0.5` and `c_p + d` after.

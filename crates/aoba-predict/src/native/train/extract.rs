@@ -264,8 +264,9 @@ impl NetState {
     }
 
     /// Backward pass of the extractor from each chunk's `d_map` (the gradient of the
-    /// last map), with the batch statistics the forward pass used; parameter gradients go to the chunks' `grads` (convolutions) and to
-    /// `grads` (BatchNorm, whose sums span the batch).
+    /// last map), with the batch statistics the forward pass used; parameter gradients
+    /// go to the chunks' `grads` (convolutions) and to `grads` (BatchNorm, whose sums
+    /// span the batch).
     pub(super) fn extract_backward(
         &self,
         chunks: &mut [Chunk],

@@ -390,60 +390,56 @@ impl NativeTrainable for OdeLstm {
 
 /// An ODE-LSTM's values (or, with `grads`, their gradients) as a [`NetState`].
 fn read_ode_lstm(m: &OdeLstm, grads: Option<&Gradients>) -> Result<NetState, NativeError> {
-    {
-        let this = m;
-        let cfg: &OdeLstmConfig = &this.config;
-        let mut r = Reader::new(grads);
-        let ((input_bn, convs, project), lstm) =
-            shared(&mut r, &this.extractor, &cfg.extractor, &this.lstm)?;
-        let inner = r.linear(&this.ode.inner)?;
-        let outer = r.linear(&this.ode.outer)?;
-        let head = r.linear(&this.head)?;
-        let skip = match &this.skip {
-            Some(l) => Some(r.linear(l)?),
-            None => None,
-        };
-        let bump = match &this.bump {
-            Some(b) => Some(Bump {
-                shift: r.linear(&b.shift)?,
-                log_kappa: r.param(&b.log_kappa)?,
-                log_alpha: r.param(&b.log_alpha)?,
-                gamma: r.param(&b.gamma)?,
-            }),
-            None => None,
-        };
-        let anchor = match &this.anchor {
-            Some(a) => Some(r.param(a)?),
-            None => None,
-        };
-        let net = Net {
-            beams: cfg.extractor.num_beams,
-            channels: cfg.extractor.in_channels,
-            input_bn,
-            convs,
-            project,
-            features: cfg.extractor.feature_size(),
-            hidden: cfg.hidden_size,
-            lstm,
-            ode: Some(Ode {
-                inner,
-                outer,
-                solver: cfg.solver,
-                sub_steps: cfg.sub_steps,
-            }),
-            head,
-            skip,
-            bump,
-            anchor,
-            dropout: cfg.dropout,
-        };
-        check_pooling(&cfg.extractor, &net)?;
-        Ok(NetState {
-            net,
-            params: r.params,
-            running: r.running,
-        })
-    }
+    let cfg: &OdeLstmConfig = &m.config;
+    let mut r = Reader::new(grads);
+    let ((input_bn, convs, project), lstm) = shared(&mut r, &m.extractor, &cfg.extractor, &m.lstm)?;
+    let inner = r.linear(&m.ode.inner)?;
+    let outer = r.linear(&m.ode.outer)?;
+    let head = r.linear(&m.head)?;
+    let skip = match &m.skip {
+        Some(l) => Some(r.linear(l)?),
+        None => None,
+    };
+    let bump = match &m.bump {
+        Some(b) => Some(Bump {
+            shift: r.linear(&b.shift)?,
+            log_kappa: r.param(&b.log_kappa)?,
+            log_alpha: r.param(&b.log_alpha)?,
+            gamma: r.param(&b.gamma)?,
+        }),
+        None => None,
+    };
+    let anchor = match &m.anchor {
+        Some(a) => Some(r.param(a)?),
+        None => None,
+    };
+    let net = Net {
+        beams: cfg.extractor.num_beams,
+        channels: cfg.extractor.in_channels,
+        input_bn,
+        convs,
+        project,
+        features: cfg.extractor.feature_size(),
+        hidden: cfg.hidden_size,
+        lstm,
+        ode: Some(Ode {
+            inner,
+            outer,
+            solver: cfg.solver,
+            sub_steps: cfg.sub_steps,
+        }),
+        head,
+        skip,
+        bump,
+        anchor,
+        dropout: cfg.dropout,
+    };
+    check_pooling(&cfg.extractor, &net)?;
+    Ok(NetState {
+        net,
+        params: r.params,
+        running: r.running,
+    })
 }
 
 impl NativeTrainable for LstmBaseline {
@@ -470,36 +466,32 @@ fn read_lstm_baseline(
     m: &LstmBaseline,
     grads: Option<&Gradients>,
 ) -> Result<NetState, NativeError> {
-    {
-        let this = m;
-        let cfg: &LstmBaselineConfig = &this.config;
-        let mut r = Reader::new(grads);
-        let ((input_bn, convs, project), lstm) =
-            shared(&mut r, &this.extractor, &cfg.extractor, &this.lstm)?;
-        let head = r.linear(&this.head)?;
-        let net = Net {
-            beams: cfg.extractor.num_beams,
-            channels: cfg.extractor.in_channels,
-            input_bn,
-            convs,
-            project,
-            features: cfg.extractor.feature_size(),
-            hidden: cfg.hidden_size,
-            lstm,
-            ode: None,
-            head,
-            skip: None,
-            bump: None,
-            anchor: None,
-            dropout: cfg.dropout,
-        };
-        check_pooling(&cfg.extractor, &net)?;
-        Ok(NetState {
-            net,
-            params: r.params,
-            running: r.running,
-        })
-    }
+    let cfg: &LstmBaselineConfig = &m.config;
+    let mut r = Reader::new(grads);
+    let ((input_bn, convs, project), lstm) = shared(&mut r, &m.extractor, &cfg.extractor, &m.lstm)?;
+    let head = r.linear(&m.head)?;
+    let net = Net {
+        beams: cfg.extractor.num_beams,
+        channels: cfg.extractor.in_channels,
+        input_bn,
+        convs,
+        project,
+        features: cfg.extractor.feature_size(),
+        hidden: cfg.hidden_size,
+        lstm,
+        ode: None,
+        head,
+        skip: None,
+        bump: None,
+        anchor: None,
+        dropout: cfg.dropout,
+    };
+    check_pooling(&cfg.extractor, &net)?;
+    Ok(NetState {
+        net,
+        params: r.params,
+        running: r.running,
+    })
 }
 
 /// The projection takes the flattened last map; the mean keeps its channels.
