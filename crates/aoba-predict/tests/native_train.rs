@@ -208,3 +208,35 @@ fn a_batch_of_other_channels_is_an_error_not_a_misread() {
     );
     assert_eq!(t.state().epochs_done, 0);
 }
+
+#[test]
+fn the_same_seed_gives_the_same_weights_on_1_and_2_threads() {
+    let data = synthetic(80, 2, 3, 12);
+    let pilots: Vec<f32> = (0..2 * 3 * 11)
+        .map(|i| ((i * 29) % 13) as f32 / 13.0)
+        .collect();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let mut t = Trainer::<OdeLstm>::new(
+                    &small_ode(),
+                    config(3, TrainEngine::Native),
+                    &cpu_device(),
+                );
+                t.fit(&mut data.source(24), None, &mut ()).unwrap();
+                let losses: Vec<f64> = t.history().iter().map(|e| e.train.loss).collect();
+                let p = t
+                    .into_valid_model()
+                    .native()
+                    .unwrap()
+                    .predict(&pilots, 3, &[0.3, 0.8])
+                    .unwrap()
+                    .probabilities;
+                (losses, p)
+            })
+    };
+    assert_eq!(run(1), run(2));
+}
