@@ -4,7 +4,7 @@
 //! burn or with the native engine. Figures are medians over timed repetitions after two
 //! warm-up runs.
 
-use crate::batch::HostBatch;
+use crate::batch::{random_batch_channels, HostBatch};
 use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::error::BenchError;
 use crate::infer::SingleUserPredictor;
@@ -13,7 +13,7 @@ use crate::lstm_baseline::LstmBaselineConfig;
 use crate::model::OdeLstmConfig;
 use crate::native::{Adam, BatchView, Mode, NativeTrainable, ToNative};
 use crate::prediction::UserPredictor;
-use crate::rng::{with_backend_seed, SeedRng};
+use crate::rng::with_backend_seed;
 use crate::train::init_seeded;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::Device;
@@ -103,32 +103,6 @@ fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBa
     random_batch_channels(2, beams, b, p, k, seed)
 }
 
-/// [`random_batch`] with `channels` input channels per beam.
-pub(crate) fn random_batch_channels(
-    channels: usize,
-    beams: usize,
-    b: usize,
-    p: usize,
-    k: usize,
-    seed: u64,
-) -> HostBatch {
-    let mut rng = SeedRng::new(seed);
-    let pilots = (0..b * channels * p * beams)
-        .map(|_| rng.normal() as f32)
-        .collect();
-    let mut offsets = Vec::with_capacity(b * p * k);
-    for _ in 0..b * p {
-        let mut t: Vec<f32> = (0..k).map(|_| rng.next_f32()).collect();
-        t.sort_by(f32::total_cmp);
-        offsets.extend(t);
-    }
-    let labels = (0..b * p * k)
-        .map(|_| rng.below(beams as u64) as i64)
-        .collect();
-    HostBatch::new(pilots, [b, channels, p, beams], offsets, labels, k)
-        .expect("random batch is consistent")
-}
-
 /// The median of `v`: its middle value once sorted by [`f64::total_cmp`] (the upper of
 /// the two middle values for an even count).
 ///
@@ -206,7 +180,7 @@ fn native_config<C: BeamModelConfig>(
     let device = Device::flex().autodiff();
     let mut net = init_seeded(cfg, &device, 1).to_net()?;
     let tc = crate::TrainConfig::default();
-    let mut adam = Adam::new(&tc, net.params.data.len());
+    let mut adam = Adam::new(tc.native_adam(), net.params.data.len());
     let hb = random_batch(model.beams(), batch, 10, 9, 2);
     let view = BatchView {
         pilots: &hb.pilots,

@@ -18,7 +18,7 @@ mod kernels;
 mod train;
 
 pub use train::NativeTrainable;
-pub(crate) use train::{Adam, BatchView, Mode, NetState};
+pub(crate) use train::{Adam, AdamSettings, BatchView, Clip, Mode, NetState};
 
 use crate::error::PredictError;
 use crate::ode::OdeSolver;

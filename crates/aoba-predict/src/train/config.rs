@@ -99,6 +99,21 @@ impl Default for TrainConfig {
 }
 
 impl TrainConfig {
+    /// The native engine's Adam with these settings and the gradient clipping.
+    pub(crate) fn native_adam(&self) -> crate::native::AdamSettings {
+        use crate::native::Clip;
+        crate::native::AdamSettings {
+            beta1: self.beta1,
+            beta2: self.beta2,
+            eps: self.adam_epsilon,
+            clip: match self.grad_clip {
+                GradClip::None => Clip::None,
+                GradClip::Value(v) => Clip::Value(v),
+                GradClip::PerTensorNorm(v) => Clip::Norm(v),
+            },
+        }
+    }
+
     /// Adam with these settings and the gradient clipping.
     pub(super) fn optimizer(&self) -> ModuleOptimizer {
         let optim = AdamConfig::new()

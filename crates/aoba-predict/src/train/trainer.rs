@@ -212,7 +212,7 @@ impl<M: BeamModel> Trainer<M> {
                 let adam = self
                     .native_adam
                     .clone()
-                    .unwrap_or_else(|| Adam::new(&self.config, net.params.data.len()));
+                    .unwrap_or_else(|| Adam::new(self.config.native_adam(), net.params.data.len()));
                 Some((net, adam))
             }
         };
@@ -456,13 +456,14 @@ impl<M: BeamModel> Trainer<M> {
             ),
             (TrainEngine::Native, TrainEngine::Native) if !parts[2].is_empty() => {
                 let len = model.to_net()?.params.data.len();
-                let adam = Adam::from_bytes(&config, len, &parts[2]).ok_or_else(|| {
-                    CheckpointError::Optimizer(format!(
-                        "native Adam state of {} bytes, expected {} for {len} parameters",
-                        parts[2].len(),
-                        8 + 8 * len
-                    ))
-                })?;
+                let adam =
+                    Adam::from_bytes(config.native_adam(), len, &parts[2]).ok_or_else(|| {
+                        CheckpointError::Optimizer(format!(
+                            "native Adam state of {} bytes, expected {} for {len} parameters",
+                            parts[2].len(),
+                            8 + 8 * len
+                        ))
+                    })?;
                 (config.optimizer(), Some(adam))
             }
             _ => (config.optimizer(), None),

@@ -5,7 +5,26 @@
 //! `c = sqrt(1 - b2^t) / (1 - b1^t)`.
 
 use super::net::Params;
-use crate::train::{GradClip, TrainConfig};
+
+/// Gradient clipping per tensor (the trainer's `GradClip`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Clip {
+    /// None.
+    None,
+    /// Clamp each component to `[-v, v]`.
+    Value(f32),
+    /// Rescale a tensor whose L2 norm exceeds `v` to norm `v`.
+    Norm(f32),
+}
+
+/// Adam's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct AdamSettings {
+    pub beta1: f32,
+    pub beta2: f32,
+    pub eps: f32,
+    pub clip: Clip,
+}
 
 /// The optimizer's moments and step count.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,20 +35,20 @@ pub(crate) struct Adam {
     beta1: f32,
     beta2: f32,
     eps: f32,
-    clip: GradClip,
+    clip: Clip,
 }
 
 impl Adam {
-    /// A fresh optimizer for `len` parameters with `config`'s settings.
-    pub fn new(config: &TrainConfig, len: usize) -> Self {
+    /// A fresh optimizer for `len` parameters.
+    pub fn new(s: AdamSettings, len: usize) -> Self {
         Self {
             m: vec![0.0; len],
             v: vec![0.0; len],
             time: 0,
-            beta1: config.beta1,
-            beta2: config.beta2,
-            eps: config.adam_epsilon,
-            clip: config.grad_clip,
+            beta1: s.beta1,
+            beta2: s.beta2,
+            eps: s.eps,
+            clip: s.clip,
         }
     }
 
@@ -38,13 +57,13 @@ impl Adam {
         for &(o, n) in &params.slots {
             let g = &mut grads[o..o + n];
             match self.clip {
-                GradClip::None => {}
-                GradClip::Value(v) => {
+                Clip::None => {}
+                Clip::Value(v) => {
                     for x in g.iter_mut() {
                         *x = x.clamp(-v, v);
                     }
                 }
-                GradClip::PerTensorNorm(max) => {
+                Clip::Norm(max) => {
                     let norm = g
                         .iter()
                         .map(|&x| f64::from(x) * f64::from(x))
@@ -88,11 +107,11 @@ impl Adam {
     }
 
     /// Restores [`Adam::to_bytes`]'s output; `None` if its length does not fit.
-    pub fn from_bytes(config: &TrainConfig, len: usize, bytes: &[u8]) -> Option<Self> {
+    pub fn from_bytes(s: AdamSettings, len: usize, bytes: &[u8]) -> Option<Self> {
         if bytes.len() != 8 + 8 * len {
             return None;
         }
-        let mut a = Self::new(config, len);
+        let mut a = Self::new(s, len);
         a.time = u64::from_le_bytes(bytes[..8].try_into().ok()?);
         let floats: Vec<f32> = bytes[8..]
             .chunks_exact(4)

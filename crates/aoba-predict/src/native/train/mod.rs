@@ -16,7 +16,7 @@ mod net;
 mod sequence;
 mod step;
 
-pub(crate) use adam::Adam;
+pub(crate) use adam::{Adam, AdamSettings, Clip};
 pub use net::NativeTrainable;
 pub(crate) use net::NetState;
 pub(crate) use step::{BatchView, Mode};

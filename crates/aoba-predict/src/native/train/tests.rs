@@ -3,16 +3,25 @@
 //! on random weights and batches with dropout; and the same numbers on 1 and 2 threads.
 
 use super::{BatchView, Mode, NativeTrainable, NetState};
+use crate::batch::random_batch_channels;
 use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::bench::random_batch_channels;
 use crate::extractor::Pooling;
 use crate::loss::query_cross_entropy;
 use crate::ode::OdeSolver;
 use crate::rng::{with_backend_seed, SeedRng};
-use crate::train::init_seeded;
 use crate::{HostBatch, LstmBaselineConfig, OdeLstmConfig};
 use burn::module::Module;
 use burn::tensor::Device;
+
+/// A model of `cfg` whose initial weights are a function of `seed` (drawn from burn's
+/// RNG under its lock, as `init_seeded` draws them).
+fn seeded<C: BeamModelConfig>(cfg: &C, device: &Device, seed: u64) -> C::Model {
+    with_backend_seed(device, seed, || {
+        let m = cfg.init(device);
+        m.to_net().expect("reading the weights initialises them");
+        m
+    })
+}
 
 fn view(b: &HostBatch) -> BatchView<'_> {
     BatchView {
@@ -53,7 +62,7 @@ fn rel(a: &[f32], b: &[f32]) -> f64 {
 /// scanning presets saturate and f32 rounding alone parts the two by up to 7e-4.)
 fn check<C: BeamModelConfig>(cfg: &C, label: &str) {
     let device = Device::flex().autodiff();
-    let model = init_seeded(cfg, &device, 5).train();
+    let model = seeded(cfg, &device, 5).train();
     let mut st = model.to_net().unwrap();
     let mut rng = SeedRng::new(9);
     for v in st.params.data.iter_mut() {
@@ -154,7 +163,7 @@ fn lstm_baseline_presets_match_burn_autodiff() {
 #[test]
 fn one_and_two_threads_give_the_same_bits() {
     let device = Device::flex().autodiff();
-    let model = init_seeded(&OdeLstmConfig::tracking_refined(), &device, 2).train();
+    let model = seeded(&OdeLstmConfig::tracking_refined(), &device, 2).train();
     let st = model.to_net().unwrap();
     let hb = random_batch_channels(5, 11, 29, 5, 4, 3);
     let m = mask(&st, &device, 4, &hb);
@@ -177,12 +186,17 @@ fn running_statistics_follow_burn_over_many_steps() {
     use burn::optim::{AdamConfig, GradientsParams};
     let device = Device::flex().autodiff();
     let cfg = OdeLstmConfig::tracking();
-    let mut model = init_seeded(&cfg, &device, 5).train();
+    let mut model = seeded(&cfg, &device, 5).train();
     let mut st = model.to_net().unwrap();
-    let tc = crate::TrainConfig::default();
-    let mut adam = super::Adam::new(&tc, st.params.data.len());
+    let settings = super::AdamSettings {
+        beta1: 0.9,
+        beta2: 0.999,
+        eps: 1e-8,
+        clip: super::Clip::Norm(1.0),
+    };
+    let mut adam = super::Adam::new(settings, st.params.data.len());
     let mut optim = AdamConfig::new()
-        .with_epsilon(tc.adam_epsilon)
+        .with_epsilon(settings.eps)
         .init()
         .with_grad_clipping(GradientClipping::Norm(1.0));
     for step in 0..20u64 {
