@@ -236,30 +236,35 @@ impl BatchSource for InMemorySource {
     }
 }
 
-/// A random batch of `channels` input channels: `b` samples of `p` pilots on `beams`
-/// beams (standard normal), `k` sorted offsets in `[0, 1)` per period, uniform labels
-/// (for speed measurements and engine comparisons).
-pub(crate) fn random_batch_channels(
-    channels: usize,
-    beams: usize,
-    b: usize,
-    p: usize,
-    k: usize,
-    seed: u64,
-) -> HostBatch {
-    let mut rng = SeedRng::new(seed);
-    let pilots = (0..b * channels * p * beams)
-        .map(|_| rng.normal() as f32)
-        .collect();
-    let mut offsets = Vec::with_capacity(b * p * k);
-    for _ in 0..b * p {
-        let mut t: Vec<f32> = (0..k).map(|_| rng.next_f32()).collect();
-        t.sort_by(f32::total_cmp);
-        offsets.extend(t);
+impl HostBatch {
+    /// A random batch of `channels` input channels: `b` samples of `p` pilots on
+    /// `beams` beams (standard normal), `k` sorted offsets in `[0, 1)` per period,
+    /// uniform labels, all from `seed` (for speed measurements and engine tests).
+    ///
+    /// # Panics
+    /// If a size is zero.
+    pub fn random(
+        channels: usize,
+        beams: usize,
+        b: usize,
+        p: usize,
+        k: usize,
+        seed: u64,
+    ) -> HostBatch {
+        let mut rng = SeedRng::new(seed);
+        let pilots = (0..b * channels * p * beams)
+            .map(|_| rng.normal() as f32)
+            .collect();
+        let mut offsets = Vec::with_capacity(b * p * k);
+        for _ in 0..b * p {
+            let mut t: Vec<f32> = (0..k).map(|_| rng.next_f32()).collect();
+            t.sort_by(f32::total_cmp);
+            offsets.extend(t);
+        }
+        let labels = (0..b * p * k)
+            .map(|_| rng.below(beams as u64) as i64)
+            .collect();
+        HostBatch::new(pilots, [b, channels, p, beams], offsets, labels, k)
+            .expect("random batch is consistent")
     }
-    let labels = (0..b * p * k)
-        .map(|_| rng.below(beams as u64) as i64)
-        .collect();
-    HostBatch::new(pilots, [b, channels, p, beams], offsets, labels, k)
-        .expect("random batch is consistent")
 }

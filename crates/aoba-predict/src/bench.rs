@@ -4,7 +4,7 @@
 //! burn or with the native engine. Figures are medians over timed repetitions after two
 //! warm-up runs.
 
-use crate::batch::{random_batch_channels, HostBatch};
+use crate::batch::HostBatch;
 use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::error::BenchError;
 use crate::infer::SingleUserPredictor;
@@ -13,7 +13,6 @@ use crate::lstm_baseline::LstmBaselineConfig;
 use crate::model::OdeLstmConfig;
 use crate::native::{Adam, BatchView, Mode, NativeTrainable, ToNative};
 use crate::prediction::UserPredictor;
-use crate::rng::with_backend_seed;
 use crate::train::init_seeded;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::Device;
@@ -100,7 +99,7 @@ pub struct InferLatency {
 /// A random batch: `b` samples of `p` pilots on `beams` beams (standard normal, real and
 /// imaginary part), `k` sorted offsets in `[0, 1)` per period, uniform labels.
 fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBatch {
-    random_batch_channels(2, beams, b, p, k, seed)
+    HostBatch::random(2, beams, b, p, k, seed)
 }
 
 /// The median of `v`: its middle value once sorted by [`f64::total_cmp`] (the upper of
@@ -182,21 +181,11 @@ fn native_config<C: BeamModelConfig>(
     let tc = crate::TrainConfig::default();
     let mut adam = Adam::new(tc.native_adam(), net.params.data.len());
     let hb = random_batch(model.beams(), batch, 10, 9, 2);
-    let view = BatchView {
-        pilots: &hb.pilots,
-        offsets: &hb.offsets,
-        labels: &hb.labels,
-        batch,
-        periods: 10,
-        queries: 9,
-    };
+    let view = BatchView::of(&hb);
     let mut step = 0u64;
     let seconds = timed(steps, || {
         step += 1;
-        let mask = (net.net.dropout > 0.0).then(|| {
-            let seed = with_backend_seed(&device, step, || crate::dropout::mask_seed(&device));
-            crate::dropout::mask(seed, net.mask_len(batch, 10, 9), net.net.dropout)
-        });
+        let mask = net.dropout_mask(&device, step, &view);
         let out = net.step(&view, Mode::Train(mask.as_deref()));
         std::hint::black_box(out.loss);
         net.update_running(&out.stats);

@@ -110,20 +110,7 @@ pub(super) fn checked_view<'a>(
             },
         });
     }
-    Ok(view(batch))
-}
-
-/// The batch's arrays as the native engine reads them.
-fn view(batch: &HostBatch) -> BatchView<'_> {
-    let [b, _, p, _] = batch.pilots_shape;
-    BatchView {
-        pilots: &batch.pilots,
-        offsets: &batch.offsets,
-        labels: &batch.labels,
-        batch: b,
-        periods: p,
-        queries: batch.queries,
-    }
+    Ok(BatchView::of(batch))
 }
 
 /// [`evaluate`] on the native engine (running statistics, no dropout).

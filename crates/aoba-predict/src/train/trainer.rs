@@ -222,18 +222,8 @@ impl<M: BeamModel> Trainer<M> {
             let dropout_seed = derive_seed(seed, &[epoch as u64, batch_idx as u64]);
             let (value, counts) = match native.as_mut() {
                 Some((net, adam)) => {
-                    let [b, _, p, _] = batch.pilots_shape;
-                    let mask = (net.net.dropout > 0.0).then(|| {
-                        let seed = with_backend_seed(&self.device, dropout_seed, || {
-                            crate::dropout::mask_seed(&self.device)
-                        });
-                        crate::dropout::mask(
-                            seed,
-                            net.mask_len(b, p, batch.queries),
-                            net.net.dropout,
-                        )
-                    });
                     let v = checked_view(net, &batch, epoch, batch_idx)?;
+                    let mask = net.dropout_mask(&self.device, dropout_seed, &v);
                     let out = net.step(&v, Mode::Train(mask.as_deref()));
                     if !out.loss.is_finite() {
                         return Err(TrainError::NonFiniteLoss {

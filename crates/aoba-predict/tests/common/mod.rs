@@ -204,19 +204,5 @@ pub fn random_batch_channels(
     k: usize,
     seed: u64,
 ) -> HostBatch {
-    let mut rng = SeedRng::new(seed);
-    let pilots = (0..b * channels * p * beams)
-        .map(|_| rng.normal() as f32)
-        .collect();
-    let mut offsets = Vec::with_capacity(b * p * k);
-    for _ in 0..b * p {
-        let mut t: Vec<f32> = (0..k).map(|_| rng.next_f32()).collect();
-        t.sort_by(f32::total_cmp);
-        offsets.extend(t);
-    }
-    let labels = (0..b * p * k)
-        .map(|_| rng.below(beams as u64) as i64)
-        .collect();
-    HostBatch::new(pilots, [b, channels, p, beams], offsets, labels, k)
-        .expect("random batch is consistent")
+    HostBatch::random(channels, beams, b, p, k, seed)
 }

@@ -52,14 +52,27 @@ impl NetState {
         (self.net.channels, self.net.beams)
     }
 
-    /// Elements of the dropout mask of a batch of `b` samples, `p` periods and `k`
-    /// queries: the ODE states `[b * p][k][hidden]`, or the one-step LSTM's hidden
-    /// states `[b * p][hidden]`.
-    pub(crate) fn mask_len(&self, b: usize, p: usize, k: usize) -> usize {
-        match self.net.ode {
-            Some(_) => b * p * k * self.net.hidden,
-            None => b * p * self.net.hidden,
+    /// The dropout mask of `batch` for the step whose seed is `seed` (`None` without
+    /// dropout): the draw burn's dropout makes from the backend RNG of `device` seeded
+    /// with `seed`, expanded over the ODE states `[b * p][k][hidden]`, or the one-step
+    /// LSTM's hidden states `[b * p][hidden]`.
+    pub(crate) fn dropout_mask(
+        &self,
+        device: &burn::tensor::Device,
+        seed: u64,
+        batch: &BatchView<'_>,
+    ) -> Option<Vec<f32>> {
+        if self.net.dropout <= 0.0 {
+            return None;
         }
+        let rows = batch.batch * batch.periods;
+        let len = match self.net.ode {
+            Some(_) => rows * batch.queries * self.net.hidden,
+            None => rows * self.net.hidden,
+        };
+        let seed =
+            crate::rng::with_backend_seed(device, seed, || crate::dropout::mask_seed(device));
+        Some(crate::dropout::mask(seed, len, self.net.dropout))
     }
 }
 

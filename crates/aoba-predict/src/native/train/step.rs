@@ -24,6 +24,21 @@ pub(crate) struct BatchView<'a> {
     pub queries: usize,
 }
 
+impl<'a> BatchView<'a> {
+    /// The arrays of `batch`.
+    pub(crate) fn of(batch: &'a crate::HostBatch) -> Self {
+        let [b, _, p, _] = batch.pilots_shape;
+        Self {
+            pilots: &batch.pilots,
+            offsets: &batch.offsets,
+            labels: &batch.labels,
+            batch: b,
+            periods: p,
+            queries: batch.queries,
+        }
+    }
+}
+
 /// What a step computes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Mode<'a> {

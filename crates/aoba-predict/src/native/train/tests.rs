@@ -2,8 +2,7 @@
 //! BatchNorm running statistics after one training step, for every preset and solver,
 //! on random weights and batches with dropout; and the same numbers on 1 and 2 threads.
 
-use super::{BatchView, Mode, NativeTrainable, NetState};
-use crate::batch::random_batch_channels;
+use super::{BatchView, Mode, NativeTrainable};
 use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::extractor::Pooling;
 use crate::loss::query_cross_entropy;
@@ -20,25 +19,6 @@ fn seeded<C: BeamModelConfig>(cfg: &C, device: &Device, seed: u64) -> C::Model {
         let m = cfg.init(device);
         m.to_net().expect("reading the weights initialises them");
         m
-    })
-}
-
-fn view(b: &HostBatch) -> BatchView<'_> {
-    BatchView {
-        pilots: &b.pilots,
-        offsets: &b.offsets,
-        labels: &b.labels,
-        batch: b.pilots_shape[0],
-        periods: b.pilots_shape[2],
-        queries: b.queries,
-    }
-}
-
-fn mask(st: &NetState, device: &Device, seed: u64, b: &HostBatch) -> Option<Vec<f32>> {
-    (st.net.dropout > 0.0).then(|| {
-        let s = with_backend_seed(device, seed, || crate::dropout::mask_seed(device));
-        let [n, _, p, _] = b.pilots_shape;
-        crate::dropout::mask(s, st.mask_len(n, p, b.queries), st.net.dropout)
     })
 }
 
@@ -77,15 +57,15 @@ fn check<C: BeamModelConfig>(cfg: &C, label: &str) {
         st.params.data[o] = 2.0;
     }
     let model = model.with_net(&st);
-    let hb = random_batch_channels(model.in_channels(), model.num_beams(), 12, 4, 3, 7);
+    let hb = HostBatch::random(model.in_channels(), model.num_beams(), 12, 4, 3, 7);
     let seed = 77;
     let (x, o, y) = hb.to_tensors(&device);
     let logits = with_backend_seed(&device, seed, || model.forward_queries(x, o));
     let loss = query_cross_entropy(logits, y);
     let burn_loss = f64::from(loss.clone().into_scalar::<f32>());
     let want = model.grads_net(&loss.backward()).unwrap();
-    let m = mask(&st, &device, seed, &hb);
-    let out = st.step(&view(&hb), Mode::Train(m.as_deref()));
+    let m = st.dropout_mask(&device, seed, &BatchView::of(&hb));
+    let out = st.step(&BatchView::of(&hb), Mode::Train(m.as_deref()));
     assert!(
         (out.loss - burn_loss).abs() <= 1e-5 * burn_loss.abs(),
         "{label}: loss {} vs burn {burn_loss}",
@@ -123,7 +103,7 @@ fn check<C: BeamModelConfig>(cfg: &C, label: &str) {
         f64::from(query_cross_entropy(valid.forward_queries(x, o), y).into_scalar::<f32>());
     let mut st_eval = valid.to_net().unwrap();
     st_eval.running = burn_running;
-    let ev = st_eval.step(&view(&hb), Mode::Eval);
+    let ev = st_eval.step(&BatchView::of(&hb), Mode::Eval);
     assert!(
         (ev.loss - eval_loss).abs() <= 1e-5 * eval_loss.abs(),
         "{label}: eval loss {} vs burn {eval_loss}",
@@ -165,14 +145,14 @@ fn one_and_two_threads_give_the_same_bits() {
     let device = Device::flex().autodiff();
     let model = seeded(&OdeLstmConfig::tracking_refined(), &device, 2).train();
     let st = model.to_net().unwrap();
-    let hb = random_batch_channels(5, 11, 29, 5, 4, 3);
-    let m = mask(&st, &device, 4, &hb);
+    let hb = HostBatch::random(5, 11, 29, 5, 4, 3);
+    let m = st.dropout_mask(&device, 4, &BatchView::of(&hb));
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| st.step(&view(&hb), Mode::Train(m.as_deref())))
+            .install(|| st.step(&BatchView::of(&hb), Mode::Train(m.as_deref())))
     };
     let (a, b) = (run(1), run(2));
     assert_eq!(a.loss.to_bits(), b.loss.to_bits());
@@ -200,14 +180,14 @@ fn running_statistics_follow_burn_over_many_steps() {
         .init()
         .with_grad_clipping(GradientClipping::Norm(1.0));
     for step in 0..20u64 {
-        let hb = random_batch_channels(2, 11, 16, 3, 3, 100 + step);
+        let hb = HostBatch::random(2, 11, 16, 3, 3, 100 + step);
         let (x, o, y) = hb.to_tensors(&device);
         let logits = with_backend_seed(&device, step, || model.forward_queries(x, o));
         let loss = query_cross_entropy(logits, y);
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(3e-3, model, grads);
-        let m = mask(&st, &device, step, &hb);
-        let out = st.step(&view(&hb), Mode::Train(m.as_deref()));
+        let m = st.dropout_mask(&device, step, &BatchView::of(&hb));
+        let out = st.step(&BatchView::of(&hb), Mode::Train(m.as_deref()));
         st.update_running(&out.stats);
         let mut g = out.grads.unwrap();
         adam.step(&mut st.params, &mut g, 3e-3);
