@@ -89,16 +89,62 @@ impl TrainPlan {
             seed,
         }
     }
-    /// The paper's protocol (10,240 trajectories per speed, 60 epochs, lr 3e-5), here with
-    /// one model over all speeds.
+    /// The paper's data (10,240 training trajectories per speed, here one model over all
+    /// speeds) with the fast recipe: lr 2e-3 as in [`TrainPlan::quick`], 3 epochs of the
+    /// tracking models and 2 of the all-beam ones (each epoch 40x the quick run's steps,
+    /// on fresh trajectories). [`TrainPlan::with_recipe`] `(Recipe::Paper)` gives the
+    /// paper's 60 epochs at lr 3e-5.
     pub fn full(seed: u64) -> Self {
         Self {
             train_trajectories: 10_240 * 6,
             val_trajectories: 2_560,
-            epochs: 60,
-            scan_epochs: 60,
-            lr: 3e-5,
+            epochs: 3,
+            scan_epochs: 2,
             ..Self::quick(seed)
+        }
+    }
+    /// This plan trained with `recipe` (the data and models unchanged).
+    pub fn with_recipe(self, recipe: Recipe) -> Self {
+        match recipe {
+            Recipe::Fast => self,
+            Recipe::Paper => Self {
+                epochs: 60,
+                scan_epochs: 60,
+                lr: 3e-5,
+                ..self
+            },
+        }
+    }
+}
+
+/// How the models are trained: the epochs and the learning rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Recipe {
+    /// The plan's own epochs at lr 2e-3 ([`TrainPlan::quick`], [`TrainPlan::full`]):
+    /// at the quick scale it reaches a higher validation accuracy than the paper's
+    /// recipe in a quarter of the time (`bench/README.md`, "Time to quality").
+    #[default]
+    Fast,
+    /// The paper's: 60 epochs of every model at lr 3e-5.
+    Paper,
+}
+
+impl std::fmt::Display for Recipe {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Fast => "fast",
+            Self::Paper => "paper",
+        })
+    }
+}
+
+impl std::str::FromStr for Recipe {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "fast" => Ok(Self::Fast),
+            "paper" => Ok(Self::Paper),
+            _ => Err(format!("unknown recipe `{s}` (expected fast or paper)")),
         }
     }
 }
@@ -335,4 +381,25 @@ fn train_one(
     Ok(Arc::new(move || {
         Box::new(protocol_predictor(native.clone(), view, label).from_folder(&dir))
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_recipe_keeps_the_data_and_sets_60_epochs_at_lr_3e_5() {
+        let full = TrainPlan::full(7);
+        let paper = full.clone().with_recipe("paper".parse().unwrap());
+        assert_eq!((paper.epochs, paper.scan_epochs, paper.lr), (60, 60, 3e-5));
+        assert_eq!(paper.train_trajectories, 61_440);
+        assert_eq!(paper.val_trajectories, full.val_trajectories);
+        assert_eq!(full.clone().with_recipe(Recipe::Fast), full);
+        assert_eq!((full.epochs, full.scan_epochs, full.lr), (3, 2, 2e-3));
+        assert_eq!(Recipe::Paper.to_string(), "paper");
+        assert!("slow"
+            .parse::<Recipe>()
+            .unwrap_err()
+            .contains("fast or paper"));
+    }
 }

@@ -61,7 +61,7 @@ pub use dataset_options::{DatasetOptions, ProfileChoice};
 pub use evaluate::{evaluate, gain_per_period};
 pub use kpi_files::{evaluate_method, write_kpi_files, Evaluation, KpiFile};
 pub use kpis::{bpd_cdf, legend, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
-pub use learned::{models_dir, train_models, TrainPlan, TrainedModels};
+pub use learned::{models_dir, train_models, Recipe, TrainPlan, TrainedModels};
 pub use methods::{
     arima, drift, ekf, hold_last_beam, oracle, scan_every_period, window_oracle, Factory, Method,
 };

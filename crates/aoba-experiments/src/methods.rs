@@ -86,11 +86,10 @@ pub fn ekf(codebook: Codebook, ula: Ula, period_s: f64, aligner: AlignerConfig) 
         magnitude_only: matches!(aligner.report, PilotReport::Rsrp { .. }),
         ..EkfConfig::default()
     };
-    Method::new(
-        "EKF",
-        Arc::new(move || Box::new(EkfPredictor::new(codebook.clone(), ula, cfg))),
-        aligner,
-    )
+    // One grid table for every trajectory's tracker (building it is 2/grid_step x Q x N
+    // complex exponentials, once per run instead of once per trajectory).
+    let fresh = EkfPredictor::new(codebook, ula, cfg);
+    Method::new("EKF", Arc::new(move || Box::new(fresh.clone())), aligner)
 }
 
 /// The constant-velocity drift tracker with the given protocol.

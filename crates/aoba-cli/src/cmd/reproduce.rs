@@ -5,7 +5,9 @@ use crate::cmd::dataset::SourceArgs;
 use crate::cmd::train::DesignArgs;
 use crate::common::lock_output;
 use anyhow::Result;
-use aoba_experiments::{reproduce, train_models, NoModels, ReproduceConfig, Setting, TrainPlan};
+use aoba_experiments::{
+    reproduce, train_models, NoModels, Recipe, ReproduceConfig, Setting, TrainPlan,
+};
 use aoba_predict::TrainEngine;
 use clap::Args;
 use std::path::PathBuf;
@@ -31,7 +33,11 @@ pub struct ReproduceArgs {
     /// Skip the learned predictors (classical baselines only).
     #[arg(long)]
     no_models: bool,
-    /// Override the number of training epochs.
+    /// Training recipe: `fast` (lr 2e-3; quick: 14 epochs, all-beam models 5; full: 3
+    /// and 2) or `paper` (60 epochs of every model at lr 3e-5).
+    #[arg(long, default_value = "fast")]
+    recipe: Recipe,
+    /// Override the number of training epochs (of every model).
     #[arg(long)]
     epochs: Option<usize>,
     /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
@@ -78,7 +84,8 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             TrainPlan::full(a.seed)
         } else {
             TrainPlan::quick(a.seed)
-        };
+        }
+        .with_recipe(a.recipe);
         plan.refinements = a.design.refinements();
         plan.engine = engine;
         if let Some(e) = a.epochs {

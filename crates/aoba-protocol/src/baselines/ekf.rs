@@ -14,6 +14,7 @@ use crate::ranking::Ranking;
 use crate::stage::Genie;
 use aoba_channel::{Codebook, Ula};
 use num_complex::Complex64;
+use std::sync::Arc;
 
 type M5 = [[f64; 5]; 5];
 
@@ -42,17 +43,27 @@ impl Default for EkfConfig {
     }
 }
 
-/// The EKF predictor.
+/// The EKF predictor. A clone shares the angle grid's beam responses (built once
+/// by [`EkfPredictor::new`], 2/`grid_step` x Q complex responses) and starts from the
+/// clone's tracking state: clone a fresh predictor to run one per trajectory.
+#[derive(Clone)]
 pub struct EkfPredictor {
     cfg: EkfConfig,
     spacing: f64,
     codebook: Codebook,
-    grid: Vec<f64>,
-    /// `b_q(u)` for every grid point, `[grid][q]`.
-    table: Vec<Complex64>,
-    best_on_grid: Vec<usize>,
+    grid: Arc<GridTable>,
     state: Option<([f64; 5], M5)>,
     last_period: Option<usize>,
+}
+
+/// The angle grid and every beam's response on it (read-only, shared by clones).
+struct GridTable {
+    /// Spatial frequencies `u` of the grid.
+    u: Vec<f64>,
+    /// `b_q(u)` for every grid point, `[grid][q]`.
+    response: Vec<Complex64>,
+    /// The beam with the largest array gain at each grid point.
+    best: Vec<usize>,
 }
 
 fn beam_response(codebook: &Codebook, spacing: f64, q: usize, u: f64) -> (Complex64, Complex64) {
@@ -141,9 +152,11 @@ impl EkfPredictor {
             cfg,
             spacing: ula.spacing_wavelengths,
             codebook,
-            grid,
-            table,
-            best_on_grid,
+            grid: Arc::new(GridTable {
+                u: grid,
+                response: table,
+                best: best_on_grid,
+            }),
             state: None,
             last_period: None,
         }
@@ -152,12 +165,12 @@ impl EkfPredictor {
     /// Grid index nearest to spatial frequency `u` (wrapped into `[-1, 1)`).
     fn grid_index(&self, u: f64) -> usize {
         let u = (u + 1.0).rem_euclid(2.0) - 1.0;
-        ((u + 1.0) / self.cfg.grid_step).round() as usize % self.grid.len()
+        ((u + 1.0) / self.cfg.grid_step).round() as usize % self.grid.u.len()
     }
 
     /// Beam with the largest array gain towards spatial frequency `u`.
     pub fn beam_for(&self, u: f64) -> usize {
-        self.best_on_grid[self.grid_index(u)]
+        self.grid.best[self.grid_index(u)]
     }
 
     /// Every beam ranked by its array gain `|b_q(u)|^2` towards spatial frequency
@@ -165,11 +178,11 @@ impl EkfPredictor {
     pub fn ranking_for(&self, u: f64) -> Ranking {
         let q = self.codebook.beams();
         let i = self.grid_index(u);
-        let gains: Vec<f32> = self.table[i * q..(i + 1) * q]
+        let gains: Vec<f32> = self.grid.response[i * q..(i + 1) * q]
             .iter()
             .map(|r| r.norm_sqr() as f32)
             .collect();
-        Ranking::from_scores(&gains).led_by(self.best_on_grid[i])
+        Ranking::from_scores(&gains).led_by(self.grid.best[i])
     }
 
     /// Current estimate `(u, u', u'')`, if tracking.
@@ -183,8 +196,8 @@ impl EkfPredictor {
     fn with_model_phase(&self, probed: &[usize], y: &[Complex64]) -> Vec<Complex64> {
         let q = self.codebook.beams();
         let mut best = (f64::NEG_INFINITY, 0usize);
-        for i in 0..self.grid.len() {
-            let row = &self.table[i * q..(i + 1) * q];
+        for i in 0..self.grid.u.len() {
+            let row = &self.grid.response[i * q..(i + 1) * q];
             let (mut num, mut den) = (0.0, 0.0);
             for (&b, yv) in probed.iter().zip(y) {
                 num += yv.norm() * row[b].norm();
@@ -195,7 +208,7 @@ impl EkfPredictor {
                 best = (score, i);
             }
         }
-        let row = &self.table[best.1 * q..(best.1 + 1) * q];
+        let row = &self.grid.response[best.1 * q..(best.1 + 1) * q];
         probed
             .iter()
             .zip(y)
@@ -214,8 +227,8 @@ impl EkfPredictor {
     fn estimate(&self, probed: &[usize], y: &[Complex64]) -> (f64, Complex64) {
         let q = self.codebook.beams();
         let mut best = (f64::NEG_INFINITY, 0usize);
-        for i in 0..self.grid.len() {
-            let row = &self.table[i * q..(i + 1) * q];
+        for i in 0..self.grid.u.len() {
+            let row = &self.grid.response[i * q..(i + 1) * q];
             let (mut num, mut den) = (Complex64::new(0.0, 0.0), 0.0);
             for (&b, yv) in probed.iter().zip(y) {
                 num += yv * row[b].conj();
@@ -226,8 +239,8 @@ impl EkfPredictor {
                 best = (score, i);
             }
         }
-        let u = self.grid[best.1];
-        let row = &self.table[best.1 * q..(best.1 + 1) * q];
+        let u = self.grid.u[best.1];
+        let row = &self.grid.response[best.1 * q..(best.1 + 1) * q];
         let (mut num, mut den) = (Complex64::new(0.0, 0.0), 0.0);
         for (&b, yv) in probed.iter().zip(y) {
             num += yv * row[b].conj();
