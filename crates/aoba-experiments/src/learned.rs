@@ -4,6 +4,7 @@
 //! the experiments as predictor factories.
 
 use crate::cache_key::cache_key;
+use crate::epoch_log::EpochLog;
 use crate::methods::Factory;
 use crate::reproduce::LearnedModels;
 use crate::setting::Setting;
@@ -13,7 +14,7 @@ use aoba_predict::bridge::{
     protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements,
 };
 use aoba_predict::burn::tensor::Device;
-use aoba_predict::{EpochStats, OnEpoch, TrainConfig, TrainEngine};
+use aoba_predict::{EpochStats, TrainConfig, TrainEngine};
 use aoba_protocol::CandidateStrategy;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -347,15 +348,7 @@ fn train_one(
     let name = recipe.describe();
     log(&format!("training {name}"));
     let t0 = std::time::Instant::now();
-    let mut on_epoch = OnEpoch(|e: &EpochStats| {
-        log(&format!(
-            "  {name} epoch {}: train loss {:.3}, val accuracy {:.3}, {:.1} s",
-            e.epoch + 1,
-            e.train.loss,
-            e.valid.map(|v| v.accuracy).unwrap_or(f64::NAN),
-            e.seconds
-        ))
-    });
+    let mut on_epoch = EpochLog::new(&name, log, std::time::Duration::from_secs(30));
     let m = train_recipe(
         recipe,
         train,

@@ -38,6 +38,7 @@ mod baseline;
 mod bench;
 mod cache_key;
 mod dataset_options;
+mod epoch_log;
 mod evaluate;
 mod kpi_files;
 mod kpis;
