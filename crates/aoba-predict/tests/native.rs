@@ -7,13 +7,13 @@ mod common;
 
 use aoba_predict::burn::tensor::Tensor;
 use aoba_predict::*;
-use common::{random_batch, random_batch_channels};
+use common::random_batch;
 
 /// A model after one short epoch on random data, so that the BatchNorm running statistics
 /// and the weights are not their initial values.
 fn trained<C: BeamModelConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
     let c = channels_of(cfg);
-    let hb = random_batch_channels(c, beams, 48, 4, 3, seed);
+    let hb = HostBatch::random(c, beams, 48, 4, 3, seed);
     let mut src =
         InMemorySource::new(hb.pilots, hb.pilots_shape, hb.offsets, hb.labels, 3, 16).unwrap();
     let tc = TrainConfig {
@@ -37,7 +37,7 @@ fn channels_of<C: BeamModelConfig>(cfg: &C) -> usize {
 /// encoding (5 channels) the position channel is the beam index over `beams - 1`,
 /// the peak a value in [0, 1] per pilot and the drift a small one.
 fn user_pilots(c: usize, beams: usize, pilots: usize, seed: u64) -> Vec<f32> {
-    let mut x = random_batch_channels(c, beams, 1, pilots, 1, seed).pilots;
+    let mut x = HostBatch::random(c, beams, 1, pilots, 1, seed).pilots;
     if c == 5 {
         for p in 0..pilots {
             let row = |ch: usize| (ch * pilots + p) * beams..(ch * pilots + p + 1) * beams;

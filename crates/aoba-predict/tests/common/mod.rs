@@ -192,17 +192,5 @@ pub fn max_abs_diff(a: &[f32], b: &[f32]) -> f32 {
 /// A random batch: `b` samples of `p` pilots on `beams` beams (standard normal, real and
 /// imaginary part), `k` sorted offsets in `[0, 1)` per period, uniform labels.
 pub fn random_batch(beams: usize, b: usize, p: usize, k: usize, seed: u64) -> HostBatch {
-    random_batch_channels(2, beams, b, p, k, seed)
-}
-
-/// [`random_batch`] with `channels` input channels per beam.
-pub fn random_batch_channels(
-    channels: usize,
-    beams: usize,
-    b: usize,
-    p: usize,
-    k: usize,
-    seed: u64,
-) -> HostBatch {
-    HostBatch::random(channels, beams, b, p, k, seed)
+    HostBatch::random(2, beams, b, p, k, seed)
 }

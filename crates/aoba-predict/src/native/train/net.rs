@@ -355,6 +355,48 @@ fn shared(
     Ok((extracted, lstm))
 }
 
+impl Net {
+    /// The layers both models have: the extractor `cfg` read as `extracted`, the LSTM
+    /// and the head; no ODE, skip, bump or anchor (the one-step LSTM).
+    fn base(
+        cfg: &ExtractorConfig,
+        (hidden, dropout): (usize, f64),
+        (input_bn, convs, project): Extracted,
+        lstm: Lin,
+        head: Lin,
+    ) -> Self {
+        Self {
+            beams: cfg.num_beams,
+            channels: cfg.in_channels,
+            input_bn,
+            convs,
+            project,
+            features: cfg.feature_size(),
+            hidden,
+            lstm,
+            ode: None,
+            head,
+            skip: None,
+            bump: None,
+            anchor: None,
+            dropout,
+        }
+    }
+}
+
+impl Reader<'_> {
+    /// `net`, whose every parameter this reader read, with those values (its pooling
+    /// checked against the extractor `cfg`).
+    fn finish(self, net: Net, cfg: &ExtractorConfig) -> Result<NetState, NativeError> {
+        check_pooling(cfg, &net)?;
+        Ok(NetState {
+            net,
+            params: self.params,
+            running: self.running,
+        })
+    }
+}
+
 impl NativeTrainable for OdeLstm {
     fn to_net(&self) -> Result<NetState, NativeError> {
         read_ode_lstm(self, None)
@@ -392,7 +434,7 @@ impl NativeTrainable for OdeLstm {
 fn read_ode_lstm(m: &OdeLstm, grads: Option<&Gradients>) -> Result<NetState, NativeError> {
     let cfg: &OdeLstmConfig = &m.config;
     let mut r = Reader::new(grads);
-    let ((input_bn, convs, project), lstm) = shared(&mut r, &m.extractor, &cfg.extractor, &m.lstm)?;
+    let (extracted, lstm) = shared(&mut r, &m.extractor, &cfg.extractor, &m.lstm)?;
     let inner = r.linear(&m.ode.inner)?;
     let outer = r.linear(&m.ode.outer)?;
     let head = r.linear(&m.head)?;
@@ -414,32 +456,24 @@ fn read_ode_lstm(m: &OdeLstm, grads: Option<&Gradients>) -> Result<NetState, Nat
         None => None,
     };
     let net = Net {
-        beams: cfg.extractor.num_beams,
-        channels: cfg.extractor.in_channels,
-        input_bn,
-        convs,
-        project,
-        features: cfg.extractor.feature_size(),
-        hidden: cfg.hidden_size,
-        lstm,
         ode: Some(Ode {
             inner,
             outer,
             solver: cfg.solver,
             sub_steps: cfg.sub_steps,
         }),
-        head,
         skip,
         bump,
         anchor,
-        dropout: cfg.dropout,
+        ..Net::base(
+            &cfg.extractor,
+            (cfg.hidden_size, cfg.dropout),
+            extracted,
+            lstm,
+            head,
+        )
     };
-    check_pooling(&cfg.extractor, &net)?;
-    Ok(NetState {
-        net,
-        params: r.params,
-        running: r.running,
-    })
+    r.finish(net, &cfg.extractor)
 }
 
 impl NativeTrainable for LstmBaseline {
@@ -468,30 +502,16 @@ fn read_lstm_baseline(
 ) -> Result<NetState, NativeError> {
     let cfg: &LstmBaselineConfig = &m.config;
     let mut r = Reader::new(grads);
-    let ((input_bn, convs, project), lstm) = shared(&mut r, &m.extractor, &cfg.extractor, &m.lstm)?;
+    let (extracted, lstm) = shared(&mut r, &m.extractor, &cfg.extractor, &m.lstm)?;
     let head = r.linear(&m.head)?;
-    let net = Net {
-        beams: cfg.extractor.num_beams,
-        channels: cfg.extractor.in_channels,
-        input_bn,
-        convs,
-        project,
-        features: cfg.extractor.feature_size(),
-        hidden: cfg.hidden_size,
+    let net = Net::base(
+        &cfg.extractor,
+        (cfg.hidden_size, cfg.dropout),
+        extracted,
         lstm,
-        ode: None,
         head,
-        skip: None,
-        bump: None,
-        anchor: None,
-        dropout: cfg.dropout,
-    };
-    check_pooling(&cfg.extractor, &net)?;
-    Ok(NetState {
-        net,
-        params: r.params,
-        running: r.running,
-    })
+    );
+    r.finish(net, &cfg.extractor)
 }
 
 /// The projection takes the flattened last map; the mean keeps its channels.
