@@ -144,6 +144,10 @@ fn native_resume_after_a_kill_reproduces_the_uninterrupted_run() {
     .expect("engine mismatch");
     let msg = err.to_string();
     assert!(msg.contains("engine") && msg.contains("native"), "{msg}");
+    assert!(
+        msg.contains("`--engine native`"),
+        "the hint names the stored engine: {msg}"
+    );
     // ... but a finished one is reused by either engine.
     let done = Trainer::<OdeLstm>::resume_or_new(
         &small_ode(),

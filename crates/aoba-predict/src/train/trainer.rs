@@ -425,7 +425,9 @@ impl<M: BeamModel> Trainer<M> {
             return Err(TrainError::ResumeMismatch {
                 path: path.to_path_buf(),
                 diffs: vec![FieldDiff {
-                    path: "engine (the run is unfinished: resume it on its engine, e.g. `--engine burn`)".into(),
+                    path: format!(
+                        "engine (the run is unfinished: resume it on its engine, `--engine {stored_engine}`)"
+                    ),
                     expected: config.engine.to_string(),
                     found: stored_engine.to_string(),
                 }],
