@@ -149,7 +149,7 @@ fn fig6c_gain_vs_overhead(figs: &Path, long: &Long, rec: &Recorder) -> Result<&'
             title: "Fig. 6c: mean normalised gain vs training overhead, 4 s (a point per speed)",
             x_label: "training overhead",
             y_label: GAIN,
-            y_range: (0.0, 1.02),
+            y_range: zoom(&frontier),
             series: &frontier,
         },
     )?;
@@ -196,12 +196,24 @@ fn figure(
             title,
             x_label,
             y_label,
-            y_range: (0.0, 1.02),
+            y_range: zoom(series),
             series,
         },
     )?;
     write_series_csv(&dir.join(format!("{name}.csv")), x_column, series)?;
     Ok(name)
+}
+
+/// The y range of a gain or accuracy figure: from the lowest value, less a margin,
+/// rounded down to a multiple of 0.05 (never below 0), to 1.02, so that lines that
+/// all lie between 0.6 and 1 are not pressed into the top of the plot.
+pub(super) fn zoom(series: &[Series]) -> (f64, f64) {
+    let low = series
+        .iter()
+        .flat_map(|s| s.points.iter().map(|p| p.1))
+        .filter(|y| y.is_finite())
+        .fold(1.0_f64, f64::min);
+    (((low - 0.02) / 0.05).floor().max(0.0) * 0.05, 1.02)
 }
 
 /// Write `series` as a CSV table in wide format: column `x` (the x values of
@@ -236,4 +248,26 @@ pub(super) fn table2_overhead(path: &Path, long: &Long) -> Result<Vec<Series>> {
     let sov = to_series(&long.overhead);
     write_series_csv(path, "speed_mps", &sov)?;
     Ok(sov)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(ys: &[f64]) -> Series {
+        Series {
+            label: "l".into(),
+            points: ys.iter().enumerate().map(|(i, &y)| (i as f64, y)).collect(),
+        }
+    }
+
+    #[test]
+    fn zoom_starts_a_margin_below_the_lowest_value_on_a_multiple_of_0_05() {
+        let (lo, hi) = zoom(&[line(&[0.95, 0.9]), line(&[0.588, 0.7])]);
+        assert!((lo - 0.55).abs() < 1e-12, "{lo}");
+        assert_eq!(hi, 1.02);
+        // Never below zero, and a value just above a multiple keeps the margin.
+        assert_eq!(zoom(&[line(&[0.01])]).0, 0.0);
+        assert!((zoom(&[line(&[0.71])]).0 - 0.65).abs() < 1e-12);
+    }
 }
