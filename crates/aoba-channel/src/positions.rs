@@ -130,6 +130,7 @@ mod tests {
         assert_eq!(text.matches("valid UTF-8").count(), 1, "{text}");
         assert!(text.contains("aoba-utf8-"), "{text}");
         assert!(std::error::Error::source(&e).is_none());
+        std::fs::remove_file(&p).unwrap();
     }
 
     #[test]

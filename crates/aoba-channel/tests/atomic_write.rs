@@ -7,13 +7,14 @@ use aoba_channel::outdir::{
     WriteError,
 };
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aoba-atomic-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty folder for one test; removed with its files when dropped.
+fn dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("aoba-atomic-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn names(d: &Path) -> Vec<String> {
@@ -40,7 +41,8 @@ impl From<WriteError> for TestError {
 
 #[test]
 fn bytes_are_written_whole_into_a_new_folder() {
-    let d = dir("bytes");
+    let tmp = dir("bytes");
+    let d = tmp.path();
     let target = d.join("sub").join("results.json");
     write_atomic(&target, b"{\"a\": 1}\n").unwrap();
     assert_eq!(std::fs::read(&target).unwrap(), b"{\"a\": 1}\n");
@@ -51,7 +53,8 @@ fn bytes_are_written_whole_into_a_new_folder() {
 
 #[test]
 fn a_failing_writer_leaves_no_target_and_no_temporary_file() {
-    let d = dir("fail");
+    let tmp = dir("fail");
+    let d = tmp.path();
     let target = d.join("set.npz");
     let err = write_atomic_with(&target, |f| -> Result<(), TestError> {
         f.write_all(b"half of it").unwrap();
@@ -66,7 +69,8 @@ fn a_failing_writer_leaves_no_target_and_no_temporary_file() {
 
 #[test]
 fn a_failing_writer_keeps_the_old_file() {
-    let d = dir("keep");
+    let tmp = dir("keep");
+    let d = tmp.path();
     let target = d.join("fig.png");
     std::fs::write(&target, b"old").unwrap();
     let err = write_atomic_at(&target, |tmp| -> Result<(), TestError> {
@@ -82,7 +86,8 @@ fn a_failing_writer_keeps_the_old_file() {
 
 #[test]
 fn a_panicking_writer_leaves_no_temporary_file() {
-    let d = dir("panic");
+    let tmp = dir("panic");
+    let d = tmp.path();
     let target = d.join("model.json");
     let caught = std::panic::catch_unwind(|| {
         let _ = write_atomic_with(&target, |f| -> Result<(), WriteError> {
@@ -96,7 +101,8 @@ fn a_panicking_writer_leaves_no_temporary_file() {
 
 #[test]
 fn writers_return_their_value_and_leave_only_the_target() {
-    let d = dir("value");
+    let tmp = dir("value");
+    let d = tmp.path();
     let n = write_atomic_with(&d.join("a.bin"), |f| -> Result<usize, WriteError> {
         f.write_all(&[1, 2, 3]).unwrap();
         Ok(3)
@@ -116,7 +122,8 @@ fn writers_return_their_value_and_leave_only_the_target() {
 
 #[test]
 fn a_path_writer_that_writes_nothing_is_an_error_naming_the_temporary_file() {
-    let d = dir("nothing");
+    let tmp = dir("nothing");
+    let d = tmp.path();
     let target = d.join("fig.png");
     // The writer's own error type carries the atomic writer's errors.
     let err = write_atomic_at(&target, |_| -> Result<(), TestError> { Ok(()) }).unwrap_err();
@@ -130,7 +137,8 @@ fn a_path_writer_that_writes_nothing_is_an_error_naming_the_temporary_file() {
 
 #[test]
 fn an_unwritable_folder_is_an_error_naming_it() {
-    let d = dir("blocked");
+    let tmp = dir("blocked");
+    let d = tmp.path();
     let file = d.join("plain");
     std::fs::write(&file, b"x").unwrap();
     // A folder below a plain file cannot be created.

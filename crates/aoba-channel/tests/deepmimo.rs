@@ -95,8 +95,11 @@ fn not_a_scenario_and_wrong_shapes_are_clear_errors() {
         e.contains("/nonexistent-folder") && e.contains("not a folder"),
         "{e}"
     );
-    let empty = std::env::temp_dir().join(format!("aoba-dm-empty-{}", std::process::id()));
-    std::fs::create_dir_all(&empty).unwrap();
+    let empty_dir = tempfile::Builder::new()
+        .prefix("aoba-dm-empty-")
+        .tempdir()
+        .unwrap();
+    let empty = empty_dir.path();
     let e = DeepMimoScenario::open(&empty, &DeepMimoSelection::default())
         .err()
         .unwrap()
@@ -106,8 +109,11 @@ fn not_a_scenario_and_wrong_shapes_are_clear_errors() {
         "{e}"
     );
     // Copy the fixture and replace `power` with a matrix of the wrong shape.
-    let bad = std::env::temp_dir().join(format!("aoba-dm-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&bad).unwrap();
+    let bad_dir = tempfile::Builder::new()
+        .prefix("aoba-dm-bad-")
+        .tempdir()
+        .unwrap();
+    let bad = bad_dir.path();
     for f in std::fs::read_dir(fixture()).unwrap() {
         let f = f.unwrap().path();
         std::fs::copy(&f, bad.join(f.file_name().unwrap())).unwrap();

@@ -16,7 +16,8 @@ fn open(dir: &std::path::Path) -> Result<DeepMimoScenario, String> {
 #[test]
 fn no_users_is_an_error() {
     // Regression: zero users made the nearest-user search run without end.
-    let dir = scratch("dm-none");
+    let tmp = scratch("dm-none");
+    let dir = tmp.path();
     write_scenario(&dir, &[], 2);
     let e = open(&dir).err().unwrap();
     assert!(e.contains("rx_pos") && e.contains("no users"), "{e}");
@@ -25,7 +26,8 @@ fn no_users_is_an_error() {
 #[test]
 fn one_user_or_one_row_answers_at_once() {
     // Regression: one user, or users on one line (no area), hung the search.
-    let dir = scratch("dm-one");
+    let tmp = scratch("dm-one");
+    let dir = tmp.path();
     write_scenario(&dir, &[[10.0, 20.0, 2.0]], 2);
     let s = open(&dir).unwrap();
     let t = Instant::now();
@@ -38,7 +40,9 @@ fn one_user_or_one_row_answers_at_once() {
     let w = s.warnings();
     assert!(w.len() == 1 && w[0].contains("single user"), "{w:?}");
 
-    let dir = scratch("dm-row");
+    let tmp = scratch("dm-row");
+
+    let dir = tmp.path();
     let row: Vec<[f64; 3]> = (0..500)
         .map(|i| [100.0 + 0.2 * i as f64, 300.0, 2.0])
         .collect();
@@ -75,7 +79,8 @@ fn far_positions_are_fast_and_warned_about() {
 
 #[test]
 fn users_beyond_the_coordinate_bound_are_an_error() {
-    let dir = scratch("dm-far");
+    let tmp = scratch("dm-far");
+    let dir = tmp.path();
     write_scenario(&dir, &[[0.0, 0.0, 2.0], [1e300, 0.0, 2.0]], 1);
     let e = open(&dir).err().unwrap();
     assert!(e.contains("rx_pos[1]") && e.contains("1e300"), "{e}");
@@ -84,7 +89,8 @@ fn users_beyond_the_coordinate_bound_are_an_error() {
 #[test]
 fn npy_header_claiming_1e11_elements_is_an_error_not_an_abort() {
     // Regression: "memory allocation of 800000000000 bytes failed".
-    let dir = scratch("dm-huge");
+    let tmp = scratch("dm-huge");
+    let dir = tmp.path();
     write_scenario(&dir, &[[0.0, 0.0, 2.0]], 1);
     let bytes = npy_bytes("<f8", "(100000000000, 3)", &[0u8; 24]);
     write_npz_member(

@@ -352,7 +352,8 @@ proptest! {
         deflate in any::<bool>(),
         zip_mutations in prop::collection::vec(mutation(), 0..3),
     ) {
-        let dir = scratch("fuzz-npz");
+        let tmp = scratch("fuzz-npz");
+        let dir = tmp.path();
         let named: Vec<(String, &[u8])> = members
             .iter()
             .enumerate()
@@ -385,7 +386,8 @@ proptest! {
         corrupt in prop::option::weighted(0.3, (0..6usize, mutation())),
         queries in prop::collection::vec((-1e3..1e3f64, -1e3..1e3f64), 1..6),
     ) {
-        let dir = scratch(&format!("fuzz-dm-{}", CASE.fetch_add(1, Ordering::Relaxed)));
+        let tmp = scratch(&format!("fuzz-dm-{}", CASE.fetch_add(1, Ordering::Relaxed)));
+        let dir = tmp.path();
         let pos: Vec<[f64; 3]> = users.iter().map(|&(x, y)| [x, y, 2.0]).collect();
         write_scenario(&dir, &pos, paths);
         if let Some((k, m)) = &corrupt {
@@ -471,7 +473,8 @@ fn corpus_scenes() {
 
 #[test]
 fn corpus_npz() {
-    let dir = scratch("corpus-npz");
+    let tmp = scratch("corpus-npz");
+    let dir = tmp.path();
     for (shape, data) in [
         ("(100000000000,)", 16usize),
         ("(18446744073709551615,)", 16),

@@ -3,13 +3,13 @@
 //! those of live ones and every other file stay (issue 13).
 
 use aoba_channel::outdir::{remove_stale_temps, temp_path, LockError, OutputLock, LOCK_FILE};
-use std::path::PathBuf;
 
-fn dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aoba-outdir-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty folder for one test; removed with its files when dropped.
+fn dir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("aoba-outdir-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 /// A process id that no running process has.
@@ -21,7 +21,8 @@ fn dead_pid() -> u32 {
 
 #[test]
 fn a_live_holder_is_refused_naming_folder_and_pid() {
-    let d = dir("live");
+    let tmp = dir("live");
+    let d = tmp.path();
     let me = std::process::id();
     std::fs::write(d.join(LOCK_FILE), format!("{me}\n")).unwrap();
     let err = OutputLock::acquire(&d).unwrap_err();
@@ -41,7 +42,8 @@ fn a_live_holder_is_refused_naming_folder_and_pid() {
 
 #[test]
 fn a_dead_holder_is_taken_over_and_the_lock_released_on_drop() {
-    let d = dir("dead");
+    let tmp = dir("dead");
+    let d = tmp.path();
     let dead = dead_pid();
     std::fs::write(d.join(LOCK_FILE), format!("{dead}\n")).unwrap();
     {
@@ -65,7 +67,8 @@ fn a_dead_holder_is_taken_over_and_the_lock_released_on_drop() {
 
 #[test]
 fn a_lock_without_pid_is_an_error_naming_it() {
-    let d = dir("garbage");
+    let tmp = dir("garbage");
+    let d = tmp.path();
     std::fs::write(d.join(LOCK_FILE), "not a pid").unwrap();
     let err = OutputLock::acquire(&d).unwrap_err();
     assert!(matches!(err, LockError::Unreadable { .. }), "{err}");
@@ -74,7 +77,8 @@ fn a_lock_without_pid_is_an_error_naming_it() {
 
 #[test]
 fn only_dead_writers_temporary_files_are_removed() {
-    let d = dir("temps");
+    let tmp = dir("temps");
+    let d = tmp.path();
     let dead = dead_pid();
     let sub = d.join("figures");
     std::fs::create_dir_all(&sub).unwrap();

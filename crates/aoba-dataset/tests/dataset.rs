@@ -167,7 +167,11 @@ fn npz_round_trip() {
     let d = generator(DatasetKind::Val, 3, 21)
         .generate(&|_| {})
         .unwrap();
-    let dir = std::env::temp_dir().join(format!("aoba-npz-{}", std::process::id()));
+    let tmp = tempfile::Builder::new()
+        .prefix("aoba-npz-")
+        .tempdir()
+        .unwrap();
+    let dir = tmp.path();
     let path = dir.join("val.npz");
     write_npz(&d, &path, true).unwrap();
     let back = read_npz(&path).unwrap();

@@ -14,7 +14,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 use rand::SeedableRng;
 use std::io::{Read, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Arc;
 
 /// One LoS path everywhere: cheap, so sets build in microseconds.
@@ -38,11 +38,12 @@ fn grid() -> UserGrid {
     Scene::preset("o1").unwrap().user_grid.unwrap()
 }
 
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("aoba-ds-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A fresh, empty folder for one test; removed with its files when dropped.
+fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("aoba-ds-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 fn spec_error(f: impl Fn(&mut DatasetSpec), field: &str) -> String {
@@ -158,7 +159,8 @@ fn tiny_set(path: &Path) {
 
 #[test]
 fn damaged_values_are_errors_naming_the_file_and_trajectory() {
-    let dir = scratch("values");
+    let tmp = scratch("values");
+    let dir = tmp.path();
     let path = dir.join("set.npz");
     tiny_set(&path);
     let good = read_npz(&path).unwrap();
@@ -229,7 +231,8 @@ fn rezip(path: &Path, members: &[(String, Vec<u8>)], deflate: bool) {
 #[test]
 fn member_claiming_1e11_elements_is_an_error_naming_it() {
     // Regression: "memory allocation of 800000000000 bytes failed".
-    let dir = scratch("huge");
+    let tmp = scratch("huge");
+    let dir = tmp.path();
     let path = dir.join("set.npz");
     tiny_set(&path);
     let mut members = unzip(&path);
@@ -263,7 +266,8 @@ fn npy_bytes(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
 
 #[test]
 fn a_failed_write_leaves_no_temporary_file() {
-    let dir = scratch("tmp-left");
+    let tmp = scratch("tmp-left");
+    let dir = tmp.path();
     let ok = dir.join("ok.npz");
     tiny_set(&ok);
     let d = read_npz(&ok).unwrap();
@@ -303,7 +307,8 @@ proptest! {
         zip_edits in prop::collection::vec((any::<usize>(), any::<u8>()), 0..2),
         deflate in any::<bool>(),
     ) {
-        let dir = scratch("fuzz");
+        let tmp = scratch("fuzz");
+        let dir = tmp.path();
         let path = dir.join("set.npz");
         tiny_set(&path);
         let mut members = unzip(&path);

@@ -5,14 +5,15 @@
 use ndarray::Array2;
 use ndarray_npy::NpzWriter;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// A fresh, empty scratch folder for one test.
-pub fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("aoba-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A fresh, empty scratch folder for one test, `aoba-NAME-*` under the temporary
+/// directory; removed with everything in it when dropped.
+pub fn scratch(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("aoba-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 /// The bytes of an npy v1 member with header `descr`, `shape` and `data`.

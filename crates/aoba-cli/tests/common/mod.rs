@@ -42,9 +42,38 @@ pub fn fail(args: &[&str], needle: &str) -> String {
 }
 
 /// A scratch folder of this test process, `aoba-cli-NAME-PID` under the
-/// temporary directory (not created).
+/// temporary directory (not created). The tests of one process share these folders,
+/// so none is removed when a test ends; instead the first call removes those of test
+/// processes that have ended ([`sweep_ended`]).
 pub fn scratch(name: &str) -> PathBuf {
+    sweep_ended();
     std::env::temp_dir().join(format!("aoba-cli-{name}-{}", std::process::id()))
+}
+
+/// Removes, once per process, the `aoba-cli-*-PID` scratch folders whose process has
+/// ended (no `/proc/PID`; only where `/proc` exists), so runs do not pile up folders.
+fn sweep_ended() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        if !Path::new("/proc/self").exists() {
+            return;
+        }
+        let Ok(entries) = std::fs::read_dir(std::env::temp_dir()) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let Some(rest) = name.strip_prefix("aoba-cli-") else {
+                continue;
+            };
+            let Some(pid) = rest.rsplit('-').next().and_then(|p| p.parse::<u32>().ok()) else {
+                continue;
+            };
+            if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+                let _ = std::fs::remove_dir_all(entry.path());
+            }
+        }
+    });
 }
 
 /// Write `bytes` to the file `name` in `dir` (created); its path.
