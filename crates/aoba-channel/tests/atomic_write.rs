@@ -64,7 +64,7 @@ fn a_failing_writer_leaves_no_target_and_no_temporary_file() {
     })
     .unwrap_err();
     assert!(matches!(err, TestError::Writer("disk full")), "{err:?}");
-    assert!(names(&d).is_empty(), "{:?}", names(&d));
+    assert!(names(d).is_empty(), "{:?}", names(d));
 }
 
 #[test]
@@ -81,7 +81,7 @@ fn a_failing_writer_keeps_the_old_file() {
     .unwrap_err();
     assert!(matches!(err, TestError::Writer(_)), "{err:?}");
     assert_eq!(std::fs::read(&target).unwrap(), b"old");
-    assert_eq!(names(&d), ["fig.png"]);
+    assert_eq!(names(d), ["fig.png"]);
 }
 
 #[test]
@@ -96,7 +96,7 @@ fn a_panicking_writer_leaves_no_temporary_file() {
         });
     });
     assert!(caught.is_err());
-    assert!(names(&d).is_empty(), "{:?}", names(&d));
+    assert!(names(d).is_empty(), "{:?}", names(d));
 }
 
 #[test]
@@ -117,7 +117,7 @@ fn writers_return_their_value_and_leave_only_the_target() {
     assert_eq!(len, 6);
     assert_eq!(std::fs::read(d.join("a.bin")).unwrap(), [1, 2, 3]);
     assert_eq!(std::fs::read(d.join("b.svg")).unwrap(), b"<svg/>");
-    assert_eq!(names(&d), ["a.bin", "b.svg"]);
+    assert_eq!(names(d), ["a.bin", "b.svg"]);
 }
 
 #[test]
@@ -132,7 +132,7 @@ fn a_path_writer_that_writes_nothing_is_an_error_naming_the_temporary_file() {
     };
     assert_eq!(err.path, temp_path_keeping_extension(&target));
     assert!(err.to_string().contains(".fig."), "{err}");
-    assert!(names(&d).is_empty());
+    assert!(names(d).is_empty());
 }
 
 #[test]

@@ -100,7 +100,7 @@ fn not_a_scenario_and_wrong_shapes_are_clear_errors() {
         .tempdir()
         .unwrap();
     let empty = empty_dir.path();
-    let e = DeepMimoScenario::open(&empty, &DeepMimoSelection::default())
+    let e = DeepMimoScenario::open(empty, &DeepMimoSelection::default())
         .err()
         .unwrap()
         .to_string();
@@ -123,7 +123,7 @@ fn not_a_scenario_and_wrong_shapes_are_clear_errors() {
         bad.join("power_t001_tx000_r000.npz"),
     )
     .unwrap();
-    let e = DeepMimoScenario::open(&bad, &DeepMimoSelection::default())
+    let e = DeepMimoScenario::open(bad, &DeepMimoSelection::default())
         .err()
         .unwrap()
         .to_string();

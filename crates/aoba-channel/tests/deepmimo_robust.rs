@@ -18,8 +18,8 @@ fn no_users_is_an_error() {
     // Regression: zero users made the nearest-user search run without end.
     let tmp = scratch("dm-none");
     let dir = tmp.path();
-    write_scenario(&dir, &[], 2);
-    let e = open(&dir).err().unwrap();
+    write_scenario(dir, &[], 2);
+    let e = open(dir).err().unwrap();
     assert!(e.contains("rx_pos") && e.contains("no users"), "{e}");
 }
 
@@ -28,8 +28,8 @@ fn one_user_or_one_row_answers_at_once() {
     // Regression: one user, or users on one line (no area), hung the search.
     let tmp = scratch("dm-one");
     let dir = tmp.path();
-    write_scenario(&dir, &[[10.0, 20.0, 2.0]], 2);
-    let s = open(&dir).unwrap();
+    write_scenario(dir, &[[10.0, 20.0, 2.0]], 2);
+    let s = open(dir).unwrap();
     let t = Instant::now();
     for k in 0..1000 {
         let p = Vec3::new(250.0 + k as f64, 400.0, 2.0);
@@ -46,8 +46,8 @@ fn one_user_or_one_row_answers_at_once() {
     let row: Vec<[f64; 3]> = (0..500)
         .map(|i| [100.0 + 0.2 * i as f64, 300.0, 2.0])
         .collect();
-    write_scenario(&dir, &row, 2);
-    let s = open(&dir).unwrap();
+    write_scenario(dir, &row, 2);
+    let s = open(dir).unwrap();
     assert_eq!(s.nearest_user(Vec3::new(100.0, 0.0, 2.0)), 0);
     assert_eq!(s.nearest_user(Vec3::new(150.09, 1e5, 2.0)), 250);
     assert_eq!(s.nearest_user(Vec3::new(1e5, 300.0, 2.0)), 499);
@@ -81,8 +81,8 @@ fn far_positions_are_fast_and_warned_about() {
 fn users_beyond_the_coordinate_bound_are_an_error() {
     let tmp = scratch("dm-far");
     let dir = tmp.path();
-    write_scenario(&dir, &[[0.0, 0.0, 2.0], [1e300, 0.0, 2.0]], 1);
-    let e = open(&dir).err().unwrap();
+    write_scenario(dir, &[[0.0, 0.0, 2.0], [1e300, 0.0, 2.0]], 1);
+    let e = open(dir).err().unwrap();
     assert!(e.contains("rx_pos[1]") && e.contains("1e300"), "{e}");
 }
 
@@ -91,14 +91,14 @@ fn npy_header_claiming_1e11_elements_is_an_error_not_an_abort() {
     // Regression: "memory allocation of 800000000000 bytes failed".
     let tmp = scratch("dm-huge");
     let dir = tmp.path();
-    write_scenario(&dir, &[[0.0, 0.0, 2.0]], 1);
+    write_scenario(dir, &[[0.0, 0.0, 2.0]], 1);
     let bytes = npy_bytes("<f8", "(100000000000, 3)", &[0u8; 24]);
     write_npz_member(
         &dir.join("rx_pos_t001_tx000_r000.npz"),
         "rx_pos.npy",
         &bytes,
     );
-    let e = open(&dir).err().unwrap();
+    let e = open(dir).err().unwrap();
     assert!(
         e.contains("rx_pos_t001_tx000_r000.npz") && e.contains("member `rx_pos`"),
         "{e}"

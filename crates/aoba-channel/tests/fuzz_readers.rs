@@ -364,7 +364,7 @@ proptest! {
         for m in &zip_mutations {
             mutate(&mut bytes, m);
         }
-        let path = case_file(&dir, "npz");
+        let path = case_file(dir, "npz");
         std::fs::write(&path, &bytes).unwrap();
         let big = largest_allocation(|| {
             if let Ok(mut z) = NpzFile::open(&path) {
@@ -389,7 +389,7 @@ proptest! {
         let tmp = scratch(&format!("fuzz-dm-{}", CASE.fetch_add(1, Ordering::Relaxed)));
         let dir = tmp.path();
         let pos: Vec<[f64; 3]> = users.iter().map(|&(x, y)| [x, y, 2.0]).collect();
-        write_scenario(&dir, &pos, paths);
+        write_scenario(dir, &pos, paths);
         if let Some((k, m)) = &corrupt {
             let name = ["rx_pos", "power", "phase", "aod_az", "aod_el", "delay"][*k];
             let f = dir.join(format!("{name}_t001_tx000_r000.npz"));
@@ -397,13 +397,13 @@ proptest! {
             mutate(&mut b, m);
             std::fs::write(&f, &b).unwrap();
         }
-        let total: usize = std::fs::read_dir(&dir)
+        let total: usize = std::fs::read_dir(dir)
             .unwrap()
             .map(|e| e.unwrap().metadata().unwrap().len() as usize)
             .sum();
         let mut opened = None;
         let big = largest_allocation(|| {
-            opened = Some(DeepMimoScenario::open(&dir, &DeepMimoSelection::default()));
+            opened = Some(DeepMimoScenario::open(dir, &DeepMimoSelection::default()));
         });
         prop_assert!(big <= justified(total));
         let good = !users.is_empty()
@@ -418,7 +418,7 @@ proptest! {
             }
             Err(e) => prop_assert!(!good || corrupt.is_some(), "{e}"),
         }
-        let _ = std::fs::remove_dir_all(&dir);
+        let _ = std::fs::remove_dir_all(dir);
     }
 }
 

@@ -25,7 +25,7 @@ fn a_live_holder_is_refused_naming_folder_and_pid() {
     let d = tmp.path();
     let me = std::process::id();
     std::fs::write(d.join(LOCK_FILE), format!("{me}\n")).unwrap();
-    let err = OutputLock::acquire(&d).unwrap_err();
+    let err = OutputLock::acquire(d).unwrap_err();
     assert!(
         matches!(err, LockError::Held { pid, .. } if pid == me),
         "{err}"
@@ -47,22 +47,22 @@ fn a_dead_holder_is_taken_over_and_the_lock_released_on_drop() {
     let dead = dead_pid();
     std::fs::write(d.join(LOCK_FILE), format!("{dead}\n")).unwrap();
     {
-        let lock = OutputLock::acquire(&d).unwrap();
+        let lock = OutputLock::acquire(d).unwrap();
         assert_eq!(lock.taken_over(), Some(dead));
         let held = std::fs::read_to_string(d.join(LOCK_FILE)).unwrap();
         assert_eq!(held.trim(), std::process::id().to_string());
         // While held, a second acquisition is refused.
         assert!(matches!(
-            OutputLock::acquire(&d),
+            OutputLock::acquire(d),
             Err(LockError::Held { .. })
         ));
     }
     assert!(!d.join(LOCK_FILE).exists());
     // Free again, and no private files are left.
-    let lock = OutputLock::acquire(&d).unwrap();
+    let lock = OutputLock::acquire(d).unwrap();
     assert_eq!(lock.taken_over(), None);
     drop(lock);
-    assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+    assert_eq!(std::fs::read_dir(d).unwrap().count(), 0);
 }
 
 #[test]
@@ -70,7 +70,7 @@ fn a_lock_without_pid_is_an_error_naming_it() {
     let tmp = dir("garbage");
     let d = tmp.path();
     std::fs::write(d.join(LOCK_FILE), "not a pid").unwrap();
-    let err = OutputLock::acquire(&d).unwrap_err();
+    let err = OutputLock::acquire(d).unwrap_err();
     assert!(matches!(err, LockError::Unreadable { .. }), "{err}");
     assert!(err.to_string().contains(LOCK_FILE), "{err}");
 }
@@ -96,7 +96,7 @@ fn only_dead_writers_temporary_files_are_removed() {
     for f in stale.iter().chain(&kept) {
         std::fs::write(f, b"x").unwrap();
     }
-    let mut removed = remove_stale_temps(&d, 1);
+    let mut removed = remove_stale_temps(d, 1);
     removed.sort();
     let mut want = stale.to_vec();
     want.sort();
@@ -107,6 +107,6 @@ fn only_dead_writers_temporary_files_are_removed() {
     // Depth 0 does not look into sub-folders.
     let deep = sub.join(format!(".x.{dead}.tmp"));
     std::fs::write(&deep, b"x").unwrap();
-    assert!(remove_stale_temps(&d, 0).is_empty());
+    assert!(remove_stale_temps(d, 0).is_empty());
     assert!(deep.exists());
 }

@@ -275,7 +275,7 @@ fn a_failed_write_leaves_no_temporary_file() {
     let target = dir.join("set.npz");
     std::fs::create_dir_all(target.join("inside")).unwrap();
     assert!(write_npz(&d, &target, false).is_err());
-    let left: Vec<String> = std::fs::read_dir(&dir)
+    let left: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
         .filter(|n| n.ends_with(".tmp"))
