@@ -193,7 +193,23 @@ fn read<T: ReadableElement>(
             ),
         ));
     }
-    Ok(a.into_iter().collect())
+    Ok(into_vec(a))
+}
+
+/// The elements of `a` in row-major order: its own buffer when the array is stored so
+/// (every member [`write_npz`] writes), an element-by-element copy otherwise (a
+/// Fortran-order member). Walking ndarray's iterator over a 650 MB `beam_gains` member
+/// took most of the time of reading a paper-scale test set.
+fn into_vec<T>(a: ArrayD<T>) -> Vec<T> {
+    if !a.is_standard_layout() {
+        return a.into_iter().collect();
+    }
+    let len = a.len();
+    let (mut v, offset) = a.into_raw_vec_and_offset();
+    let start = offset.unwrap_or(0);
+    v.truncate(start + len);
+    v.drain(..start);
+    v
 }
 
 /// Read a data set written by [`write_npz`]. Every member's claimed size is
@@ -215,7 +231,7 @@ pub fn read_npz(path: &Path) -> Result<Dataset> {
     let source = meta["source"].as_str().unwrap_or("").to_string();
     let speed: Vec<f64> = {
         let a: ArrayD<f64> = r.read("speed_mps")?;
-        a.into_iter().collect()
+        into_vec(a)
     };
     let n = speed.len();
     let (p, i, q) = (spec.periods, spec.instants_per_period(), spec.beams);
@@ -272,4 +288,26 @@ pub fn read_npz(path: &Path) -> Result<Dataset> {
     };
     d.check_values().map_err(|e| DatasetError::file(path, e))?;
     Ok(d)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::into_vec;
+    use ndarray::{s, Array2, ShapeBuilder};
+
+    #[test]
+    fn into_vec_gives_row_major_order_for_every_layout() {
+        let want: Vec<i32> = (0..12).collect();
+        let c = Array2::from_shape_vec((3, 4), want.clone()).unwrap();
+        assert_eq!(into_vec(c.clone().into_dyn()), want);
+        // Fortran order: the same logical array, another buffer order.
+        let mut f = Array2::zeros((3, 4).f());
+        f.assign(&c);
+        assert!(!f.is_standard_layout());
+        assert_eq!(into_vec(f.into_dyn()), want);
+        // An owned array whose first element is not the buffer's first.
+        let mut tail = c.into_dyn();
+        tail.slice_collapse(s![1.., ..]);
+        assert_eq!(into_vec(tail), want[4..].to_vec());
+    }
 }
