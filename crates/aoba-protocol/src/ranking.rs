@@ -29,7 +29,9 @@ impl Ranking {
                 s
             }
         };
-        beams.sort_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
+        // A total order (ties broken by index), so the unstable sort, which allocates
+        // nothing, gives the same order as a stable one.
+        beams.sort_unstable_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
         let scores = beams.iter().map(|&b| scores[b]).collect();
         Self { beams, scores }
     }
@@ -45,15 +47,60 @@ impl Ranking {
             at.round().clamp(0.0, (q - 1) as f64) as usize
         };
         let dist = |b: usize| (b as f64 - at).abs();
+        let beams = if at.is_finite() && at.abs() < 1e9 {
+            Self::walk_out(at, top, q)
+        } else {
+            Self::sorted_by_distance(at, top, q)
+        };
+        let scores = beams.iter().map(|&b| -(dist(b) as f32)).collect();
+        Self { beams, scores }
+    }
+
+    /// The order of [`Ranking::by_distance`] without sorting: `top`, then the beams at
+    /// or below `at` (walking down) and those above it (walking up) merged by
+    /// distance, the lower beam first at a tie. Each side's distances strictly grow
+    /// while `|at|` is far below 2^52, so the merge gives the sorted order.
+    fn walk_out(at: f64, top: usize, q: usize) -> Vec<usize> {
+        let dist = |b: usize| (b as f64 - at).abs();
+        let mut beams = Vec::with_capacity(q);
+        if q == 0 {
+            return beams;
+        }
+        beams.push(top);
+        // Beams 0..up are at or below `at`, up..q above it.
+        let up0 = (0..q).find(|&b| b as f64 > at).unwrap_or(q);
+        let (mut down, mut up) = (up0, up0);
+        while down > 0 || up < q {
+            let take_down = match (down > 0, up < q) {
+                (true, true) => dist(down - 1) <= dist(up),
+                (d, _) => d,
+            };
+            let b = if take_down {
+                down -= 1;
+                down
+            } else {
+                up += 1;
+                up - 1
+            };
+            if b != top {
+                beams.push(b);
+            }
+        }
+        beams
+    }
+
+    /// The order of [`Ranking::by_distance`] by sorting: for a position that is not
+    /// finite or too far out for [`Ranking::walk_out`]'s exact distances.
+    fn sorted_by_distance(at: f64, top: usize, q: usize) -> Vec<usize> {
+        let dist = |b: usize| (b as f64 - at).abs();
         let mut beams: Vec<usize> = (0..q).collect();
-        beams.sort_by(|&a, &b| {
+        beams.sort_unstable_by(|&a, &b| {
             (b == top)
                 .cmp(&(a == top))
                 .then(dist(a).total_cmp(&dist(b)))
                 .then(a.cmp(&b))
         });
-        let scores = beams.iter().map(|&b| -(dist(b) as f32)).collect();
-        Self { beams, scores }
+        beams
     }
 
     /// All `q` beams ranked around one named beam (nearest first): what a
@@ -129,6 +176,27 @@ mod tests {
         assert_eq!(Ranking::by_distance(9.2, 8).top(3), &[7, 6, 5]);
         assert_eq!(Ranking::by_distance(-1.0, 4).beams(), &[0, 1, 2, 3]);
         assert!(Ranking::by_distance(2.4, 8).is_permutation_of(8));
+    }
+
+    #[test]
+    fn walking_out_gives_the_sorted_distance_order() {
+        // Every position on a grid of quarter beams (halves are the ties), inside and
+        // outside the codebook, for small and odd codebooks.
+        for q in [0usize, 1, 2, 3, 7, 64] {
+            for k in -40..=(4 * q as i64 + 40) {
+                let at = k as f64 / 4.0 - 0.3 * ((k % 3) as f64 == 1.0) as u8 as f64;
+                let top = if q == 0 {
+                    0
+                } else {
+                    at.round().clamp(0.0, (q - 1) as f64) as usize
+                };
+                assert_eq!(
+                    Ranking::walk_out(at, top, q),
+                    Ranking::sorted_by_distance(at, top, q),
+                    "q {q}, at {at}"
+                );
+            }
+        }
     }
 
     #[test]
