@@ -7,11 +7,12 @@ use super::lineup::{Lineup, UNEVEN};
 use super::results::Recorder;
 use super::sets::test_set;
 use crate::kpis::bpd_cdf;
+use crate::methods::Method;
 use crate::plot::Series;
 use crate::setting::Setting;
 use anyhow::Result;
 use aoba_dataset::{DatasetKind, DatasetSpec, QueryInstants};
-use aoba_protocol::CandidateStrategy;
+use aoba_protocol::{CandidateStrategy, Metrics};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -46,9 +47,20 @@ pub(super) fn run(
     let cfg = rec.cfg;
     let one_s = lineup.one_second();
     let mut out = OneSecond::default();
+    // Fig. 4's candidate strategies; one of them (uneven) is usually the main
+    // tracker of the 1 s lineup, whose numbers it takes instead of a second run.
+    let fig4: Vec<(CandidateStrategy, Method)> = [
+        CandidateStrategy::Even,
+        UNEVEN,
+        CandidateStrategy::Interleaved,
+    ]
+    .into_iter()
+    .filter_map(|st| lineup.candidates(st).map(|m| (st, m)))
+    .collect();
     for &v in &cfg.speeds_mps {
         (rec.log)(&format!("1 s test set at {v} m/s"));
         let set = test_set(setting, cfg, DatasetKind::Test, v, cache)?;
+        let mut measured: Vec<Option<Metrics>> = vec![None; fig4.len()];
         for m in &one_s {
             let metrics = rec.eval("1s", m, &set, v)?;
             out.by_speed
@@ -65,22 +77,33 @@ pub(super) fn run(
                     points: bpd_cdf(&metrics, 0.1, 20.0),
                 });
             }
-        }
-        for st in [
-            CandidateStrategy::Even,
-            UNEVEN,
-            CandidateStrategy::Interleaved,
-        ] {
-            if let Some(m) = lineup.candidates(st) {
-                let metrics = rec.eval("fig4", &m, &set, v)?;
-                out.candidates
-                    .entry(format!("{st}"))
-                    .or_default()
-                    .push((v, metrics.accuracy()));
+            for (slot, (_, c)) in measured.iter_mut().zip(&fig4) {
+                if slot.is_none() && same_run(m, c) {
+                    *slot = Some(metrics.clone());
+                }
             }
+        }
+        for ((st, m), slot) in fig4.iter().zip(measured) {
+            let metrics = match slot {
+                Some(metrics) => {
+                    rec.record("fig4", m, v, &metrics);
+                    metrics
+                }
+                None => rec.eval("fig4", m, &set, v)?,
+            };
+            out.candidates
+                .entry(format!("{st}"))
+                .or_default()
+                .push((v, metrics.accuracy()));
         }
     }
     Ok(out)
+}
+
+/// Whether `a` and `b` are the same predictor (one factory) under the same protocol,
+/// so that evaluating both on one set gives the same numbers.
+fn same_run(a: &Method, b: &Method) -> bool {
+    std::sync::Arc::ptr_eq(&a.factory, &b.factory) && a.aligner == b.aligner
 }
 
 /// The mean gain of each query instant against its tau.
@@ -95,6 +118,30 @@ fn gain_vs_tau(spec: &DatasetSpec, gains: &[f64]) -> Vec<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_run_is_the_same_only_with_one_factory_and_one_protocol() {
+        let oracle = crate::methods::oracle();
+        let copy = Method::new(
+            "another name",
+            oracle.factory.clone(),
+            oracle.aligner.clone(),
+        );
+        assert!(same_run(&oracle, &copy));
+        // Another factory, even one that makes the same predictor.
+        let other = crate::methods::oracle();
+        assert!(!same_run(&oracle, &other));
+        // Another protocol.
+        let mut aligner = oracle.aligner.clone();
+        aligner.strategy = match aligner.strategy {
+            CandidateStrategy::Even => CandidateStrategy::Interleaved,
+            _ => CandidateStrategy::Even,
+        };
+        assert!(!same_run(
+            &oracle,
+            &Method::new("x", oracle.factory.clone(), aligner)
+        ));
+    }
 
     #[test]
     fn grid_tau_is_the_test_sets_query_instant() {

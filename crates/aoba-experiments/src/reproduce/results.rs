@@ -53,6 +53,13 @@ impl Recorder<'_> {
     ) -> Result<Metrics> {
         let metrics = evaluate(m, set, self.cfg.seed)
             .with_context(|| format!("{} at {speed} m/s", m.name))?;
+        self.record(exp, m, speed, &metrics);
+        Ok(metrics)
+    }
+
+    /// Logs and records the row of `m` under `exp` from `metrics` already measured
+    /// (the same predictor and protocol on the same set, so the same numbers).
+    pub(super) fn record(&mut self, exp: &str, m: &Method, speed: f64, metrics: &Metrics) {
         (self.log)(&format!(
             "  {exp} {speed:>4} m/s  {:<34} gain {:.3}  acc {:.3}  overhead {:.3}",
             m.name,
@@ -69,9 +76,8 @@ impl Recorder<'_> {
             overhead: metrics.overhead(),
             spectral_efficiency: metrics.spectral_efficiency(),
             genie: m.uses_genie(),
-            kpis: KpiSummary::of(&metrics),
+            kpis: KpiSummary::of(metrics),
         });
-        Ok(metrics)
     }
 
     /// True when a recorded row of method `name` reads ground truth.
