@@ -226,18 +226,22 @@ impl StateSpace {
     pub fn filter(&self, y: &[f64]) -> Option<FilterOutput> {
         let k = self.k;
         let nz = self.d + 1; // the design vector is ones on states 0..=d
-        let (mut a, mut p) = self.initial_state()?;
-        let mut tmp = vec![0.0; k * k];
-        let mut pz = vec![0.0; k];
-        let mut a_filt = vec![0.0; k];
-        let mut p_filt = vec![0.0; k * k];
-        let mut a_next = vec![0.0; k];
-        let mut p_next = vec![0.0; k * k];
+        let (a0, p0) = self.initial_state()?;
+        // One zeroed buffer for the filter's ten work arrays: the likelihood is
+        // evaluated many times per fit on short series, where separate allocations
+        // were a large share of the time.
+        let mut work = vec![0.0; 6 * k * k + 4 * k];
+        let mut rest: &mut [f64] = &mut work;
+        let (mut p, mut p_next) = (take(&mut rest, k * k), take(&mut rest, k * k));
+        let (tmp, p_filt) = (take(&mut rest, k * k), take(&mut rest, k * k));
+        let (conv_p, conv_pf) = (take(&mut rest, k * k), take(&mut rest, k * k));
+        let (mut a, mut a_next) = (take(&mut rest, k), take(&mut rest, k));
+        let (pz, a_filt) = (take(&mut rest, k), take(&mut rest, k));
+        a.copy_from_slice(&a0);
+        p.copy_from_slice(&p0);
         let mut llf = 0.0;
         let mut converged = false;
         let mut conv_f = 0.0;
-        let mut conv_p = vec![0.0; k * k];
-        let mut conv_pf = vec![0.0; k * k];
         // whether the previous step used statsmodels' univariate fallback
         let mut univariate_prev = false;
         for (t, &yt) in y.iter().enumerate() {
@@ -257,17 +261,17 @@ impl StateSpace {
             } else {
                 pz[..nz].iter().sum()
             };
-            a_filt.copy_from_slice(&a);
+            a_filt.copy_from_slice(a);
             let univariate = f < SINGULAR_F_TOLERANCE;
             if !univariate {
                 // conventional update
                 let finv = 1.0 / f;
                 let w = finv * v;
-                for (af, pzi) in a_filt.iter_mut().zip(&pz) {
+                for (af, pzi) in a_filt.iter_mut().zip(pz.iter()) {
                     *af += pzi * w;
                 }
                 if converged {
-                    p_filt.copy_from_slice(&conv_pf);
+                    p_filt.copy_from_slice(conv_pf);
                 } else {
                     // statsmodels' operation order: (P (Z / F)) (P Z)'
                     for i in 0..k {
@@ -292,18 +296,18 @@ impl StateSpace {
                     f = 0.0;
                 }
                 if converged {
-                    p_filt.copy_from_slice(&conv_pf);
+                    p_filt.copy_from_slice(conv_pf);
                 } else {
-                    p_filt.copy_from_slice(&p);
+                    p_filt.copy_from_slice(p);
                 }
             }
             univariate_prev = univariate;
             // prediction
-            self.predict_mean(&a_filt, &mut a_next);
+            self.predict_mean(a_filt, a_next);
             if converged {
-                p_next.copy_from_slice(&conv_p);
+                p_next.copy_from_slice(conv_p);
             } else {
-                self.predict_cov(&p_filt, &mut tmp, &mut p_next);
+                self.predict_cov(p_filt, tmp, p_next);
             }
             if self.time_invariant && !converged && t >= 1 {
                 let diff: f64 = p
@@ -314,14 +318,17 @@ impl StateSpace {
                 if diff < CONVERGENCE_TOLERANCE {
                     converged = true;
                     conv_f = f;
-                    conv_p.copy_from_slice(&p);
-                    conv_pf.copy_from_slice(&p_filt);
+                    conv_p.copy_from_slice(p);
+                    conv_pf.copy_from_slice(p_filt);
                 }
             }
             std::mem::swap(&mut a, &mut a_next);
             std::mem::swap(&mut p, &mut p_next);
         }
-        Some(FilterOutput { llf, state: a })
+        Some(FilterOutput {
+            llf,
+            state: a.to_vec(),
+        })
     }
 
     /// Point forecasts for `steps` periods after the sample, starting from
@@ -338,6 +345,13 @@ impl StateSpace {
         }
         out
     }
+}
+
+/// The first `n` values of `buf`, which keeps the rest.
+fn take<'a>(buf: &mut &'a mut [f64], n: usize) -> &'a mut [f64] {
+    let (head, tail) = std::mem::take(buf).split_at_mut(n);
+    *buf = tail;
+    head
 }
 
 /// Exact log-likelihood of `y` under `spec` with constrained `params`
