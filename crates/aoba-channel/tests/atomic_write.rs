@@ -2,20 +2,15 @@
 //! panics leaves neither the target nor a temporary file, and an existing
 //! target keeps its old contents; a successful one leaves only the target.
 
+mod common;
+
 use aoba_channel::outdir::{
     temp_path, temp_path_keeping_extension, write_atomic, write_atomic_at, write_atomic_with,
     WriteError,
 };
+use common::scratch;
 use std::io::Write;
 use std::path::Path;
-
-/// A fresh, empty folder for one test; removed with its files when dropped.
-fn dir(name: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(&format!("aoba-atomic-{name}-"))
-        .tempdir()
-        .unwrap()
-}
 
 fn names(d: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(d)
@@ -41,7 +36,7 @@ impl From<WriteError> for TestError {
 
 #[test]
 fn bytes_are_written_whole_into_a_new_folder() {
-    let tmp = dir("bytes");
+    let tmp = scratch("atomic-bytes");
     let d = tmp.path();
     let target = d.join("sub").join("results.json");
     write_atomic(&target, b"{\"a\": 1}\n").unwrap();
@@ -53,7 +48,7 @@ fn bytes_are_written_whole_into_a_new_folder() {
 
 #[test]
 fn a_failing_writer_leaves_no_target_and_no_temporary_file() {
-    let tmp = dir("fail");
+    let tmp = scratch("atomic-fail");
     let d = tmp.path();
     let target = d.join("set.npz");
     let err = write_atomic_with(&target, |f| -> Result<(), TestError> {
@@ -69,7 +64,7 @@ fn a_failing_writer_leaves_no_target_and_no_temporary_file() {
 
 #[test]
 fn a_failing_writer_keeps_the_old_file() {
-    let tmp = dir("keep");
+    let tmp = scratch("atomic-keep");
     let d = tmp.path();
     let target = d.join("fig.png");
     std::fs::write(&target, b"old").unwrap();
@@ -86,7 +81,7 @@ fn a_failing_writer_keeps_the_old_file() {
 
 #[test]
 fn a_panicking_writer_leaves_no_temporary_file() {
-    let tmp = dir("panic");
+    let tmp = scratch("atomic-panic");
     let d = tmp.path();
     let target = d.join("model.json");
     let caught = std::panic::catch_unwind(|| {
@@ -101,7 +96,7 @@ fn a_panicking_writer_leaves_no_temporary_file() {
 
 #[test]
 fn writers_return_their_value_and_leave_only_the_target() {
-    let tmp = dir("value");
+    let tmp = scratch("atomic-value");
     let d = tmp.path();
     let n = write_atomic_with(&d.join("a.bin"), |f| -> Result<usize, WriteError> {
         f.write_all(&[1, 2, 3]).unwrap();
@@ -122,7 +117,7 @@ fn writers_return_their_value_and_leave_only_the_target() {
 
 #[test]
 fn a_path_writer_that_writes_nothing_is_an_error_naming_the_temporary_file() {
-    let tmp = dir("nothing");
+    let tmp = scratch("atomic-nothing");
     let d = tmp.path();
     let target = d.join("fig.png");
     // The writer's own error type carries the atomic writer's errors.
@@ -137,7 +132,7 @@ fn a_path_writer_that_writes_nothing_is_an_error_naming_the_temporary_file() {
 
 #[test]
 fn an_unwritable_folder_is_an_error_naming_it() {
-    let tmp = dir("blocked");
+    let tmp = scratch("atomic-blocked");
     let d = tmp.path();
     let file = d.join("plain");
     std::fs::write(&file, b"x").unwrap();

@@ -1,9 +1,12 @@
 //! DeepMIMO v4 import on a small fixture made by
 //! `tools/deepmimo/make_v4_fixture.py` (its docstring gives every value).
 
+mod common;
+
 use aoba_channel::narrowband_channel;
 use aoba_channel::{DeepMimoScenario, DeepMimoSelection};
 use aoba_channel::{PathSource, Ula, Vec3};
+use common::scratch;
 use num_complex::Complex64;
 use std::path::{Path, PathBuf};
 
@@ -95,10 +98,7 @@ fn not_a_scenario_and_wrong_shapes_are_clear_errors() {
         e.contains("/nonexistent-folder") && e.contains("not a folder"),
         "{e}"
     );
-    let empty_dir = tempfile::Builder::new()
-        .prefix("aoba-dm-empty-")
-        .tempdir()
-        .unwrap();
+    let empty_dir = scratch("dm-empty");
     let empty = empty_dir.path();
     let e = DeepMimoScenario::open(empty, &DeepMimoSelection::default())
         .err()
@@ -109,10 +109,7 @@ fn not_a_scenario_and_wrong_shapes_are_clear_errors() {
         "{e}"
     );
     // Copy the fixture and replace `power` with a matrix of the wrong shape.
-    let bad_dir = tempfile::Builder::new()
-        .prefix("aoba-dm-bad-")
-        .tempdir()
-        .unwrap();
+    let bad_dir = scratch("dm-bad");
     let bad = bad_dir.path();
     for f in std::fs::read_dir(fixture()).unwrap() {
         let f = f.unwrap().path();

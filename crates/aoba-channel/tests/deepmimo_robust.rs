@@ -41,7 +41,6 @@ fn one_user_or_one_row_answers_at_once() {
     assert!(w.len() == 1 && w[0].contains("single user"), "{w:?}");
 
     let tmp = scratch("dm-row");
-
     let dir = tmp.path();
     let row: Vec<[f64; 3]> = (0..500)
         .map(|i| [100.0 + 0.2 * i as f64, 300.0, 2.0])

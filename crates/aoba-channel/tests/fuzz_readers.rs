@@ -418,7 +418,6 @@ proptest! {
             }
             Err(e) => prop_assert!(!good || corrupt.is_some(), "{e}"),
         }
-        let _ = std::fs::remove_dir_all(dir);
     }
 }
 

@@ -2,15 +2,10 @@
 //! one's, and the stale temporary files of dead writers are removed while
 //! those of live ones and every other file stay (issue 13).
 
-use aoba_channel::outdir::{remove_stale_temps, temp_path, LockError, OutputLock, LOCK_FILE};
+mod common;
 
-/// A fresh, empty folder for one test; removed with its files when dropped.
-fn dir(name: &str) -> tempfile::TempDir {
-    tempfile::Builder::new()
-        .prefix(&format!("aoba-outdir-{name}-"))
-        .tempdir()
-        .unwrap()
-}
+use aoba_channel::outdir::{remove_stale_temps, temp_path, LockError, OutputLock, LOCK_FILE};
+use common::scratch;
 
 /// A process id that no running process has.
 fn dead_pid() -> u32 {
@@ -21,7 +16,7 @@ fn dead_pid() -> u32 {
 
 #[test]
 fn a_live_holder_is_refused_naming_folder_and_pid() {
-    let tmp = dir("live");
+    let tmp = scratch("outdir-live");
     let d = tmp.path();
     let me = std::process::id();
     std::fs::write(d.join(LOCK_FILE), format!("{me}\n")).unwrap();
@@ -42,7 +37,7 @@ fn a_live_holder_is_refused_naming_folder_and_pid() {
 
 #[test]
 fn a_dead_holder_is_taken_over_and_the_lock_released_on_drop() {
-    let tmp = dir("dead");
+    let tmp = scratch("outdir-dead");
     let d = tmp.path();
     let dead = dead_pid();
     std::fs::write(d.join(LOCK_FILE), format!("{dead}\n")).unwrap();
@@ -67,7 +62,7 @@ fn a_dead_holder_is_taken_over_and_the_lock_released_on_drop() {
 
 #[test]
 fn a_lock_without_pid_is_an_error_naming_it() {
-    let tmp = dir("garbage");
+    let tmp = scratch("outdir-garbage");
     let d = tmp.path();
     std::fs::write(d.join(LOCK_FILE), "not a pid").unwrap();
     let err = OutputLock::acquire(d).unwrap_err();
@@ -77,7 +72,7 @@ fn a_lock_without_pid_is_an_error_naming_it() {
 
 #[test]
 fn only_dead_writers_temporary_files_are_removed() {
-    let tmp = dir("temps");
+    let tmp = scratch("outdir-temps");
     let d = tmp.path();
     let dead = dead_pid();
     let sub = d.join("figures");
