@@ -185,7 +185,7 @@ fn native_config<C: BeamModelConfig>(
     let mut step = 0u64;
     let seconds = timed(steps, || {
         step += 1;
-        let mask = net.dropout_mask(&device, step, &view);
+        let mask = net.dropout_mask(step, &view);
         let out = net.step(&view, Mode::Train(mask.as_deref()));
         std::hint::black_box(out.loss);
         net.update_running(&out.stats);

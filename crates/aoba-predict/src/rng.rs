@@ -34,6 +34,10 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// The coordinate the seed of a model's initial weights is derived with
+/// ([`crate::init_seeded`] and the native engine's `init_native`).
+pub(crate) const INIT_SEED_PART: u64 = 0x1417;
+
 /// Derives a seed from a base seed and a list of integer coordinates (epoch, batch, ...).
 pub fn derive_seed(base: u64, parts: &[u64]) -> u64 {
     let mut s = mix64(base ^ 0x5851_f42d_4c95_7f2d);

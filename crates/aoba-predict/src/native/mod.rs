@@ -18,6 +18,7 @@ mod kernels;
 mod train;
 
 pub use train::NativeTrainable;
+pub use train::{init_native, NetConfig};
 pub(crate) use train::{Adam, AdamSettings, BatchView, Clip, Mode, NetState};
 
 use crate::error::PredictError;

@@ -16,7 +16,7 @@ use crate::files::{
 };
 use crate::loss::{query_cross_entropy, top1_counts};
 use crate::native::{Adam, Mode};
-use crate::rng::{derive_seed, with_backend_seed, SeedRng};
+use crate::rng::{derive_seed, with_backend_seed, SeedRng, INIT_SEED_PART};
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::{Bytes, Device, Tensor};
@@ -37,7 +37,7 @@ impl ModuleVisitor for Materialize {
 /// forces every parameter to initialise while it holds the lock around that RNG (see
 /// [`with_backend_seed`](crate::with_backend_seed)).
 pub fn init_seeded<C: BeamModelConfig>(config: &C, device: &Device, seed: u64) -> C::Model {
-    with_backend_seed(device, derive_seed(seed, &[0x1417]), || {
+    with_backend_seed(device, derive_seed(seed, &[INIT_SEED_PART]), || {
         let model = config.init(device);
         model.visit(&mut Materialize);
         model
@@ -223,7 +223,7 @@ impl<M: BeamModel> Trainer<M> {
             let (value, counts) = match native.as_mut() {
                 Some((net, adam)) => {
                     let v = checked_view(net, &batch, epoch, batch_idx)?;
-                    let mask = net.dropout_mask(&self.device, dropout_seed, &v);
+                    let mask = net.dropout_mask(dropout_seed, &v);
                     let out = net.step(&v, Mode::Train(mask.as_deref()));
                     if !out.loss.is_finite() {
                         return Err(TrainError::NonFiniteLoss {

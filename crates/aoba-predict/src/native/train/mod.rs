@@ -12,11 +12,15 @@
 mod adam;
 mod extract;
 mod gemm;
+mod init;
 mod net;
+mod pack;
 mod sequence;
 mod step;
 
 pub(crate) use adam::{Adam, AdamSettings, Clip};
+pub(crate) use init::dropout_seed;
+pub use init::{init_native, NetConfig};
 pub use net::NativeTrainable;
 pub(crate) use net::NetState;
 pub(crate) use step::{BatchView, Mode};
@@ -53,15 +57,10 @@ impl NetState {
     }
 
     /// The dropout mask of `batch` for the step whose seed is `seed` (`None` without
-    /// dropout): the draw burn's dropout makes from the backend RNG of `device` seeded
-    /// with `seed`, expanded over the ODE states `[b * p][k][hidden]`, or the one-step
-    /// LSTM's hidden states `[b * p][hidden]`.
-    pub(crate) fn dropout_mask(
-        &self,
-        device: &burn::tensor::Device,
-        seed: u64,
-        batch: &BatchView<'_>,
-    ) -> Option<Vec<f32>> {
+    /// dropout): the draw burn's dropout makes from the backend RNG seeded with `seed`
+    /// ([`dropout_seed`]), expanded over the ODE states `[b * p][k][hidden]`, or the
+    /// one-step LSTM's hidden states `[b * p][hidden]`.
+    pub(crate) fn dropout_mask(&self, seed: u64, batch: &BatchView<'_>) -> Option<Vec<f32>> {
         if self.net.dropout <= 0.0 {
             return None;
         }
@@ -70,9 +69,11 @@ impl NetState {
             Some(_) => rows * batch.queries * self.net.hidden,
             None => rows * self.net.hidden,
         };
-        let seed =
-            crate::rng::with_backend_seed(device, seed, || crate::dropout::mask_seed(device));
-        Some(crate::dropout::mask(seed, len, self.net.dropout))
+        Some(crate::dropout::mask(
+            dropout_seed(seed),
+            len,
+            self.net.dropout,
+        ))
     }
 }
 

@@ -23,7 +23,7 @@ pub(crate) struct Params {
 }
 
 impl Params {
-    fn push(&mut self, values: Vec<f32>) -> usize {
+    pub(super) fn push(&mut self, values: Vec<f32>) -> usize {
         self.slots.push((self.data.len(), values.len()));
         self.data.extend(values);
         self.slots.len() - 1
@@ -44,6 +44,12 @@ impl Params {
     /// Tensor `slot` of the parameters.
     pub fn get(&self, slot: usize) -> &[f32] {
         self.of(&self.data, slot)
+    }
+
+    /// Tensor `slot` of the parameters, mutable.
+    pub fn get_mut(&mut self, slot: usize) -> &mut [f32] {
+        let (o, n) = self.slots[slot];
+        &mut self.data[o..o + n]
     }
 }
 
@@ -358,7 +364,7 @@ fn shared(
 impl Net {
     /// The layers both models have: the extractor `cfg` read as `extracted`, the LSTM
     /// and the head; no ODE, skip, bump or anchor (the one-step LSTM).
-    fn base(
+    pub(super) fn base(
         cfg: &ExtractorConfig,
         (hidden, dropout): (usize, f64),
         (input_bn, convs, project): Extracted,

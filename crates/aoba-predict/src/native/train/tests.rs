@@ -64,7 +64,7 @@ fn check<C: BeamModelConfig>(cfg: &C, label: &str) {
     let loss = query_cross_entropy(logits, y);
     let burn_loss = f64::from(loss.clone().into_scalar::<f32>());
     let want = model.grads_net(&loss.backward()).unwrap();
-    let m = st.dropout_mask(&device, seed, &BatchView::of(&hb));
+    let m = st.dropout_mask(seed, &BatchView::of(&hb));
     let out = st.step(&BatchView::of(&hb), Mode::Train(m.as_deref()));
     assert!(
         (out.loss - burn_loss).abs() <= 1e-5 * burn_loss.abs(),
@@ -146,7 +146,7 @@ fn one_and_two_threads_give_the_same_bits() {
     let model = seeded(&OdeLstmConfig::tracking_refined(), &device, 2).train();
     let st = model.to_net().unwrap();
     let hb = HostBatch::random(5, 11, 29, 5, 4, 3);
-    let m = st.dropout_mask(&device, 4, &BatchView::of(&hb));
+    let m = st.dropout_mask(4, &BatchView::of(&hb));
     let run = |threads: usize| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -186,7 +186,7 @@ fn running_statistics_follow_burn_over_many_steps() {
         let loss = query_cross_entropy(logits, y);
         let grads = GradientsParams::from_grads(loss.backward(), &model);
         model = optim.step(3e-3, model, grads);
-        let m = st.dropout_mask(&device, step, &BatchView::of(&hb));
+        let m = st.dropout_mask(step, &BatchView::of(&hb));
         let out = st.step(&BatchView::of(&hb), Mode::Train(m.as_deref()));
         st.update_running(&out.stats);
         let mut g = out.grads.unwrap();
@@ -213,4 +213,131 @@ fn running_statistics_follow_burn_over_many_steps() {
     for (j, (a, b)) in st.running.iter().zip(&burn.running).enumerate() {
         assert!(rel(&a.var, &b.var) <= 1e-5, "running var {j}");
     }
+}
+
+/// Every configuration the checks above cover, and the presets the crate has.
+fn every_ode_lstm() -> Vec<OdeLstmConfig> {
+    let mut all = Vec::new();
+    for solver in [OdeSolver::Euler, OdeSolver::Heun, OdeSolver::Rk4] {
+        all.push(OdeLstmConfig::tracking().with_solver(solver, 2));
+        all.push(OdeLstmConfig::tracking_refined().with_solver(solver, 2));
+    }
+    all.push(OdeLstmConfig::scanning());
+    all.push(OdeLstmConfig::scanning_refined());
+    let mut bare = OdeLstmConfig::tracking().with_solver(OdeSolver::Euler, 1);
+    bare.extractor.input_norm = false;
+    bare.extractor.conv_norm = false;
+    bare.extractor.pooling = Pooling::Flatten { features: 16 };
+    bare.pilot_skip = true;
+    all.push(bare);
+    all.push(OdeLstmConfig::tracking().with_dropout(0.0));
+    all
+}
+
+#[test]
+fn native_initial_networks_are_burns_bit_for_bit() {
+    let device = Device::flex();
+    for seed in [0, 7] {
+        for cfg in every_ode_lstm() {
+            let burn = crate::init_seeded(&cfg, &device, seed).to_net().unwrap();
+            assert!(
+                super::init_native(&cfg, seed) == burn,
+                "{cfg:?}, seed {seed}"
+            );
+        }
+        for cfg in [
+            LstmBaselineConfig::tracking(),
+            LstmBaselineConfig::scanning(),
+        ] {
+            let burn = crate::init_seeded(&cfg, &device, seed).to_net().unwrap();
+            assert!(
+                super::init_native(&cfg, seed) == burn,
+                "{cfg:?}, seed {seed}"
+            );
+        }
+    }
+}
+
+#[test]
+fn native_dropout_seeds_are_burns() {
+    let device = Device::flex().autodiff();
+    for seed in [0, 1, 99, u64::MAX] {
+        let burn = with_backend_seed(&device, seed, || crate::dropout::mask_seed(&device));
+        assert_eq!(super::dropout_seed(seed), burn, "seed {seed}");
+    }
+}
+
+/// A model of `cfg` with every weight and running statistic moved off its initial
+/// value, as burn holds it and as the native engine does.
+fn trained_looking<C: BeamModelConfig + super::NetConfig>(cfg: &C) -> (C::Model, super::NetState) {
+    let model = crate::init_seeded(cfg, &Device::flex(), 3);
+    let mut st = model.to_net().unwrap();
+    let mut rng = SeedRng::new(4);
+    for v in st.params.data.iter_mut() {
+        *v += 0.1 * rng.normal() as f32;
+    }
+    for r in st.running.iter_mut() {
+        for v in r.mean.iter_mut().chain(r.var.iter_mut()) {
+            *v += rng.next_f32();
+        }
+    }
+    (model.with_net(&st), st)
+}
+
+fn burnpack_round_trip<C: BeamModelConfig + super::NetConfig>(cfg: &C, label: &str) {
+    use crate::files::{model_from_bytes, model_to_bytes};
+    let (model, st) = trained_looking(cfg);
+    let theirs = model_to_bytes(&model).unwrap();
+    let mut read = super::init_native(cfg, 99);
+    read.load_burnpack(theirs.clone()).unwrap();
+    assert!(read == st, "{label}: the native reader of burn's file");
+    let ours = st.to_burnpack().unwrap();
+    assert_eq!(ours.len(), theirs.len(), "{label}: the same layout");
+    let back = model_from_bytes(cfg.init(&Device::flex()), ours).unwrap();
+    assert!(
+        back.to_net().unwrap() == st,
+        "{label}: burn's reader of ours"
+    );
+}
+
+#[test]
+fn burnpack_files_pass_between_burn_and_the_native_engine() {
+    for cfg in every_ode_lstm() {
+        burnpack_round_trip(&cfg, &format!("{cfg:?}"));
+    }
+    burnpack_round_trip(&LstmBaselineConfig::tracking(), "lstm tracking");
+    burnpack_round_trip(&LstmBaselineConfig::scanning(), "lstm scanning");
+}
+
+#[test]
+fn a_burnpack_file_of_another_network_or_with_nan_is_refused_by_name() {
+    let load = |into: &OdeLstmConfig, bytes: Vec<u8>| {
+        let mut st = super::init_native(into, 1);
+        let before = st.clone();
+        let e = st.load_burnpack(bytes).unwrap_err().to_string();
+        assert!(st == before, "unchanged on error");
+        e
+    };
+    let plain = OdeLstmConfig::tracking();
+    let mut skip = plain.clone();
+    skip.pilot_skip = true;
+    let mut wide = plain.clone();
+    wide.ode_hidden_size = 32;
+    let of = |c: &OdeLstmConfig| super::init_native(c, 2).to_burnpack().unwrap();
+    let e = load(&plain, of(&skip));
+    assert!(e.contains("`skip.bias` is not part"), "{e}");
+    let e = load(&skip, of(&plain));
+    assert!(e.contains("`skip.weight` is missing"), "{e}");
+    let e = load(&wide, of(&plain));
+    assert!(
+        e.contains("`ode.inner.weight` has shape [64, 64], the configuration needs [64, 32]"),
+        "{e}"
+    );
+    let mut st = super::init_native(&plain, 2);
+    let slot = st.net.head.w;
+    st.params.get_mut(slot)[5] = f32::NAN;
+    let e = load(&plain, st.to_burnpack().unwrap());
+    assert!(e.contains("`head.weight` holds NaN at element 5"), "{e}");
+    let e = load(&plain, b"not a model".to_vec());
+    assert!(e.contains("not a burnpack file"), "{e}");
 }
