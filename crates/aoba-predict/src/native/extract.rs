@@ -1,204 +1,150 @@
-//! Freezing a burn model into a [`NativeModel`]: reading its parameters back to the host
-//! and folding each BatchNorm's running statistics into an affine map or a convolution.
+//! Freezing a network into a [`NativeModel`]: its parameters as they are now, each
+//! BatchNorm's running statistics folded into an affine map or a convolution, the
+//! flattening projection's rows reordered for the native layout. A burn model is frozen
+//! through its [`NetState`] ([`ToNative`]).
 
 use super::kernels::Dense;
+use super::train::net::{Bn, Conv, Lin, NetState};
 use super::{detect_simd, NativeBump, NativeConv, NativeModel, NativeOde};
 use crate::error::NativeError;
-use crate::extractor::{ExtractorConfig, FeatureExtractor};
 use crate::lstm_baseline::LstmBaseline;
 use crate::model::OdeLstm;
-use burn::nn::conv::Conv2d;
-use burn::nn::{BatchNorm, Linear, PaddingConfig2d};
-use burn::tensor::Tensor;
+use crate::native::NativeTrainable;
 
-fn host<const D: usize>(t: Tensor<D>) -> Result<Vec<f32>, NativeError> {
-    t.into_data()
-        .convert::<f32>()
-        .try_into_vec::<f32>()
-        .map_err(|e| NativeError::Readback(format!("{e:?}")))
-}
-
-fn dense(l: &Linear) -> Result<Dense, NativeError> {
-    let [inputs, outputs] = l.weight.val().dims();
-    let bias = match &l.bias {
-        Some(b) => Some(host(b.val())?),
-        None => None,
-    };
-    Ok(Dense::new(host(l.weight.val())?, bias, inputs, outputs))
-}
-
-/// Per-channel `(scale, shift)` of a BatchNorm in validation mode.
-fn batch_norm(bn: &BatchNorm) -> Result<Vec<(f32, f32)>, NativeError> {
-    let gamma = host(bn.gamma.val())?;
-    let beta = host(bn.beta.val())?;
-    let mean = host(bn.running_mean.value())?;
-    let var = host(bn.running_var.value())?;
-    Ok((0..gamma.len())
-        .map(|c| {
-            let scale = gamma[c] / (var[c] + bn.epsilon as f32).sqrt();
-            (scale, beta[c] - mean[c] * scale)
-        })
-        .collect())
-}
-
-fn conv(c: &Conv2d, norm: Option<&BatchNorm>) -> Result<NativeConv, NativeError> {
-    let [cout, cin, kh, k] = c.weight.val().dims();
-    if kh != 1 || c.groups != 1 || c.dilation != [1, 1] || c.stride[0] != 1 {
-        return Err(NativeError::ConvShape);
+impl NetState {
+    fn dense(&self, l: &Lin) -> Dense {
+        let bias = l.b.map(|b| self.params.get(b).to_vec());
+        Dense::new(self.params.get(l.w).to_vec(), bias, l.inputs, l.outputs)
     }
-    let padding = match c.padding {
-        PaddingConfig2d::Explicit(0, left, 0, right) if left == right => left,
-        PaddingConfig2d::Valid => 0,
-        ref p => return Err(NativeError::ConvPadding(format!("{p:?}"))),
-    };
-    let w = host(c.weight.val())?; // [cout][cin][1][k]
-    let mut bias = match &c.bias {
-        Some(b) => host(b.val())?,
-        None => vec![0.0; cout],
-    };
-    let affine = match norm {
-        Some(bn) => batch_norm(bn)?,
-        None => vec![(1.0, 0.0); cout],
-    };
-    // Dense over the patch [cin * k] -> [cout]: weight[(ci * k + t) * cout + o].
-    let mut weight = vec![0.0f32; cin * k * cout];
-    for o in 0..cout {
-        let (scale, shift) = affine[o];
-        for ci in 0..cin {
-            for t in 0..k {
-                weight[(ci * k + t) * cout + o] = w[(o * cin + ci) * k + t] * scale;
+
+    /// Per-channel `(scale, shift)` of a BatchNorm in validation mode.
+    fn batch_norm(&self, bn: &Bn) -> Affine {
+        let gamma = self.params.get(bn.gamma);
+        let beta = self.params.get(bn.beta);
+        let r = &self.running[bn.run];
+        (0..bn.channels)
+            .map(|c| {
+                let scale = gamma[c] / (r.var[c] + bn.eps).sqrt();
+                (scale, beta[c] - r.mean[c] * scale)
+            })
+            .collect()
+    }
+
+    fn conv(&self, c: &Conv) -> NativeConv {
+        let (cout, cin, k) = (c.cout, c.cin, c.k);
+        let w = self.params.get(c.w); // [cout][cin][1][k]
+        let mut bias = match c.b {
+            Some(b) => self.params.get(b).to_vec(),
+            None => vec![0.0; cout],
+        };
+        let affine = match &c.bn {
+            Some(bn) => self.batch_norm(bn),
+            None => vec![(1.0, 0.0); cout],
+        };
+        // Dense over the patch [cin * k] -> [cout]: weight[(ci * k + t) * cout + o].
+        let mut weight = vec![0.0f32; cin * k * cout];
+        for o in 0..cout {
+            let (scale, shift) = affine[o];
+            for ci in 0..cin {
+                for t in 0..k {
+                    weight[(ci * k + t) * cout + o] = w[(o * cin + ci) * k + t] * scale;
+                }
+            }
+            bias[o] = bias[o] * scale + shift;
+        }
+        NativeConv {
+            dense: Dense::new(weight, Some(bias), cin * k, cout),
+            in_channels: cin,
+            kernel: k,
+            stride: c.stride,
+            padding: c.pad,
+        }
+    }
+
+    /// The flattening projection with its input rows reordered from burn's
+    /// `[channel][width]` to the native `[width][channel]` layout.
+    fn projection(&self, l: &Lin) -> Result<Dense, NativeError> {
+        let (channels, width) = self.net.map_shape();
+        let d = self.dense(l);
+        if d.inputs != channels * width {
+            return Err(NativeError::Projection {
+                inputs: d.inputs,
+                channels,
+                width,
+            });
+        }
+        let cols = d.outputs;
+        let mut weight = vec![0.0f32; d.inputs * cols];
+        for c in 0..channels {
+            for w in 0..width {
+                let from = (c * width + w) * cols;
+                let to = (w * channels + c) * cols;
+                weight[to..to + cols].copy_from_slice(&d.weight[from..from + cols]);
             }
         }
-        bias[o] = bias[o] * scale + shift;
+        Ok(Dense::new(weight, Some(d.bias.clone()), d.inputs, cols))
     }
-    Ok(NativeConv {
-        dense: Dense::new(weight, Some(bias), cin * k, cout),
-        in_channels: cin,
-        kernel: k,
-        stride: c.stride[1],
-        padding,
-    })
+
+    /// The LSTM cell's fused gate projection split into its input and recurrent parts.
+    fn lstm(&self) -> (Dense, Dense) {
+        let gates = self.dense(&self.net.lstm);
+        let (input, hidden) = (self.net.features, self.net.hidden);
+        let cols = gates.outputs;
+        let (wx, wh) = gates.weight.split_at(input * cols);
+        (
+            Dense::new(wx.to_vec(), Some(gates.bias.clone()), input, cols),
+            Dense::new(wh.to_vec(), None, hidden, cols),
+        )
+    }
+
+    /// The network frozen for single-user inference (validation mode).
+    pub(crate) fn freeze(&self) -> Result<NativeModel, NativeError> {
+        let net = &self.net;
+        let scalar = |slot: usize| self.params.get(slot)[0];
+        let (lstm_input, lstm_recurrent) = self.lstm();
+        Ok(NativeModel {
+            num_beams: net.beams,
+            input_norm: net.input_bn.as_ref().map(|bn| self.batch_norm(bn)),
+            convs: net.convs.iter().map(|c| self.conv(c)).collect(),
+            project: match &net.project {
+                Some(l) => Some(self.projection(l)?),
+                None => None,
+            },
+            lstm_input,
+            lstm_recurrent,
+            ode: net.ode.as_ref().map(|o| NativeOde {
+                inner: self.dense(&o.inner),
+                outer: self.dense(&o.outer),
+                solver: o.solver,
+                sub_steps: o.sub_steps,
+            }),
+            head: self.dense(&net.head),
+            skip: net.skip.as_ref().map(|l| self.dense(l)),
+            bump: net.bump.as_ref().map(|b| NativeBump {
+                shift: self.dense(&b.shift),
+                kappa: scalar(b.log_kappa).exp(),
+                alpha: scalar(b.log_alpha).exp(),
+                gamma: scalar(b.gamma),
+            }),
+            anchor: net.anchor.map(|a| (-scalar(a)).exp()),
+            in_channels: net.channels,
+            simd: detect_simd(),
+        })
+    }
 }
 
 /// Per-channel `(scale, shift)` pairs of a folded BatchNorm.
 type Affine = Vec<(f32, f32)>;
 
-/// The flattening projection with its input rows reordered from burn's `[channel][width]`
-/// to the native `[width][channel]` layout.
-fn projection(l: &Linear, channels: usize, width: usize) -> Result<Dense, NativeError> {
-    let d = dense(l)?;
-    if d.inputs != channels * width {
-        return Err(NativeError::Projection {
-            inputs: d.inputs,
-            channels,
-            width,
-        });
-    }
-    let cols = d.outputs;
-    let mut weight = vec![0.0f32; d.inputs * cols];
-    for c in 0..channels {
-        for w in 0..width {
-            let from = (c * width + w) * cols;
-            let to = (w * channels + c) * cols;
-            weight[to..to + cols].copy_from_slice(&d.weight[from..from + cols]);
-        }
-    }
-    Ok(Dense::new(weight, Some(d.bias.clone()), d.inputs, cols))
-}
-
-type Extracted = (Option<Affine>, Vec<NativeConv>, Option<Dense>);
-
-fn extractor(e: &FeatureExtractor, cfg: &ExtractorConfig) -> Result<Extracted, NativeError> {
-    let input_norm = match &e.input_norm {
-        Some(bn) => Some(batch_norm(bn)?),
-        None => None,
-    };
-    let convs = e
-        .convs
-        .iter()
-        .enumerate()
-        .map(|(i, c)| conv(c, e.norms.get(i)))
-        .collect::<Result<_, _>>()?;
-    let (channels, width) = cfg.conv_output();
-    let project = match &e.project {
-        Some(l) => Some(projection(l, channels, width)?),
-        None => None,
-    };
-    Ok((input_norm, convs, project))
-}
-
-/// The LSTM cell's fused gate projection split into its input and recurrent parts.
-fn lstm(l: &crate::cell::LstmCell) -> Result<(Dense, Dense), NativeError> {
-    let gates = dense(&l.gates)?;
-    let (input, hidden) = (l.input_size, l.hidden_size);
-    let cols = gates.outputs;
-    let (wx, wh) = gates.weight.split_at(input * cols);
-    Ok((
-        Dense::new(wx.to_vec(), Some(gates.bias.clone()), input, cols),
-        Dense::new(wh.to_vec(), None, hidden, cols),
-    ))
-}
-
 impl NativeModel {
     /// Freezes an ODE-LSTM (its running statistics and weights as they are now).
     pub fn from_ode_lstm(m: &OdeLstm) -> Result<Self, NativeError> {
-        let (input_norm, convs, project) = extractor(&m.extractor, &m.config.extractor)?;
-        let (lstm_input, lstm_recurrent) = lstm(&m.lstm)?;
-        Ok(Self {
-            num_beams: m.config.extractor.num_beams,
-            input_norm,
-            convs,
-            project,
-            lstm_input,
-            lstm_recurrent,
-            ode: Some(NativeOde {
-                inner: dense(&m.ode.inner)?,
-                outer: dense(&m.ode.outer)?,
-                solver: m.config.solver,
-                sub_steps: m.config.sub_steps,
-            }),
-            head: dense(&m.head)?,
-            skip: match &m.skip {
-                Some(l) => Some(dense(l)?),
-                None => None,
-            },
-            bump: match &m.bump {
-                Some(b) => Some(NativeBump {
-                    shift: dense(&b.shift)?,
-                    kappa: host(b.log_kappa.val())?[0].exp(),
-                    alpha: host(b.log_alpha.val())?[0].exp(),
-                    gamma: host(b.gamma.val())?[0],
-                }),
-                None => None,
-            },
-            anchor: match &m.anchor {
-                Some(a) => Some((-host(a.val())?[0]).exp()),
-                None => None,
-            },
-            in_channels: m.config.extractor.in_channels,
-            simd: detect_simd(),
-        })
+        m.to_net()?.freeze()
     }
 
     /// Freezes a one-step LSTM baseline.
     pub fn from_lstm_baseline(m: &LstmBaseline) -> Result<Self, NativeError> {
-        let (input_norm, convs, project) = extractor(&m.extractor, &m.config.extractor)?;
-        let (lstm_input, lstm_recurrent) = lstm(&m.lstm)?;
-        Ok(Self {
-            num_beams: m.config.extractor.num_beams,
-            input_norm,
-            convs,
-            project,
-            lstm_input,
-            lstm_recurrent,
-            ode: None,
-            head: dense(&m.head)?,
-            skip: None,
-            bump: None,
-            anchor: None,
-            in_channels: m.config.extractor.in_channels,
-            simd: detect_simd(),
-        })
+        m.to_net()?.freeze()
     }
 }
 

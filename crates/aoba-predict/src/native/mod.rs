@@ -15,7 +15,7 @@ mod extract;
 
 pub use extract::ToNative;
 mod kernels;
-mod train;
+pub(crate) mod train;
 
 pub use train::NativeTrainable;
 pub use train::{init_native, NetConfig};

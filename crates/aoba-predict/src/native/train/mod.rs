@@ -13,7 +13,7 @@ mod adam;
 mod extract;
 mod gemm;
 mod init;
-mod net;
+pub(crate) mod net;
 mod pack;
 mod sequence;
 mod step;
