@@ -234,7 +234,8 @@ fn out_of_range_protocol_files_and_damaged_sets_are_errors() {
 
 #[test]
 fn a_model_whose_output_is_nan_is_an_error_naming_its_folder() {
-    // Regression: the strongest beam was held and the run looked fine.
+    // Regression: the strongest beam was held and the run looked fine. The weights are
+    // now refused when they are read, naming the folder, the file and the tensor.
     let m = copy("nan-model");
     let weights = m.join("weights.bpk");
     let mut b = std::fs::read(&weights).unwrap();
@@ -251,8 +252,9 @@ fn a_model_whose_output_is_nan_is_an_error_naming_its_folder() {
     std::fs::write(&path, serde_json::to_vec(&v).unwrap()).unwrap();
     let err = fail(
         &["predict", "--model", s(&m), "--dataset", s(&base().1)],
-        "non-finite probabilities",
+        "holds NaN at element",
     );
+    assert!(err.contains("weights.bpk: tensor `"), "{err}");
     assert!(
         err.contains(&format!("the model in {}", m.display())),
         "{err}"

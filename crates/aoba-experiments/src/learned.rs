@@ -13,8 +13,7 @@ use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bridge::{
     protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements,
 };
-use aoba_predict::burn::tensor::Device;
-use aoba_predict::{EpochStats, TrainConfig, TrainEngine};
+use aoba_predict::{Device, EpochStats, TrainConfig, TrainEngine};
 use aoba_protocol::CandidateStrategy;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -230,7 +229,7 @@ pub fn train_models(
     setting: &Setting,
     plan: &TrainPlan,
     dir: &Path,
-    device: &Device,
+    device: Device,
     log: &(dyn Fn(&str) + Sync),
 ) -> Result<TrainedModels> {
     log(&format!(
@@ -341,7 +340,7 @@ fn train_one(
     train_config: TrainConfig,
     (train, val): (&Dataset, &Dataset),
     plan: &TrainPlan,
-    device: &Device,
+    device: Device,
     log: &(dyn Fn(&str) + Sync),
     notes: &mut Vec<String>,
 ) -> Result<Factory> {

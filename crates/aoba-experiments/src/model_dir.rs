@@ -12,14 +12,9 @@ use std::sync::Arc;
 
 /// Loads the model folder `dir` and checks that its beams fit the codebook of
 /// `Q = q` beams of the data set at `dataset` (shared by `predict` and `evaluate`).
-pub fn load_fitting_model(
-    dir: &Path,
-    dataset: &Path,
-    q: usize,
-    device: &aoba_predict::burn::tensor::Device,
-) -> Result<ModelDir> {
-    let loaded = ModelDir::load(dir, device)
-        .with_context(|| format!("loading the model in {}", dir.display()))?;
+pub fn load_fitting_model(dir: &Path, dataset: &Path, q: usize) -> Result<ModelDir> {
+    let loaded =
+        ModelDir::load(dir).with_context(|| format!("loading the model in {}", dir.display()))?;
     check_fit(&loaded.protocol.view, dir, dataset, q)?;
     Ok(loaded)
 }
@@ -48,7 +43,7 @@ pub fn check_fit(view: &PilotView, dir: &Path, dataset: &Path, q: usize) -> Resu
 /// The model folder `dir` as a method (native engine) on `set` (the data set
 /// at `path`), under the protocol it was trained for.
 pub fn model_method(dir: &Path, set: &Dataset, path: &Path) -> Result<Method> {
-    let loaded = load_fitting_model(dir, path, set.spec.beams, &aoba_predict::cpu_device())?;
+    let loaded = load_fitting_model(dir, path, set.spec.beams)?;
     let kind = loaded.model.kind();
     Ok(native_method(
         loaded.model.native()?,

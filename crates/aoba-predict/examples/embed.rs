@@ -19,7 +19,7 @@ use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec, Trajecto
 use aoba_predict::bridge::{
     protocol_predictor, train_recipe, ModelDir, ModelKind, ModelRecipe, Preset,
 };
-use aoba_predict::{cpu_device, EpochStats, OnEpoch, TrainConfig};
+use aoba_predict::{Device, EpochStats, OnEpoch, TrainConfig};
 use aoba_protocol::{BeamAligner, Environment, RunRecord, SampleEnvironment};
 use num_complex::Complex32;
 use std::error::Error;
@@ -61,9 +61,9 @@ fn main() -> Result<()> {
 /// Runs `user` through the protocol with the model in `dir`, under the
 /// protocol the model was trained for; `verbose` prints each stage's request.
 pub fn align(dir: &Path, user: &TrajectorySample, verbose: bool) -> Result<RunRecord> {
-    let loaded = ModelDir::load(dir, &cpu_device())?;
+    let loaded = ModelDir::load(dir)?;
     let kind = loaded.model.kind();
-    // The native engine: the same function as the burn model, faster for one user.
+    // The native engine: the network frozen for fast single-user inference.
     let engine = loaded.model.native()?;
     let mut model = protocol_predictor(engine, loaded.protocol.view, kind).from_folder(dir);
     let mut aligner = BeamAligner::new(loaded.protocol.aligner, &mut model);
@@ -137,7 +137,7 @@ pub fn train_tiny_model(dir: &Path) -> Result<()> {
         config,
         32,
         dir,
-        &cpu_device(),
+        Device::Cpu,
         &mut quiet,
     )?;
     Ok(())

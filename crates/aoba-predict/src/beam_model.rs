@@ -1,26 +1,19 @@
 //! The interface shared by the ODE-LSTM and the one-step LSTM baseline, so that training,
 //! inference and model files are written once.
 
-use crate::error::ConfigError;
+use crate::spec::ModelSpec;
 use burn::module::Module;
 use burn::tensor::{Device, Tensor};
-use serde::de::DeserializeOwned;
-use serde::Serialize;
 use std::fmt::Debug;
 
-/// Configuration of a [`BeamModel`]: serialisable, comparable, and able to build it.
-pub trait BeamModelConfig:
-    Serialize + DeserializeOwned + Clone + PartialEq + Debug + Send + Sync + 'static
-{
+/// Configuration of a [`BeamModel`]: a [`ModelSpec`] that can build the burn module.
+pub trait BeamModelConfig: ModelSpec {
     /// The model this configuration builds.
     type Model: BeamModel<Config = Self>;
 
     /// Builds the model with backend-random initial weights (not reproducible by itself;
     /// see [`crate::init_seeded`]).
     fn init(&self, device: &Device) -> Self::Model;
-
-    /// Checks the sizes; returns a description of the first problem found.
-    fn validate(&self) -> Result<(), ConfigError>;
 }
 
 /// A beam predictor: pilots in, logits over the probed beams at every query instant out.
@@ -29,8 +22,9 @@ pub trait BeamModel: Module + Clone + Debug + Send + 'static + crate::NativeTrai
     /// Its configuration type.
     type Config: BeamModelConfig<Model = Self>;
 
-    /// Name of the model kind, written into model files (`"ode_lstm"`, `"lstm_baseline"`).
-    const KIND: &'static str;
+    /// Name of the model kind, written into model files (its configuration's
+    /// [`ModelSpec::KIND`]).
+    const KIND: &'static str = <Self::Config as ModelSpec>::KIND;
 
     /// The configuration the model was built from.
     fn config(&self) -> &Self::Config;

@@ -12,6 +12,8 @@
 //! retrain ([`ModelFileError::Version`]) rather than trusted unchecked.
 
 use crate::beam_model::{BeamModel, BeamModelConfig};
+use crate::network::Network;
+use crate::spec::ModelSpec;
 use burn::module::Module;
 use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device};
@@ -312,14 +314,29 @@ pub fn model_from_bytes<M: Module>(model: M, bytes: Vec<u8>) -> Result<M, ModelF
 
 /// Saves `model` into directory `dir` (created if needed): `config.json` + `weights.bpk`.
 pub fn save_model<M: BeamModel>(model: &M, dir: &Path) -> Result<(), ModelFileError> {
+    write_folder::<M::Config>(dir, model.config(), &model_to_bytes(model)?)
+}
+
+/// Saves `network` into directory `dir` (created if needed): `config.json` +
+/// `weights.bpk`, the same files [`save_model`] writes for the same model.
+pub fn save_network<C: ModelSpec>(network: &Network<C>, dir: &Path) -> Result<(), ModelFileError> {
+    write_folder(dir, network.config(), &network.to_bytes()?)
+}
+
+/// Writes `weights`, then `config.json` with their checksum (so a folder is complete
+/// once `config.json` exists).
+fn write_folder<C: ModelSpec>(
+    dir: &Path,
+    config: &C,
+    weights: &[u8],
+) -> Result<(), ModelFileError> {
     std::fs::create_dir_all(dir).map_err(io_err(dir))?;
-    let weights = model_to_bytes(model)?;
-    write_atomic(&dir.join(WEIGHTS_FILE), &weights)?;
+    write_atomic(&dir.join(WEIGHTS_FILE), weights)?;
     let cfg = ConfigFile {
         format_version: MODEL_FORMAT_VERSION,
-        kind: M::KIND.to_string(),
-        config: serde_json::to_value(model.config()).expect("config serialises"),
-        weights: Some(FileSum::of(&weights)),
+        kind: C::KIND.to_string(),
+        config: serde_json::to_value(config).expect("config serialises"),
+        weights: Some(FileSum::of(weights)),
     };
     let json = serde_json::to_vec_pretty(&cfg).expect("config serialises");
     write_atomic(&dir.join(CONFIG_FILE), &json)
@@ -339,7 +356,7 @@ fn read_config_file(dir: &Path) -> Result<(ConfigFile, PathBuf), ModelFileError>
 }
 
 /// Reads the kind and configuration stored in a model directory.
-pub fn read_model_config<C: BeamModelConfig>(dir: &Path) -> Result<(String, C), ModelFileError> {
+pub fn read_model_config<C: ModelSpec>(dir: &Path) -> Result<(String, C), ModelFileError> {
     let (file, path) = read_config_file(dir)?;
     let config: C = serde_json::from_value(file.config).map_err(|e| ModelFileError::Json {
         path,
@@ -353,13 +370,11 @@ pub fn read_model_kind(dir: &Path) -> Result<String, ModelFileError> {
     Ok(read_config_file(dir)?.0.kind)
 }
 
-fn read_config_of<M: BeamModel>(
-    dir: &Path,
-) -> Result<(M::Config, Option<FileSum>), ModelFileError> {
+fn read_config_of<C: ModelSpec>(dir: &Path) -> Result<(C, Option<FileSum>), ModelFileError> {
     let (file, path) = read_config_file(dir)?;
-    if file.kind != M::KIND {
+    if file.kind != C::KIND {
         return Err(ModelFileError::KindMismatch {
-            expected: M::KIND.into(),
+            expected: C::KIND.into(),
             found: file.kind,
         });
     }
@@ -370,6 +385,20 @@ fn read_config_of<M: BeamModel>(
     Ok((config, file.weights))
 }
 
+/// The stored configuration of `dir`, checked to equal `expected`; a difference is
+/// reported as [`ModelFileError::ConfigMismatch`].
+fn read_expected<C: ModelSpec>(
+    dir: &Path,
+    expected: &C,
+) -> Result<(C, Option<FileSum>), ModelFileError> {
+    let (stored, sum) = read_config_of::<C>(dir)?;
+    let diffs = config_diff(expected, &stored);
+    if !diffs.is_empty() {
+        return Err(ModelFileError::ConfigMismatch(diffs));
+    }
+    Ok((stored, sum))
+}
+
 /// Loads a model from `dir`, checking that the stored kind and configuration equal
 /// `expected`; a difference is reported as [`ModelFileError::ConfigMismatch`].
 pub fn load_model<M: BeamModel>(
@@ -377,26 +406,53 @@ pub fn load_model<M: BeamModel>(
     expected: &M::Config,
     device: &Device,
 ) -> Result<M, ModelFileError> {
-    let (stored, sum) = read_config_of::<M>(dir)?;
-    let diffs = config_diff(expected, &stored);
-    if !diffs.is_empty() {
-        return Err(ModelFileError::ConfigMismatch(diffs));
-    }
-    load_weights(dir, &stored, sum, device)
+    let (stored, sum) = read_expected(dir, expected)?;
+    let bytes = read_weights(dir, &stored, sum)?;
+    model_from_bytes(stored.init(device), bytes)
 }
 
 /// Loads a model from `dir` using the configuration stored there.
 pub fn load_model_any<M: BeamModel>(dir: &Path, device: &Device) -> Result<M, ModelFileError> {
-    let (stored, sum) = read_config_of::<M>(dir)?;
-    load_weights(dir, &stored, sum, device)
+    let (stored, sum) = read_config_of::<M::Config>(dir)?;
+    let bytes = read_weights(dir, &stored, sum)?;
+    model_from_bytes(stored.init(device), bytes)
 }
 
-fn load_weights<C: BeamModelConfig>(
+/// Loads the network of `dir`, checking that the stored kind and configuration equal
+/// `expected` (as [`load_model`], without burn).
+pub fn load_network<C: ModelSpec>(dir: &Path, expected: &C) -> Result<Network<C>, ModelFileError> {
+    let (stored, sum) = read_expected(dir, expected)?;
+    let bytes = read_weights(dir, &stored, sum)?;
+    network_from(dir, &stored, bytes)
+}
+
+/// Loads the network of `dir` with the configuration stored there.
+pub fn load_network_any<C: ModelSpec>(dir: &Path) -> Result<Network<C>, ModelFileError> {
+    let (stored, sum) = read_config_of::<C>(dir)?;
+    let bytes = read_weights(dir, &stored, sum)?;
+    network_from(dir, &stored, bytes)
+}
+
+fn network_from<C: ModelSpec>(
+    dir: &Path,
+    config: &C,
+    bytes: Vec<u8>,
+) -> Result<Network<C>, ModelFileError> {
+    Network::from_bytes(config, bytes).map_err(|e| match e {
+        ModelFileError::Record(m) => {
+            ModelFileError::Record(format!("{}: {m}", dir.join(WEIGHTS_FILE).display()))
+        }
+        other => other,
+    })
+}
+
+/// `weights.bpk` of `dir`, checked against the size and CRC-32 recorded in its
+/// `config.json`, for a valid stored `config`.
+fn read_weights<C: ModelSpec>(
     dir: &Path,
     config: &C,
     sum: Option<FileSum>,
-    device: &Device,
-) -> Result<C::Model, ModelFileError> {
+) -> Result<Vec<u8>, ModelFileError> {
     config.validate().map_err(|m| {
         ModelFileError::InvalidConfig(format!("{}: {m}", dir.join(CONFIG_FILE).display()))
     })?;
@@ -408,5 +464,5 @@ fn load_weights<C: BeamModelConfig>(
         message: "no `weights` checksum recorded: retrain the model".into(),
     })?;
     sum.check(&path, &bytes, RETRAIN)?;
-    model_from_bytes(config.init(device), bytes)
+    Ok(bytes)
 }

@@ -25,6 +25,7 @@ pub mod bench;
 pub mod bridge;
 mod bump;
 mod cell;
+mod device;
 mod dropout;
 mod error;
 mod extractor;
@@ -35,19 +36,23 @@ mod loss;
 mod lstm_baseline;
 mod model;
 mod native;
+mod network;
 mod ode;
 mod prediction;
 mod rng;
+mod spec;
 mod train;
 
 // The models and their shared interface.
 pub use beam_model::{BeamModel, BeamModelConfig};
 pub use cell::{LstmCell, LstmCellConfig, LstmState};
-pub use extractor::{ExtractorConfig, FeatureExtractor, Pooling};
-pub use lstm_baseline::{LstmBaseline, LstmBaselineConfig};
-pub use model::{OdeLstm, OdeLstmConfig};
-pub use ode::{
-    chained_intervals, integrate_queries, FnField, OdeFunc, OdeFuncConfig, OdeSolver, VectorField,
+pub use extractor::FeatureExtractor;
+pub use lstm_baseline::LstmBaseline;
+pub use model::OdeLstm;
+pub use ode::{chained_intervals, integrate_queries, FnField, OdeFunc, OdeFuncConfig, VectorField};
+pub use spec::{
+    ExtractorConfig, LstmBaselineConfig, ModelSpec, OdeLstmConfig, OdeSolver, Pooling,
+    INITIAL_LOG_TAU0,
 };
 
 // Data, labels and loss.
@@ -57,19 +62,23 @@ pub use loss::query_cross_entropy;
 pub use rng::{with_backend_seed, SeedRng, BACKEND_RNG_LOCK};
 
 // Training.
+pub use device::Device;
 pub use train::{
-    check_checkpoint_file, evaluate, init_seeded, BatchProgress, CheckpointError, EarlyStopConfig,
-    EarlyStopState, EpochStats, EvalStats, GradClip, OnEpoch, PlateauConfig, PlateauState,
-    TrainConfig, TrainEngine, TrainError, TrainObserver, TrainState, Trainer,
+    check_checkpoint_file, evaluate, evaluate_network, init_seeded, BatchProgress, CheckpointError,
+    EarlyStopConfig, EarlyStopState, EpochStats, EvalStats, GradClip, OnEpoch, PlateauConfig,
+    PlateauState, TrainConfig, TrainEngine, TrainError, TrainObserver, TrainState, Trainable,
+    Trainer,
 };
 // The native training engine's view of a model.
-pub use native::NativeTrainable;
+pub use native::{init_native, NativeTrainable, NetConfig};
 
 // Model files.
 pub use files::{
-    config_diff, load_model, load_model_any, read_model_config, save_model, FieldDiff, FileSum,
-    ModelFileError, CONFIG_FILE, MODEL_FORMAT_VERSION, WEIGHTS_FILE,
+    config_diff, load_model, load_model_any, load_network, load_network_any, read_model_config,
+    save_model, save_network, FieldDiff, FileSum, ModelFileError, CONFIG_FILE,
+    MODEL_FORMAT_VERSION, WEIGHTS_FILE,
 };
+pub use network::Network;
 
 // Single-user inference, with burn or natively.
 pub use infer::SingleUserPredictor;
@@ -87,21 +96,13 @@ pub fn cpu_device() -> burn::tensor::Device {
     burn::tensor::Device::flex()
 }
 
-/// The training device called `name`: `cpu` (burn's flex backend) or `wgpu` (burn's wgpu
-/// backend, only in builds with the `wgpu` cargo feature; the error says how to get one).
-pub fn device_named(name: &str) -> Result<burn::tensor::Device, DeviceError> {
-    match name {
-        "cpu" | "flex" => Ok(cpu_device()),
-        #[cfg(feature = "wgpu")]
-        "wgpu" => Ok(wgpu_device()),
-        #[cfg(not(feature = "wgpu"))]
-        "wgpu" => Err(DeviceError::NoWgpu),
-        other => Err(DeviceError::Unknown(other.to_string())),
-    }
+/// The training device called `name` ([`Device::named`]).
+pub fn device_named(name: &str) -> Result<Device, DeviceError> {
+    Device::named(name)
 }
 
 /// burn's wgpu device (default adapter). Only with the `wgpu` cargo feature.
 #[cfg(feature = "wgpu")]
 pub fn wgpu_device() -> burn::tensor::Device {
-    burn::tensor::Device::wgpu(burn::tensor::DeviceKind::DefaultDevice)
+    Device::Wgpu.burn()
 }

@@ -7,55 +7,18 @@
 
 use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::cell::{LstmCell, LstmCellConfig};
-use crate::error::ConfigError;
-use crate::extractor::{ExtractorConfig, FeatureExtractor};
+use crate::extractor::FeatureExtractor;
+use crate::spec::LstmBaselineConfig;
+use crate::spec::ModelSpec;
 use burn::module::Module;
 use burn::nn::{Dropout, DropoutConfig, Linear, LinearConfig};
 use burn::tensor::{Device, Tensor};
-use serde::{Deserialize, Serialize};
-
-/// Configuration of an [`LstmBaseline`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LstmBaselineConfig {
-    /// Feature extractor (its `num_beams` is also the number of output classes).
-    pub extractor: ExtractorConfig,
-    /// LSTM hidden size.
-    pub hidden_size: usize,
-    /// Dropout probability before the output layer.
-    pub dropout: f64,
-}
-
-impl LstmBaselineConfig {
-    /// Tracking preset: S = 11, CNN 2 -> 32 -> 64, hidden 64, dropout 0.3.
-    pub fn tracking() -> Self {
-        Self {
-            extractor: ExtractorConfig::tracking(11),
-            hidden_size: 64,
-            dropout: 0.3,
-        }
-    }
-
-    /// Scanning preset: Q = 64, CNN 2 -> 64 -> 256 -> 256, hidden 256, dropout 0.3.
-    pub fn scanning() -> Self {
-        Self {
-            extractor: ExtractorConfig::scanning(64),
-            hidden_size: 256,
-            dropout: 0.3,
-        }
-    }
-
-    /// Sets the dropout probability.
-    pub fn with_dropout(mut self, dropout: f64) -> Self {
-        self.dropout = dropout;
-        self
-    }
-}
 
 impl BeamModelConfig for LstmBaselineConfig {
     type Model = LstmBaseline;
 
     fn init(&self, device: &Device) -> LstmBaseline {
-        if let Err(e) = BeamModelConfig::validate(self) {
+        if let Err(e) = ModelSpec::validate(self) {
             panic!("invalid LstmBaselineConfig: {e}");
         }
         LstmBaseline {
@@ -65,17 +28,6 @@ impl BeamModelConfig for LstmBaselineConfig {
             head: LinearConfig::new(self.hidden_size, self.extractor.num_beams).init(device),
             config: self.clone(),
         }
-    }
-
-    fn validate(&self) -> Result<(), ConfigError> {
-        self.extractor.validate()?;
-        if self.hidden_size == 0 {
-            return Err(ConfigError::NoHiddenSize);
-        }
-        if !(0.0..1.0).contains(&self.dropout) {
-            return Err(ConfigError::Dropout(self.dropout));
-        }
-        Ok(())
     }
 }
 
@@ -107,8 +59,6 @@ impl LstmBaseline {
 
 impl BeamModel for LstmBaseline {
     type Config = LstmBaselineConfig;
-    const KIND: &'static str = "lstm_baseline";
-
     fn config(&self) -> &LstmBaselineConfig {
         &self.config
     }

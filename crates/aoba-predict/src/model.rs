@@ -21,122 +21,19 @@
 use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::bump::{BumpHead, PilotChannels};
 use crate::cell::{LstmCell, LstmCellConfig};
-use crate::error::ConfigError;
-use crate::extractor::{ExtractorConfig, FeatureExtractor, Pooling};
-use crate::ode::{integrate_queries, OdeFunc, OdeFuncConfig, OdeSolver};
+use crate::extractor::FeatureExtractor;
+use crate::ode::{integrate_queries, OdeFunc, OdeFuncConfig};
+use crate::spec::ModelSpec;
+use crate::spec::{OdeLstmConfig, INITIAL_LOG_TAU0};
 use burn::module::{Module, Param};
 use burn::nn::{Dropout, DropoutConfig, Initializer, Linear, LinearConfig};
 use burn::tensor::{Device, Tensor};
-use serde::{Deserialize, Serialize};
-
-/// Configuration of an [`OdeLstm`].
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct OdeLstmConfig {
-    /// Feature extractor (its `num_beams` is also the number of output classes).
-    pub extractor: ExtractorConfig,
-    /// LSTM hidden size (= ODE state size).
-    pub hidden_size: usize,
-    /// Width of the inner layer of the ODE function `f`.
-    pub ode_hidden_size: usize,
-    /// Fixed-step solver.
-    pub solver: OdeSolver,
-    /// Solver steps per query interval.
-    pub sub_steps: usize,
-    /// Dropout probability before the output layer.
-    pub dropout: f64,
-    /// Add a dense map from each pilot's input to its period's logits (absent in
-    /// older files: no skip, the authors' model).
-    #[serde(default)]
-    pub pilot_skip: bool,
-    /// Add the bump head's physical prior (a bump around the measured peak; needs the physics input
-    /// encoding, 5 channels). Absent in older files: no bump.
-    #[serde(default)]
-    pub bump_head: bool,
-    /// Scale the learned logits by `1 - exp(-t / tau0)` (see the module doc; needs
-    /// the bump head). Absent in older files: not anchored.
-    #[serde(default)]
-    pub anchored: bool,
-}
-
-impl OdeLstmConfig {
-    /// Tracking preset: S = 11 candidate beams, CNN 2 -> 32 -> 64, hidden 64, Euler x 3,
-    /// dropout 0.3.
-    pub fn tracking() -> Self {
-        Self::new(ExtractorConfig::tracking(11), 64)
-    }
-
-    /// Scanning preset: Q = 64 beams, CNN 2 -> 64 -> 256 -> 256, hidden 256, Euler x 3,
-    /// dropout 0.3.
-    pub fn scanning() -> Self {
-        Self::new(ExtractorConfig::scanning(64), 256)
-    }
-
-    /// Refined tracking preset: the 5-channel physics input, CNN 5 -> 32 -> 64 with
-    /// stride 1 (the beam axis keeps its 11 positions), flattened and projected to 64
-    /// features, hidden 64, Euler x 3, dropout 0.3, the pilot skip and the bump head.
-    pub fn tracking_refined() -> Self {
-        let mut e = ExtractorConfig::with_channels(11, vec![32, 64]);
-        e.in_channels = 5;
-        e.stride = 1;
-        e.pooling = Pooling::Flatten { features: 64 };
-        Self {
-            pilot_skip: true,
-            bump_head: true,
-            anchored: true,
-            ..Self::new(e, 64)
-        }
-    }
-
-    /// Refined scanning preset: the 5-channel physics input, CNN 5 -> 64 -> 64 with
-    /// stride 2 (beam width 64 -> 32 -> 16), flattened and projected to 256 features,
-    /// hidden 256, Euler x 3, dropout 0.3, the pilot skip and the bump head.
-    pub fn scanning_refined() -> Self {
-        let mut e = ExtractorConfig::with_channels(64, vec![64, 64]);
-        e.in_channels = 5;
-        e.stride = 2;
-        e.pooling = Pooling::Flatten { features: 256 };
-        Self {
-            pilot_skip: true,
-            bump_head: true,
-            anchored: true,
-            ..Self::new(e, 256)
-        }
-    }
-
-    /// Defaults (ODE width = hidden, Euler, 3 sub-steps, dropout 0.3) around an extractor.
-    pub fn new(extractor: ExtractorConfig, hidden_size: usize) -> Self {
-        Self {
-            extractor,
-            hidden_size,
-            ode_hidden_size: hidden_size,
-            solver: OdeSolver::Euler,
-            sub_steps: 3,
-            dropout: 0.3,
-            pilot_skip: false,
-            bump_head: false,
-            anchored: false,
-        }
-    }
-
-    /// Sets the solver and the number of sub-steps per interval.
-    pub fn with_solver(mut self, solver: OdeSolver, sub_steps: usize) -> Self {
-        self.solver = solver;
-        self.sub_steps = sub_steps;
-        self
-    }
-
-    /// Sets the dropout probability.
-    pub fn with_dropout(mut self, dropout: f64) -> Self {
-        self.dropout = dropout;
-        self
-    }
-}
 
 impl BeamModelConfig for OdeLstmConfig {
     type Model = OdeLstm;
 
     fn init(&self, device: &Device) -> OdeLstm {
-        if let Err(e) = BeamModelConfig::validate(self) {
+        if let Err(e) = ModelSpec::validate(self) {
             panic!("invalid OdeLstmConfig: {e}");
         }
         let features = self.extractor.feature_size();
@@ -176,26 +73,6 @@ impl BeamModelConfig for OdeLstmConfig {
             config: self.clone(),
         }
     }
-
-    fn validate(&self) -> Result<(), ConfigError> {
-        self.extractor.validate()?;
-        if self.hidden_size == 0 || self.ode_hidden_size == 0 {
-            return Err(ConfigError::NoHiddenUnits);
-        }
-        if self.sub_steps == 0 {
-            return Err(ConfigError::NoSubSteps);
-        }
-        if self.bump_head && self.extractor.in_channels <= crate::bump::DRIFT_CHANNEL {
-            return Err(ConfigError::BumpHeadChannels(self.extractor.in_channels));
-        }
-        if self.anchored && !self.bump_head {
-            return Err(ConfigError::AnchoredWithoutBump);
-        }
-        if !(0.0..1.0).contains(&self.dropout) {
-            return Err(ConfigError::Dropout(self.dropout));
-        }
-        Ok(())
-    }
 }
 
 /// ODE-LSTM: CNN features -> LSTM cell per pilot -> neural ODE to each query -> logits.
@@ -221,10 +98,6 @@ pub struct OdeLstm {
     #[module(skip)]
     pub config: OdeLstmConfig,
 }
-
-/// Initial `ln tau0` of the anchor gate: `tau0 = 0.05` periods, so the learned logits
-/// reach 18% of their size 0.01 T after the pilot and 86% after 0.1 T.
-pub const INITIAL_LOG_TAU0: f32 = -2.995_732_3;
 
 /// The anchor gate `1 - exp(-t / exp(log_tau0))` at offsets `t` (any shape).
 fn anchor_gate<const D: usize>(log_tau0: &Param<Tensor<1>>, offsets: Tensor<D>) -> Tensor<D> {
@@ -332,8 +205,6 @@ impl OdeLstm {
 
 impl BeamModel for OdeLstm {
     type Config = OdeLstmConfig;
-    const KIND: &'static str = "ode_lstm";
-
     fn config(&self) -> &OdeLstmConfig {
         &self.config
     }

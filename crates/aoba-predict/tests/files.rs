@@ -15,9 +15,9 @@ fn tmpdir(tag: &str) -> std::path::PathBuf {
 }
 
 /// Trains one short epoch so BatchNorm running statistics are not at their initial values.
-fn trained<C: BeamModelConfig>(cfg: &C) -> C::Model {
+fn trained<C: Trainable>(cfg: &C) -> Network<C> {
     let data = synthetic(64, 2, 3, 1);
-    let mut t = Trainer::<C::Model>::new(
+    let mut t = Trainer::<C>::new(
         cfg,
         TrainConfig {
             epochs: 1,
@@ -25,62 +25,49 @@ fn trained<C: BeamModelConfig>(cfg: &C) -> C::Model {
             seed: 3,
             ..Default::default()
         },
-        &cpu_device(),
     );
     t.fit(&mut data.source(32), None, &mut ()).unwrap();
-    t.into_valid_model()
-}
-
-fn outputs<M: BeamModel>(m: &M) -> Vec<f32> {
-    let data = synthetic(8, 2, 3, 9).batch();
-    let (x, o, _) = data.to_tensors(&cpu_device());
-    m.valid()
-        .forward_queries(x, o)
-        .into_data()
-        .try_into_vec::<f32>()
-        .unwrap()
+    t.into_network()
 }
 
 #[test]
 fn save_load_identical_outputs_both_models() {
-    let device = cpu_device();
     let ode_cfg = OdeLstmConfig::tracking();
     let m = trained(&ode_cfg);
     let dir = tmpdir("ode");
-    save_model(&m, &dir).unwrap();
+    save_network(&m, &dir).unwrap();
     assert!(dir.join(CONFIG_FILE).exists() && dir.join(WEIGHTS_FILE).exists());
-    let loaded: OdeLstm = load_model(&dir, &ode_cfg, &device).unwrap();
-    assert_eq!(outputs(&m), outputs(&loaded));
-    let any: OdeLstm = load_model_any(&dir, &device).unwrap();
-    assert_eq!(any.config, ode_cfg);
-    assert_eq!(outputs(&m), outputs(&any));
+    let loaded = load_network(&dir, &ode_cfg).unwrap();
+    assert!(loaded == m, "the same weights and running statistics");
+    let any = load_network_any::<OdeLstmConfig>(&dir).unwrap();
+    assert_eq!(any.config(), &ode_cfg);
+    assert!(any == m);
     std::fs::remove_dir_all(&dir).unwrap();
 
     let lstm_cfg = LstmBaselineConfig::tracking();
     let m = trained(&lstm_cfg);
     let dir = tmpdir("lstm");
-    save_model(&m, &dir).unwrap();
-    let loaded: LstmBaseline = load_model(&dir, &lstm_cfg, &device).unwrap();
-    assert_eq!(outputs(&m), outputs(&loaded));
+    save_network(&m, &dir).unwrap();
+    let loaded = load_network(&dir, &lstm_cfg).unwrap();
+    assert!(loaded == m);
     // Wrong kind.
-    let err = load_model::<OdeLstm>(&dir, &ode_cfg, &device).unwrap_err();
+    let err = load_network(&dir, &ode_cfg).unwrap_err();
     assert!(matches!(err, ModelFileError::KindMismatch { .. }), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn config_mismatch_names_the_fields() {
-    let device = cpu_device();
     let cfg = OdeLstmConfig::tracking();
-    let m = init_seeded(&cfg, &device, 1);
+    let m = Network::init(&cfg, 1).unwrap();
     let dir = tmpdir("mismatch");
-    save_model(&m, &dir).unwrap();
+    save_network(&m, &dir).unwrap();
 
     let mut other = cfg.clone();
     other.extractor.num_beams = 64;
     other.solver = OdeSolver::Rk4;
     other.extractor.conv_channels[1] = 128;
-    let err = load_model::<OdeLstm>(&dir, &other, &device).unwrap_err();
+    let err = load_network(&dir, &other).unwrap_err();
     let ModelFileError::ConfigMismatch(diffs) = &err else {
         panic!("{err}")
     };
@@ -114,16 +101,15 @@ fn config_mismatch_names_the_fields() {
 
 #[test]
 fn corrupt_weights_are_an_error_not_a_panic() {
-    let device = cpu_device();
     let cfg = OdeLstmConfig::tracking();
     let dir = tmpdir("corrupt");
-    save_model(&init_seeded(&cfg, &device, 1), &dir).unwrap();
+    save_network(&Network::init(&cfg, 1).unwrap(), &dir).unwrap();
     std::fs::write(dir.join(WEIGHTS_FILE), b"garbage").unwrap();
-    let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
+    let err = load_network(&dir, &cfg).unwrap_err();
     assert!(matches!(err, ModelFileError::Truncated { .. }), "{err}");
     assert!(err.to_string().contains(WEIGHTS_FILE), "{err}");
-    // Weights of another size: decoding works, applying must fail.
-    save_model(&init_seeded(&OdeLstmConfig::scanning(), &device, 1), &dir).unwrap();
+    // Weights of another size: decoding works, applying must fail, naming the tensor.
+    save_network(&Network::init(&OdeLstmConfig::scanning(), 1).unwrap(), &dir).unwrap();
     let mut cfg_file: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join(CONFIG_FILE)).unwrap()).unwrap();
     cfg_file["config"] = serde_json::to_value(&cfg).unwrap();
@@ -132,41 +118,44 @@ fn corrupt_weights_are_an_error_not_a_panic() {
         serde_json::to_vec(&cfg_file).unwrap(),
     )
     .unwrap();
-    let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
+    let err = load_network(&dir, &cfg).unwrap_err();
     assert!(matches!(err, ModelFileError::Record(_)), "{err}");
+    let msg = err.to_string();
+    assert!(
+        msg.contains(WEIGHTS_FILE) && msg.contains("has shape"),
+        "{msg}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_flipped_byte_in_the_weights_is_a_checksum_error_naming_them() {
-    let device = cpu_device();
     let cfg = OdeLstmConfig::tracking();
     let dir = tmpdir("flip");
-    save_model(&init_seeded(&cfg, &device, 1), &dir).unwrap();
+    save_network(&Network::init(&cfg, 1).unwrap(), &dir).unwrap();
     let path = dir.join(WEIGHTS_FILE);
     let mut bytes = std::fs::read(&path).unwrap();
     // A byte inside the tensor data: burnpack itself would read it without complaint.
     let i = bytes.len() - 100;
     bytes[i] ^= 0x01;
     std::fs::write(&path, &bytes).unwrap();
-    let err = load_model::<OdeLstm>(&dir, &cfg, &device).unwrap_err();
+    let err = load_network(&dir, &cfg).unwrap_err();
     assert!(matches!(err, ModelFileError::Checksum { .. }), "{err}");
     let msg = err.to_string();
     assert!(msg.contains(&path.display().to_string()), "{msg}");
     assert!(msg.contains("retrain"), "{msg}");
     // Cut short: the size is checked first.
     std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
-    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    let err = load_network_any::<OdeLstmConfig>(&dir).unwrap_err();
     assert!(matches!(err, ModelFileError::Truncated { .. }), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn folders_without_a_checksum_and_invalid_configs_are_refused_naming_the_file() {
-    let device = cpu_device();
     let cfg = OdeLstmConfig::tracking();
     let dir = tmpdir("old");
-    save_model(&init_seeded(&cfg, &device, 1), &dir).unwrap();
+    save_network(&Network::init(&cfg, 1).unwrap(), &dir).unwrap();
     let edit = |f: &dyn Fn(&mut serde_json::Value)| {
         let mut v: serde_json::Value =
             serde_json::from_slice(&std::fs::read(dir.join(CONFIG_FILE)).unwrap()).unwrap();
@@ -178,7 +167,7 @@ fn folders_without_a_checksum_and_invalid_configs_are_refused_naming_the_file() 
         v["format_version"] = 1.into();
         v.as_object_mut().unwrap().remove("weights");
     });
-    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    let err = load_network_any::<OdeLstmConfig>(&dir).unwrap_err();
     assert!(matches!(err, ModelFileError::Version(1)), "{err}");
     assert!(err.to_string().contains("retrain"), "{err}");
     // A stored configuration out of range names config.json and the field.
@@ -186,7 +175,7 @@ fn folders_without_a_checksum_and_invalid_configs_are_refused_naming_the_file() 
         v["format_version"] = 2.into();
         v["config"]["extractor"]["bn_epsilon"] = (-1.0).into();
     });
-    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    let err = load_network_any::<OdeLstmConfig>(&dir).unwrap_err();
     let msg = err.to_string();
     assert!(
         msg.contains(CONFIG_FILE) && msg.contains("bn_epsilon"),
@@ -196,7 +185,7 @@ fn folders_without_a_checksum_and_invalid_configs_are_refused_naming_the_file() 
         v["config"]["extractor"]["bn_epsilon"] = 1e-5.into();
         v["config"]["hidden_size"] = 0.into();
     });
-    let err = load_model_any::<OdeLstm>(&dir, &device).unwrap_err();
+    let err = load_network_any::<OdeLstmConfig>(&dir).unwrap_err();
     assert!(err.to_string().contains("hidden_size"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }

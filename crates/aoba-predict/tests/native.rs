@@ -22,9 +22,9 @@ fn trained<C: BeamModelConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
         seed,
         ..TrainConfig::default()
     };
-    let mut t = Trainer::<C::Model>::new(cfg, tc, &cpu_device());
+    let mut t = Trainer::<C>::new(cfg, tc);
     t.fit(&mut src, None, &mut ()).unwrap();
-    t.into_valid_model()
+    t.into_network().to_burn(&cpu_device())
 }
 
 /// Input channels of a configuration (read back from its serialised extractor).

@@ -27,16 +27,18 @@ impl TrainObserver for BatchLosses {
     }
 }
 
+#[cfg(feature = "burn")]
 fn curve<C: BeamModelConfig>(cfg: &C, engine: TrainEngine) -> (Vec<f64>, Vec<EpochStats>) {
     let data = synthetic(160, 2, 4, 1);
     let val = synthetic(48, 2, 4, 2);
-    let mut t = Trainer::<C::Model>::new(cfg, config(5, engine), &cpu_device());
+    let mut t = Trainer::<C>::new(cfg, config(5, engine));
     let mut seen = BatchLosses(Vec::new());
     t.fit(&mut data.source(16), Some(&mut val.source(48)), &mut seen)
         .unwrap();
     (seen.0, t.history().to_vec())
 }
 
+#[cfg(feature = "burn")]
 fn same_curves<C: BeamModelConfig>(cfg: &C, label: &str) {
     let (burn, hb) = curve(cfg, TrainEngine::Burn);
     let (native, hn) = curve(cfg, TrainEngine::Native);
@@ -68,6 +70,7 @@ fn same_curves<C: BeamModelConfig>(cfg: &C, label: &str) {
     );
 }
 
+#[cfg(feature = "burn")]
 #[test]
 fn native_and_burn_give_the_same_loss_curve_over_50_steps() {
     same_curves(&small_ode(), "ode-lstm");
@@ -78,17 +81,14 @@ fn native_and_burn_give_the_same_loss_curve_over_50_steps() {
 fn native_resume_after_a_kill_reproduces_the_uninterrupted_run() {
     let data = synthetic(96, 2, 3, 5);
     let val = synthetic(32, 2, 3, 6);
-    let device = cpu_device();
     let dir = std::env::temp_dir().join(format!("aoba-native-resume-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (ck_a, ck_b) = (dir.join("a.ckpt"), dir.join("b.ckpt"));
     let cfg = config(4, TrainEngine::Native);
-    let mut a =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), cfg.clone(), &device, &ck_a).unwrap();
+    let mut a = Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), cfg.clone(), &ck_a).unwrap();
     a.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
-    let mut b =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), cfg.clone(), &device, &ck_b).unwrap();
+    let mut b = Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), cfg.clone(), &ck_b).unwrap();
     let err = b
         .fit(
             &mut FailAt::new(data.source(16), 2, 3),
@@ -98,12 +98,11 @@ fn native_resume_after_a_kill_reproduces_the_uninterrupted_run() {
         .unwrap_err();
     assert!(matches!(err, TrainError::Source { epoch: 2, .. }), "{err}");
     drop(b);
-    let mut b =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), cfg.clone(), &device, &ck_b).unwrap();
+    let mut b = Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), cfg.clone(), &ck_b).unwrap();
     assert_eq!(b.state().epochs_done, 2);
     b.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
-    let losses = |t: &Trainer<OdeLstm>| -> Vec<(f64, f64)> {
+    let losses = |t: &Trainer<OdeLstmConfig>| -> Vec<(f64, f64)> {
         t.history()
             .iter()
             .map(|e| (e.train.loss, e.valid.unwrap().loss))
@@ -114,8 +113,8 @@ fn native_resume_after_a_kill_reproduces_the_uninterrupted_run() {
     let pilots: Vec<f32> = (0..2 * 3 * 11)
         .map(|i| ((i * 37) % 17) as f32 / 17.0)
         .collect();
-    let predict = |t: Trainer<OdeLstm>| {
-        t.into_valid_model()
+    let predict = |t: Trainer<OdeLstmConfig>| {
+        t.into_network()
             .native()
             .unwrap()
             .predict(&pilots, 3, &[0.2, 0.6])
@@ -126,22 +125,17 @@ fn native_resume_after_a_kill_reproduces_the_uninterrupted_run() {
 
     // An unfinished native checkpoint does not resume on burn, naming the engine ...
     let ck_c = dir.join("c.ckpt");
-    let mut c = Trainer::<OdeLstm>::resume_or_new(
+    let mut c = Trainer::<OdeLstmConfig>::resume_or_new(
         &small_ode(),
         config(1, TrainEngine::Native),
-        &device,
         &ck_c,
     )
     .unwrap();
     c.fit(&mut data.source(16), None, &mut ()).unwrap();
-    let err = Trainer::<OdeLstm>::resume_or_new(
-        &small_ode(),
-        config(2, TrainEngine::Burn),
-        &device,
-        &ck_c,
-    )
-    .err()
-    .expect("engine mismatch");
+    let err =
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), config(2, TrainEngine::Burn), &ck_c)
+            .err()
+            .expect("engine mismatch");
     let msg = err.to_string();
     assert!(msg.contains("engine") && msg.contains("native"), "{msg}");
     assert!(
@@ -149,41 +143,39 @@ fn native_resume_after_a_kill_reproduces_the_uninterrupted_run() {
         "the hint names the stored engine: {msg}"
     );
     // ... but a finished one is reused by either engine.
-    let done = Trainer::<OdeLstm>::resume_or_new(
-        &small_ode(),
-        config(1, TrainEngine::Burn),
-        &device,
-        &ck_c,
-    )
-    .unwrap();
+    let done =
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), config(1, TrainEngine::Burn), &ck_c)
+            .unwrap();
     assert!(done.finished());
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+#[cfg(feature = "burn")]
 #[test]
 fn a_natively_trained_model_saves_loads_and_predicts_as_burn() {
     let data = synthetic(64, 2, 3, 8);
     let device = cpu_device();
     let cfg = OdeLstmConfig::tracking_refined();
-    let mut t = Trainer::<OdeLstm>::new(&cfg, config(2, TrainEngine::Native), &device);
+    let mut t = Trainer::<OdeLstmConfig>::new(&cfg, config(2, TrainEngine::Native));
     let mut src = data.source_channels(16, 5);
     t.fit(&mut src, None, &mut ()).unwrap();
-    let model = t.into_valid_model();
+    let net = t.into_network();
     let dir = std::env::temp_dir().join(format!("aoba-native-model-{}", std::process::id()));
-    save_model(&model, &dir).unwrap();
+    save_network(&net, &dir).unwrap();
+    // burn reads the native folder ...
     let back: OdeLstm = load_model(&dir, &cfg, &device).unwrap();
+    assert!(
+        Network::from_burn(&back).unwrap() == net,
+        "the same weights in burn"
+    );
     let pilots: Vec<f32> = (0..5 * 3 * 11)
         .map(|i| ((i * 37) % 17) as f32 / 17.0)
         .collect();
     let offsets = [0.1f32, 0.5, 0.9];
-    let a = SingleUserPredictor::new(model, &device)
+    let a = SingleUserPredictor::new(back.clone(), &device)
         .predict(&pilots, 3, &offsets)
         .unwrap();
-    let b = back
-        .native()
-        .unwrap()
-        .predict(&pilots, 3, &offsets)
-        .unwrap();
+    let b = net.native().unwrap().predict(&pilots, 3, &offsets).unwrap();
     for (x, y) in a
         .probabilities
         .iter()
@@ -192,16 +184,21 @@ fn a_natively_trained_model_saves_loads_and_predicts_as_burn() {
     {
         assert!((x - y).abs() < 2e-5, "{x} vs {y}");
     }
+    // ... and the native reader reads burn's.
+    save_model(&back, &dir).unwrap();
+    assert!(
+        load_network(&dir, &cfg).unwrap() == net,
+        "burn's folder read natively"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn a_batch_of_other_channels_is_an_error_not_a_misread() {
     let data = synthetic(32, 2, 3, 9);
-    let mut t = Trainer::<OdeLstm>::new(
+    let mut t = Trainer::<OdeLstmConfig>::new(
         &OdeLstmConfig::tracking_refined(),
         config(1, TrainEngine::Native),
-        &cpu_device(),
     );
     let err = t.fit(&mut data.source(16), None, &mut ()).unwrap_err();
     let msg = err.to_string();
@@ -225,15 +222,12 @@ fn the_same_seed_gives_the_same_weights_on_1_and_2_threads() {
             .build()
             .unwrap()
             .install(|| {
-                let mut t = Trainer::<OdeLstm>::new(
-                    &small_ode(),
-                    config(3, TrainEngine::Native),
-                    &cpu_device(),
-                );
+                let mut t =
+                    Trainer::<OdeLstmConfig>::new(&small_ode(), config(3, TrainEngine::Native));
                 t.fit(&mut data.source(24), None, &mut ()).unwrap();
                 let losses: Vec<f64> = t.history().iter().map(|e| e.train.loss).collect();
                 let p = t
-                    .into_valid_model()
+                    .into_network()
                     .native()
                     .unwrap()
                     .predict(&pilots, 3, &[0.3, 0.8])

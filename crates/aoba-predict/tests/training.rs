@@ -28,9 +28,8 @@ fn losses(h: &[EpochStats]) -> Vec<(f64, f64)> {
 fn ode_lstm_learns_a_task_that_needs_time_and_lstm_cannot() {
     let data = synthetic(320, 2, 4, 1);
     let val = synthetic(160, 2, 4, 2);
-    let device = cpu_device();
     let start = std::time::Instant::now();
-    let mut trainer = Trainer::<OdeLstm>::new(&small_ode(), fast_train(EPOCHS, 7), &device);
+    let mut trainer = Trainer::<OdeLstmConfig>::new(&small_ode(), fast_train(EPOCHS, 7));
     trainer
         .fit(&mut data.source(32), Some(&mut val.source(80)), &mut ())
         .unwrap();
@@ -52,7 +51,7 @@ fn ode_lstm_learns_a_task_that_needs_time_and_lstm_cannot() {
 
     // The time-blind baseline, same budget: half of every period's instants change label
     // at tau = 0.5, so it stays well below.
-    let mut base = Trainer::<LstmBaseline>::new(&small_lstm(), fast_train(EPOCHS, 7), &device);
+    let mut base = Trainer::<LstmBaselineConfig>::new(&small_lstm(), fast_train(EPOCHS, 7));
     base.fit(&mut data.source(32), Some(&mut val.source(80)), &mut ())
         .unwrap();
     let base_acc = base.history().last().unwrap().valid.unwrap().accuracy;
@@ -67,9 +66,8 @@ fn ode_lstm_learns_a_task_that_needs_time_and_lstm_cannot() {
 fn same_seed_same_loss_curve_other_seed_differs() {
     let data = synthetic(96, 2, 3, 3);
     let val = synthetic(32, 2, 3, 4);
-    let device = cpu_device();
     let run = |seed| {
-        let mut t = Trainer::<OdeLstm>::new(&small_ode(), fast_train(3, seed), &device);
+        let mut t = Trainer::<OdeLstmConfig>::new(&small_ode(), fast_train(3, seed));
         t.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
             .unwrap();
         losses(t.history())
@@ -85,7 +83,6 @@ fn same_seed_same_loss_curve_other_seed_differs() {
 fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
     let data = synthetic(96, 2, 3, 5);
     let val = synthetic(32, 2, 3, 6);
-    let device = cpu_device();
     let dir = std::env::temp_dir().join(format!("aoba-resume-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let ck_a = dir.join("a.ckpt");
@@ -95,13 +92,13 @@ fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
 
     // Uninterrupted, 4 epochs.
     let mut a =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_a).unwrap();
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), fast_train(4, 9), &ck_a).unwrap();
     a.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
 
     // Killed in epoch 2 (0-based) at batch 3: epochs 0 and 1 are checkpointed.
     let mut b =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_b).unwrap();
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), fast_train(4, 9), &ck_b).unwrap();
     let err = b
         .fit(
             &mut FailAt::new(data.source(16), 2, 3),
@@ -124,7 +121,7 @@ fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
 
     // A new process would do this: resume from the file and continue.
     let mut b =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(4, 9), &device, &ck_b).unwrap();
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), fast_train(4, 9), &ck_b).unwrap();
     assert_eq!(b.state().epochs_done, 2);
     b.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
         .unwrap();
@@ -144,16 +141,15 @@ fn resume_after_a_kill_reproduces_the_uninterrupted_run() {
 #[test]
 fn checkpoint_of_another_config_or_seed_is_refused_naming_the_field() {
     let data = synthetic(32, 2, 3, 7);
-    let device = cpu_device();
     let path = std::env::temp_dir().join(format!("aoba-mismatch-{}.ckpt", std::process::id()));
     let _ = std::fs::remove_file(&path);
     let mut t =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(1, 1), &device, &path).unwrap();
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), fast_train(1, 1), &path).unwrap();
     t.fit(&mut data.source(16), None, &mut ()).unwrap();
 
     let mut other = small_ode();
     other.hidden_size = 24;
-    let err = Trainer::<OdeLstm>::resume_or_new(&other, fast_train(2, 1), &device, &path)
+    let err = Trainer::<OdeLstmConfig>::resume_or_new(&other, fast_train(2, 1), &path)
         .err()
         .unwrap();
     let msg = err.to_string();
@@ -162,16 +158,15 @@ fn checkpoint_of_another_config_or_seed_is_refused_naming_the_field() {
         "{msg}"
     );
 
-    let err = Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(2, 2), &device, &path)
+    let err = Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), fast_train(2, 2), &path)
         .err()
         .unwrap();
     assert!(err.to_string().contains("`seed`"), "{err}");
 
     // The baseline cannot resume an ODE-LSTM checkpoint.
-    let err =
-        Trainer::<LstmBaseline>::resume_or_new(&small_lstm(), fast_train(2, 1), &device, &path)
-            .err()
-            .unwrap();
+    let err = Trainer::<LstmBaselineConfig>::resume_or_new(&small_lstm(), fast_train(2, 1), &path)
+        .err()
+        .unwrap();
     assert!(err.to_string().contains("kind"), "{err}");
     std::fs::remove_file(&path).unwrap();
 }
@@ -179,21 +174,19 @@ fn checkpoint_of_another_config_or_seed_is_refused_naming_the_field() {
 #[test]
 fn resume_with_other_training_settings_or_context_names_the_field() {
     let data = synthetic(32, 2, 3, 7);
-    let device = cpu_device();
     let path = std::env::temp_dir().join(format!("aoba-resume-ctx-{}.ckpt", std::process::id()));
     let _ = std::fs::remove_file(&path);
     let ctx = serde_json::json!({"batch_size": 16, "train_set": {"speeds_mps": [10.0]}});
-    let mut t = Trainer::<OdeLstm>::resume_or_new_in(
+    let mut t = Trainer::<OdeLstmConfig>::resume_or_new_in(
         &small_ode(),
         fast_train(1, 1),
         ctx.clone(),
-        &device,
         &path,
     )
     .unwrap();
     t.fit(&mut data.source(16), None, &mut ()).unwrap();
     let resume = |config: TrainConfig, ctx: &serde_json::Value| {
-        Trainer::<OdeLstm>::resume_or_new_in(&small_ode(), config, ctx.clone(), &device, &path)
+        Trainer::<OdeLstmConfig>::resume_or_new_in(&small_ode(), config, ctx.clone(), &path)
     };
     // More epochs: allowed, and the run continues where it stopped.
     let t = resume(fast_train(3, 1), &ctx).unwrap();
@@ -237,15 +230,13 @@ fn resume_with_other_training_settings_or_context_names_the_field() {
 #[test]
 fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
     let data = synthetic(32, 2, 3, 7);
-    let device = cpu_device();
     let path = std::env::temp_dir().join(format!("aoba-damaged-{}.ckpt", std::process::id()));
     let _ = std::fs::remove_file(&path);
     let mut t =
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), fast_train(1, 1), &device, &path).unwrap();
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), fast_train(1, 1), &path).unwrap();
     t.fit(&mut data.source(16), None, &mut ()).unwrap();
     let good = std::fs::read(&path).unwrap();
-    let load =
-        || Trainer::<OdeLstm>::load_checkpoint(&small_ode(), fast_train(2, 1), &device, &path);
+    let load = || Trainer::<OdeLstmConfig>::load_checkpoint(&small_ode(), fast_train(2, 1), &path);
     // A flipped byte in the weights, then in the metadata, then a cut.
     for i in [good.len() / 2, 20] {
         let mut bad = good.clone();
@@ -284,13 +275,12 @@ fn a_damaged_checkpoint_is_a_typed_error_naming_the_file() {
 fn a_loss_that_diverges_mid_training_stops_the_run_naming_epoch_and_batch() {
     // Finite data, an absurd learning rate: the first step is fine, a later one blows up.
     let data = synthetic(64, 2, 3, 8);
-    let device = cpu_device();
     let config = TrainConfig {
         lr: 1e30,
         grad_clip: GradClip::None,
         ..fast_train(3, 1)
     };
-    let mut t = Trainer::<OdeLstm>::new(&small_ode(), config, &device);
+    let mut t = Trainer::<OdeLstmConfig>::new(&small_ode(), config);
     let err = t
         .fit(&mut data.source(16).with_shuffle(false), None, &mut ())
         .unwrap_err();
@@ -312,8 +302,7 @@ fn a_loss_that_diverges_mid_training_stops_the_run_naming_epoch_and_batch() {
 fn non_finite_loss_is_a_clear_error() {
     let mut data = synthetic(32, 2, 3, 8);
     data.pilots[5] = f32::NAN;
-    let device = cpu_device();
-    let mut t = Trainer::<OdeLstm>::new(&small_ode(), fast_train(1, 1), &device);
+    let mut t = Trainer::<OdeLstmConfig>::new(&small_ode(), fast_train(1, 1));
     let err = t
         .fit(&mut data.source(32).with_shuffle(false), None, &mut ())
         .unwrap_err();
@@ -382,11 +371,10 @@ fn early_config(patience: usize) -> TrainConfig {
 }
 
 /// Validation loss of `model` on `val` (validation mode).
-fn val_loss<M: BeamModel>(model: &M, val: &common::Synthetic) -> f64 {
-    evaluate(
-        model,
+fn val_loss<C: ModelSpec>(net: &Network<C>, val: &common::Synthetic) -> f64 {
+    evaluate_network(
+        net,
         &mut val.source(64).with_shuffle(false),
-        &cpu_device(),
         0,
         &mut SeedRng::new(0),
     )
@@ -410,7 +398,7 @@ fn expected_best(h: &[EpochStats]) -> usize {
 fn early_stopping_ends_the_run_at_patience_and_returns_the_best_epoch() {
     let data = synthetic(96, 2, 3, 11);
     let val = synthetic(64, 2, 3, 12).with_random_labels(13);
-    let mut t = Trainer::<OdeLstm>::new(&small_ode(), early_config(3), &cpu_device());
+    let mut t = Trainer::<OdeLstmConfig>::new(&small_ode(), early_config(3));
     let mut rec = Recorder::default();
     t.fit(&mut data.source(16), Some(&mut val.source(32)), &mut rec)
         .unwrap();
@@ -447,8 +435,8 @@ fn early_stopping_ends_the_run_at_patience_and_returns_the_best_epoch() {
     assert!((last_of_first.accuracy - h[0].train.accuracy).abs() < 1e-12);
 
     // The returned weights are the best epoch's, not the last one's.
-    let last_loss = val_loss(&t.valid_model(), &val);
-    let kept = t.into_valid_model();
+    let last_loss = val_loss(t.network(), &val);
+    let kept = t.into_network();
     let kept_loss = val_loss(&kept, &val);
     let want = h[best].valid.unwrap().loss;
     assert!(
@@ -465,14 +453,13 @@ fn early_stopping_ends_the_run_at_patience_and_returns_the_best_epoch() {
 fn early_stopped_run_resumed_after_a_kill_stops_and_restores_identically() {
     let data = synthetic(96, 2, 3, 11);
     let val = synthetic(64, 2, 3, 12).with_random_labels(13);
-    let device = cpu_device();
     let dir = std::env::temp_dir().join(format!("aoba-early-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (ck_a, ck_b) = (dir.join("a.ckpt"), dir.join("b.ckpt"));
     let _ = std::fs::remove_file(&ck_a);
     let _ = std::fs::remove_file(&ck_b);
     let new = |path| {
-        Trainer::<OdeLstm>::resume_or_new(&small_ode(), early_config(3), &device, path).unwrap()
+        Trainer::<OdeLstmConfig>::resume_or_new(&small_ode(), early_config(3), path).unwrap()
     };
     let mut a = new(&ck_a);
     a.fit(&mut data.source(16), Some(&mut val.source(32)), &mut ())
@@ -498,15 +485,10 @@ fn early_stopped_run_resumed_after_a_kill_stops_and_restores_identically() {
         .unwrap();
     assert_eq!(losses(a.history()), losses(b.history()));
     assert_eq!(b.returned_epoch(), Some(best));
-    let x = data.batch();
-    let out = |m: OdeLstm| {
-        let (p, o, _) = x.to_tensors(&device);
-        m.forward_queries(p, o)
-            .into_data()
-            .try_into_vec::<f32>()
-            .unwrap()
-    };
-    assert_eq!(out(a.into_valid_model()), out(b.into_valid_model()));
+    assert!(
+        a.into_network() == b.into_network(),
+        "the same kept weights"
+    );
 
     // A finished run resumed does nothing more.
     let mut c = new(&ck_b);

@@ -31,7 +31,7 @@ pub fn load_model(py: Python<'_>, dir: PathBuf) -> PyResult<Model> {
         )));
     }
     py.detach(|| -> anyhow::Result<Model> {
-        let loaded = ModelDir::load(&dir, &aoba_predict::cpu_device())
+        let loaded = ModelDir::load(&dir)
             .map_err(anyhow::Error::from)
             .map_err(|e| e.context(format!("loading the model in {}", dir.display())))?;
         let kind = loaded.model.kind();

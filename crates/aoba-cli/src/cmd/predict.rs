@@ -94,7 +94,6 @@ pub enum EngineArg {
 /// Run `aoba predict`.
 pub fn run(a: PredictArgs) -> Result<()> {
     let set = read_npz(&a.method.dataset)?;
-    let device = aoba_predict::cpu_device();
     let q = set.spec.beams;
     let indices: Vec<usize> = match a.trajectory {
         Some(i) if i >= set.samples.len() => bail!(
@@ -106,7 +105,7 @@ pub fn run(a: PredictArgs) -> Result<()> {
     };
     let (mut runner, mut aligner) = match (&a.method.model, a.method.baseline) {
         (Some(model), _) => {
-            let (runner, aligner) = model_runner(model, &a, q, &device)?;
+            let (runner, aligner) = model_runner(model, &a, q)?;
             (runner, aligner)
         }
         (None, Some(b)) => {
@@ -142,9 +141,8 @@ fn model_runner(
     dir: &std::path::Path,
     a: &PredictArgs,
     q: usize,
-    device: &aoba_predict::burn::tensor::Device,
 ) -> Result<(Runner, AlignerConfig)> {
-    let loaded = load_fitting_model(dir, &a.method.dataset, q, device)?;
+    let loaded = load_fitting_model(dir, &a.method.dataset, q)?;
     let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
     if matches!(view, PilotView::Scanning { .. }) && matches!(a.scan_every, Some(e) if e != 1) {
         eprintln!(
@@ -154,7 +152,7 @@ fn model_runner(
     let kind = loaded.model.kind();
     let engine: Box<dyn UserPredictor> = match a.engine {
         EngineArg::Native => Box::new(loaded.model.native()?),
-        EngineArg::Burn => loaded.model.burn_predictor(device),
+        EngineArg::Burn => loaded.model.burn_predictor(&aoba_predict::cpu_device()),
     };
     Ok((
         Runner::Model(protocol_predictor(engine, view, kind).from_folder(dir)),

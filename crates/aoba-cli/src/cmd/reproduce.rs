@@ -92,7 +92,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
             plan.epochs = e;
             plan.scan_epochs = e;
         }
-        let models = train_models(&setting, &plan, &a.out.join("models"), &device, &log)?;
+        let models = train_models(&setting, &plan, &a.out.join("models"), device, &log)?;
         reproduce(&setting, &models, &cfg, &a.out, &log)?
     };
     log(&format!(

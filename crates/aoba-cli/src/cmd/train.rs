@@ -252,7 +252,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
     let device = aoba_predict::device_named(&a.device)?;
     let created = !a.out.exists();
     let lock = lock_output(&a.out, 0)?;
-    let result = train(&a, &device);
+    let result = train(&a, device);
     drop(lock);
     if result.is_err() && created {
         // Leave no empty folder behind (remove_dir fails on a non-empty one).
@@ -262,7 +262,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
 }
 
 /// Train into the locked `a.out`.
-fn train(a: &TrainArgs, device: &aoba_predict::burn::tensor::Device) -> Result<()> {
+fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
     let (source, grid) = a.source.build()?;
     eprintln!(
         "generating {} training and {} validation trajectories ...",

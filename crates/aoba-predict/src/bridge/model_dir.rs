@@ -9,19 +9,16 @@ use super::online::ProtocolPredictor;
 use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
 use super::training::{train_on_sets, TrainedModel};
 use super::view::PilotView;
-use crate::beam_model::BeamModel;
+use crate::device::Device;
 use crate::error::NativeError;
-use crate::files::{config_diff, load_model_any, read_model_kind, write_atomic, ModelFileError};
-use crate::infer::SingleUserPredictor;
-use crate::lstm_baseline::LstmBaseline;
-use crate::model::OdeLstm;
+use crate::files::{config_diff, load_network_any, read_model_kind, write_atomic, ModelFileError};
 use crate::native::NativeModel;
-use crate::native::ToNative;
+use crate::network::Network;
 use crate::prediction::UserPredictor;
+use crate::spec::{LstmBaselineConfig, ModelSpec, OdeLstmConfig};
 use crate::train::{TrainConfig, TrainObserver};
 use aoba_dataset::Dataset;
 use aoba_protocol::{AlignError, AlignerConfig, CandidateStrategy};
-use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -141,12 +138,12 @@ impl ProtocolFile {
 }
 
 /// A trained model of either kind.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum AnyModel {
     /// An ODE-LSTM.
-    OdeLstm(Box<OdeLstm>),
+    OdeLstm(Box<Network<OdeLstmConfig>>),
     /// A one-step LSTM.
-    Lstm(Box<LstmBaseline>),
+    Lstm(Box<Network<LstmBaselineConfig>>),
 }
 
 impl AnyModel {
@@ -167,18 +164,20 @@ impl AnyModel {
     }
 
     /// The burn model as a single-user predictor on `device`.
-    pub fn burn_predictor(self, device: &Device) -> Box<dyn UserPredictor> {
+    #[cfg(feature = "burn")]
+    pub fn burn_predictor(self, device: &burn::tensor::Device) -> Box<dyn UserPredictor> {
+        use crate::infer::SingleUserPredictor;
         match self {
-            Self::OdeLstm(m) => Box::new(SingleUserPredictor::new(*m, device)),
-            Self::Lstm(m) => Box::new(SingleUserPredictor::new(*m, device)),
+            Self::OdeLstm(m) => Box::new(SingleUserPredictor::new(m.to_burn(device), device)),
+            Self::Lstm(m) => Box::new(SingleUserPredictor::new(m.to_burn(device), device)),
         }
     }
 
     /// The model kind written in `config.json`.
     pub fn kind(&self) -> &'static str {
         match self {
-            Self::OdeLstm(_) => OdeLstm::KIND,
-            Self::Lstm(_) => LstmBaseline::KIND,
+            Self::OdeLstm(_) => OdeLstmConfig::KIND,
+            Self::Lstm(_) => LstmBaselineConfig::KIND,
         }
     }
 }
@@ -195,14 +194,14 @@ pub struct ModelDir {
 impl ModelDir {
     /// Loads `dir`: `config.json` (whichever kind it holds), `weights.bpk` and
     /// `protocol.json`, and checks that the view fits the model.
-    pub fn load(dir: &Path, device: &Device) -> Result<Self, ModelFileError> {
+    pub fn load(dir: &Path) -> Result<Self, ModelFileError> {
         let protocol = ProtocolFile::read(dir)?;
         let model = match read_model_kind(dir)?.as_str() {
-            k if k == OdeLstm::KIND => AnyModel::OdeLstm(Box::new(load_model_any(dir, device)?)),
-            k if k == LstmBaseline::KIND => AnyModel::Lstm(Box::new(load_model_any(dir, device)?)),
+            OdeLstmConfig::KIND => AnyModel::OdeLstm(Box::new(load_network_any(dir)?)),
+            LstmBaselineConfig::KIND => AnyModel::Lstm(Box::new(load_network_any(dir)?)),
             other => {
                 return Err(ModelFileError::KindMismatch {
-                    expected: format!("{} or {}", OdeLstm::KIND, LstmBaseline::KIND),
+                    expected: format!("{} or {}", OdeLstmConfig::KIND, LstmBaselineConfig::KIND),
                     found: other.into(),
                 })
             }
@@ -240,7 +239,7 @@ pub fn train_recipe(
     train_config: TrainConfig,
     batch_size: usize,
     dir: &Path,
-    device: &Device,
+    device: Device,
     observer: &mut dyn TrainObserver,
 ) -> Result<TrainedModel<AnyModel>, TrainModelError> {
     let (view, aligner) = (recipe.view(), recipe.aligner());

@@ -4,8 +4,7 @@
 //! build their models from a [`ModelRecipe`], so the two paths cannot drift.
 
 use super::view::{PilotEncoding, PilotView};
-use crate::lstm_baseline::LstmBaselineConfig;
-use crate::model::OdeLstmConfig;
+use crate::spec::{LstmBaselineConfig, OdeLstmConfig};
 use aoba_protocol::{AlignerConfig, CandidateStrategy, SwitchingRule};
 use serde::{Deserialize, Serialize};
 use std::fmt;

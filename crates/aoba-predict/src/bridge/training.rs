@@ -5,12 +5,12 @@
 use super::error::TrainModelError;
 use super::samples::protocol_samples;
 use super::view::PilotView;
-use crate::beam_model::BeamModelConfig;
-use crate::files::{load_model, save_model};
-use crate::train::{EpochStats, TrainConfig, TrainObserver, Trainer};
+use crate::device::Device;
+use crate::files::{load_network, save_network};
+use crate::network::Network;
+use crate::train::{EpochStats, TrainConfig, TrainObserver, Trainable, Trainer};
 use aoba_dataset::Dataset;
 use aoba_protocol::AlignerConfig;
-use burn::tensor::Device;
 use std::path::Path;
 
 /// A trained (or reloaded) model and its training curve.
@@ -76,7 +76,7 @@ fn run_context(
 /// the same.
 /// Progress (every batch and epoch) goes to `observer`.
 #[allow(clippy::too_many_arguments)]
-pub fn train_on_sets<C: BeamModelConfig>(
+pub fn train_on_sets<C: Trainable>(
     config: &C,
     train: &Dataset,
     val: &Dataset,
@@ -85,12 +85,12 @@ pub fn train_on_sets<C: BeamModelConfig>(
     train_config: TrainConfig,
     batch_size: usize,
     dir: &Path,
-    device: &Device,
+    device: Device,
     observer: &mut dyn TrainObserver,
-) -> Result<TrainedModel<C::Model>, TrainModelError> {
+) -> Result<TrainedModel<Network<C>>, TrainModelError> {
     let ckpt = dir.join("checkpoint.bin");
     if !ckpt.exists() && dir.join("weights.bpk").exists() {
-        if let Ok(model) = load_model::<C::Model>(dir, config, device) {
+        if let Ok(model) = load_network(dir, config) {
             return Ok(TrainedModel {
                 model,
                 history: Vec::new(),
@@ -106,7 +106,7 @@ pub fn train_on_sets<C: BeamModelConfig>(
     let seed = train_config.seed;
     let context = run_context(train, val, view, aligner, batch_size);
     let mut trainer =
-        Trainer::<C::Model>::resume_or_new_in(config, train_config, context, device, &ckpt)?;
+        Trainer::resume_or_new_in(config, train_config, context, &ckpt)?.on_device(device);
     let reused = trainer.finished();
     if !reused {
         let mut tr = protocol_samples(train, view, aligner, batch_size, seed)?;
@@ -116,8 +116,8 @@ pub fn train_on_sets<C: BeamModelConfig>(
     }
     let history = trainer.history().to_vec();
     let epoch = trainer.returned_epoch();
-    let model = trainer.into_valid_model();
-    save_model(&model, dir)?;
+    let model = trainer.into_network();
+    save_network(&model, dir)?;
     Ok(TrainedModel {
         model,
         history,

@@ -233,6 +233,17 @@ pub fn axpy(fma: bool, a: f32, x: &[f32], y: &mut [f32]) {
     }
 }
 
+/// `max(x, 0)` that keeps a NaN (`f32::max` would turn it into 0 and hide it, where
+/// burn's ReLU propagates it to the loss or the probabilities, which then fail).
+#[inline(always)]
+pub fn relu(x: f32) -> f32 {
+    if x.is_nan() {
+        x
+    } else {
+        x.max(0.0)
+    }
+}
+
 /// `tanh` as the (13, 6) rational approximation used by Eigen for `float`: within a few
 /// ulp of the correctly rounded value on all of `f32` (saturates beyond |x| = 7.9).
 #[inline(always)]

@@ -22,8 +22,8 @@ pub use train::{init_native, NetConfig};
 pub(crate) use train::{Adam, AdamSettings, BatchView, Clip, Mode, NetState};
 
 use crate::error::PredictError;
-use crate::ode::OdeSolver;
 use crate::prediction::{check_request, Prediction, UserPredictor};
+use crate::spec::OdeSolver;
 use kernels::{sigmoid, softmax, tanh, tanh_all, Dense, AVX2, AVX512, PORTABLE};
 
 /// A convolution along the beam axis (kernel `(1, k)`), with the BatchNorm that follows it
@@ -363,7 +363,7 @@ impl NativeModel {
             for (x, o) in xs.iter().zip(out.chunks_exact_mut(f)) {
                 project.forward::<ISA>(x, o);
                 for v in o.iter_mut() {
-                    *v = v.max(0.0);
+                    *v = kernels::relu(*v);
                 }
             }
             return out;
@@ -406,7 +406,7 @@ impl NativeConv {
             }
             self.dense.forward::<ISA>(&patch, yj);
             for v in yj.iter_mut() {
-                *v = v.max(0.0);
+                *v = kernels::relu(*v);
             }
         }
         (y, out_w)

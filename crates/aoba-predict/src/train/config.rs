@@ -2,8 +2,6 @@
 //! and early stopping.
 
 use super::schedule::{EarlyStopConfig, PlateauConfig};
-use burn::grad_clipping::GradientClipping;
-use burn::optim::{AdamConfig, ModuleOptimizer};
 use serde::{Deserialize, Serialize};
 
 /// Gradient clipping, applied by burn to each parameter tensor separately.
@@ -21,12 +19,20 @@ pub enum GradClip {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TrainEngine {
-    /// burn's autodiff on the model's device (the reference, and the GPU path).
-    #[default]
+    /// burn's autodiff on the model's device (the reference, and the GPU path; needs
+    /// the `burn` cargo feature).
     Burn,
     /// The native CPU engine: hand-written forward and backward passes on `f32`
     /// arrays, rayon threads over fixed chunks of the batch.
+    #[default]
     Native,
+}
+
+impl TrainEngine {
+    /// The engine of files written before the engine was recorded: burn.
+    fn of_older_files() -> Self {
+        Self::Burn
+    }
 }
 
 impl std::fmt::Display for TrainEngine {
@@ -77,7 +83,7 @@ pub struct TrainConfig {
     /// The engine that computes the steps (absent in older files: burn). A finished
     /// run is reused whichever engine asks for it; an unfinished one resumes only on
     /// the engine that started it.
-    #[serde(default)]
+    #[serde(default = "TrainEngine::of_older_files")]
     pub engine: TrainEngine,
 }
 
@@ -93,7 +99,7 @@ impl Default for TrainConfig {
             grad_clip: GradClip::PerTensorNorm(1.0),
             seed: 0,
             early_stop: None,
-            engine: TrainEngine::Burn,
+            engine: TrainEngine::Native,
         }
     }
 }
@@ -114,8 +120,11 @@ impl TrainConfig {
         }
     }
 
-    /// Adam with these settings and the gradient clipping.
-    pub(super) fn optimizer(&self) -> ModuleOptimizer {
+    /// burn's Adam with these settings and the gradient clipping.
+    #[cfg(feature = "burn")]
+    pub(super) fn optimizer(&self) -> burn::optim::ModuleOptimizer {
+        use burn::grad_clipping::GradientClipping;
+        use burn::optim::AdamConfig;
         let optim = AdamConfig::new()
             .with_beta_1(self.beta1)
             .with_beta_2(self.beta2)

@@ -76,6 +76,12 @@ pub enum TrainError {
         /// Each differing setting: expected (this run) and found (the checkpoint).
         diffs: Vec<FieldDiff>,
     },
+    /// The burn engine was asked for in a build without burn.
+    #[error(
+        "the burn training engine is not in this build: train with `--engine native`, or \
+         rebuild with the `burn` cargo feature (`cargo build --release -p aoba-cli --features burn`)"
+    )]
+    NoBurn,
     /// The native engine could not read the model.
     #[error("native training engine: {0}")]
     Native(#[from] crate::error::NativeError),

@@ -37,12 +37,16 @@
 //! rescales a tensor whose L2 norm exceeds the threshold; [`GradClip::Value`] clamps every
 //! component); there is no global-norm clipping. The authors used none.
 
+#[cfg(feature = "burn")]
+mod burn_engine;
 mod checkpoint;
 mod config;
 mod errors;
 mod observe;
 mod pass;
 mod schedule;
+#[cfg(feature = "burn")]
+mod seeded;
 mod state;
 mod trainer;
 
@@ -50,7 +54,11 @@ pub use checkpoint::check_checkpoint_file;
 pub use config::{GradClip, TrainConfig, TrainEngine};
 pub use errors::{CheckpointError, TrainError};
 pub use observe::{BatchProgress, EpochStats, EvalStats, OnEpoch, TrainObserver};
+#[cfg(feature = "burn")]
 pub use pass::evaluate;
+pub use pass::evaluate_network;
 pub use schedule::{EarlyStopConfig, EarlyStopState, PlateauConfig, PlateauState};
+#[cfg(feature = "burn")]
+pub use seeded::init_seeded;
 pub use state::TrainState;
-pub use trainer::{init_seeded, Trainer};
+pub use trainer::{Trainable, Trainer};

@@ -4,11 +4,8 @@
 use super::errors::TrainError;
 use super::observe::EvalStats;
 use crate::batch::{BatchSource, HostBatch};
-use crate::beam_model::BeamModel;
-use crate::loss::{query_cross_entropy, top1_counts};
 use crate::native::{BatchView, Mode, NetState};
 use crate::rng::SeedRng;
-use burn::tensor::Device;
 
 /// The next batch of a pass, checked; `None` at the end of the pass.
 pub(super) fn next_checked(
@@ -64,12 +61,13 @@ impl Tally {
     }
 }
 
+#[cfg(feature = "burn")]
 /// Evaluates `model` (put in validation mode: dropout off, BatchNorm running statistics)
 /// over one pass of `source`. `rng` is handed to the source's `start_epoch`.
-pub fn evaluate<M: BeamModel>(
+pub fn evaluate<M: crate::BeamModel>(
     model: &M,
     source: &mut dyn BatchSource,
-    device: &Device,
+    device: &burn::tensor::Device,
     epoch: usize,
     rng: &mut SeedRng,
 ) -> Result<EvalStats, TrainError> {
@@ -81,8 +79,13 @@ pub fn evaluate<M: BeamModel>(
     while let Some(batch) = next_checked(source, epoch, batch_idx)? {
         let (x, o, y) = batch.to_tensors(&device);
         let logits = model.forward_queries(x, o);
-        let loss: f64 = query_cross_entropy(logits.clone(), y.clone()).into_scalar::<f32>() as f64;
-        tally.add(loss, batch.batch_size(), top1_counts(logits, y));
+        let loss: f64 =
+            crate::loss::query_cross_entropy(logits.clone(), y.clone()).into_scalar::<f32>() as f64;
+        tally.add(
+            loss,
+            batch.batch_size(),
+            crate::loss::top1_counts(logits, y),
+        );
         batch_idx += 1;
     }
     tally.finish(epoch)
@@ -129,4 +132,16 @@ pub(super) fn evaluate_net(
         batch_idx += 1;
     }
     tally.finish(epoch)
+}
+
+/// The loss and top-1 accuracy of `net` on one pass of `source` (validation mode:
+/// running statistics, no dropout), on the native engine. `epoch` and `rng` go to
+/// [`BatchSource::start_epoch`].
+pub fn evaluate_network<C: crate::ModelSpec>(
+    net: &crate::Network<C>,
+    source: &mut dyn BatchSource,
+    epoch: usize,
+    rng: &mut SeedRng,
+) -> Result<EvalStats, TrainError> {
+    evaluate_net(&net.state, source, epoch, rng)
 }

@@ -1,80 +1,80 @@
-//! The trainer: a model on an autodiff device, its optimizer and the run state, trained
-//! epoch by epoch with [`Trainer::fit`].
+//! The trainer: a network, its optimizer and the run state, trained epoch by epoch with
+//! [`Trainer::fit`] on the native engine or (with the `burn` cargo feature) on burn's
+//! autodiff.
 
 use super::checkpoint::{self, CheckpointMeta};
-use super::config::TrainConfig;
-use super::config::TrainEngine;
+use super::config::{TrainConfig, TrainEngine};
 use super::errors::{CheckpointError, TrainError};
 use super::observe::{BatchProgress, EpochStats, TrainObserver};
-use super::pass::{checked_view, evaluate, evaluate_net, next_checked, Tally};
+use super::pass::{checked_view, evaluate_net, next_checked, Tally};
 use super::schedule::{EarlyStopState, PlateauState};
 use super::state::TrainState;
 use crate::batch::BatchSource;
-use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::files::{
-    config_diff, diff_values, model_from_bytes, model_to_bytes, write_atomic, FieldDiff,
-};
-use crate::loss::{query_cross_entropy, top1_counts};
-use crate::native::{Adam, Mode};
-use crate::rng::{derive_seed, with_backend_seed, SeedRng, INIT_SEED_PART};
-use burn::module::{Module, ModuleVisitor, Param};
-use burn::optim::{GradientsParams, ModuleOptimizer};
-use burn::tensor::{Bytes, Device, Tensor};
+use crate::device::Device;
+use crate::files::{config_diff, diff_values, write_atomic, FieldDiff, ModelFileError};
+use crate::native::{Adam, Mode, NetState};
+use crate::network::Network;
+use crate::rng::{derive_seed, SeedRng};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-struct Materialize;
+/// A configuration the [`Trainer`] trains: every [`ModelSpec`](crate::ModelSpec) (with the `burn` cargo
+/// feature, one that also builds a burn module, as both of this crate's do).
+#[cfg(feature = "burn")]
+pub trait Trainable: crate::BeamModelConfig {}
+#[cfg(feature = "burn")]
+impl<C: crate::BeamModelConfig> Trainable for C {}
+/// A configuration the [`Trainer`] trains: every [`ModelSpec`](crate::ModelSpec) (with the `burn` cargo
+/// feature, one that also builds a burn module, as both of this crate's do).
+#[cfg(not(feature = "burn"))]
+pub trait Trainable: crate::spec::ModelSpec {}
+#[cfg(not(feature = "burn"))]
+impl<C: crate::spec::ModelSpec> Trainable for C {}
 
-impl ModuleVisitor for Materialize {
-    fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
-        let _ = param.val();
-    }
-}
-
-/// Builds a model whose initial weights are a function of `seed` only.
-///
-/// burn initialises parameters lazily from its global backend RNG; this seeds that RNG and
-/// forces every parameter to initialise while it holds the lock around that RNG (see
-/// [`with_backend_seed`](crate::with_backend_seed)).
-pub fn init_seeded<C: BeamModelConfig>(config: &C, device: &Device, seed: u64) -> C::Model {
-    with_backend_seed(device, derive_seed(seed, &[INIT_SEED_PART]), || {
-        let model = config.init(device);
-        model.visit(&mut Materialize);
-        model
-    })
-}
-
-/// Owns a model on an autodiff device, its optimizer and the run state.
-pub struct Trainer<M: BeamModel> {
-    model: M,
-    optim: ModuleOptimizer,
+/// Owns a network, its optimizer state and the run state.
+pub struct Trainer<C: Trainable> {
+    net: Network<C>,
     state: TrainState,
     config: TrainConfig,
+    /// The burn engine's device (the native engine runs on the CPU).
     device: Device,
     checkpoint: Option<PathBuf>,
     /// The caller's run context, stored in every checkpoint (see [`Trainer::resume_or_new_in`]).
     context: serde_json::Value,
-    /// Weights of the best epoch so far as model-file bytes (kept only with early stopping
-    /// and `restore_best`). A byte snapshot, not a clone: clones of a burn module share
-    /// their BatchNorm running statistics, which later epochs keep updating.
-    best: Option<Vec<u8>>,
+    /// The network of the best epoch so far (kept only with early stopping and
+    /// `restore_best`).
+    best: Option<Network<C>>,
     /// The native engine's Adam state (native runs; `None` until the first step).
     native_adam: Option<Adam>,
+    /// The burn engine's model and optimizer (burn runs).
+    #[cfg(feature = "burn")]
+    burn: super::burn_engine::BurnSide<C>,
 }
 
-impl<M: BeamModel> Trainer<M> {
-    /// A fresh run: weights from [`init_seeded`] with `config.seed`. `device` is made an
-    /// autodiff device if it is not one.
-    pub fn new(model_config: &M::Config, config: TrainConfig, device: &Device) -> Self {
-        let device = device.clone().autodiff();
-        let model = init_seeded(model_config, &device, config.seed);
-        Self::from_model(model, config, &device)
+/// The engine of one epoch, with the state it changes.
+enum Run<C: Trainable> {
+    Native(Box<(NetState, Adam)>),
+    #[cfg(feature = "burn")]
+    Burn(super::burn_engine::BurnRun<C>),
+    #[cfg(not(feature = "burn"))]
+    #[allow(dead_code)]
+    Never(std::marker::PhantomData<C>),
+}
+
+impl<C: Trainable> Trainer<C> {
+    /// A fresh run: the initial weights of `config.seed` ([`Network::init`], the same
+    /// as [`crate::init_seeded`]'s).
+    ///
+    /// # Panics
+    /// If `model_config` is invalid ([`ModelSpec::validate`]).
+    pub fn new(model_config: &C, config: TrainConfig) -> Self {
+        let net = Network::init(model_config, config.seed)
+            .unwrap_or_else(|e| panic!("invalid model configuration: {e}"));
+        Self::from_network(net, config)
     }
 
-    /// A fresh run starting from the given model's weights.
-    pub fn from_model(model: M, config: TrainConfig, device: &Device) -> Self {
-        let device = device.clone().autodiff();
-        let model = model.fork(&device).train();
+    /// A fresh run starting from the weights of `net`.
+    pub fn from_network(net: Network<C>, config: TrainConfig) -> Self {
         let state = TrainState {
             seed: config.seed,
             epochs_done: 0,
@@ -85,27 +85,34 @@ impl<M: BeamModel> Trainer<M> {
             early_stop: EarlyStopState::default(),
         };
         Self {
-            optim: config.optimizer(),
-            model,
+            net,
             state,
             config,
-            device,
+            device: Device::Cpu,
             checkpoint: None,
             context: serde_json::Value::Null,
             best: None,
             native_adam: None,
+            #[cfg(feature = "burn")]
+            burn: super::burn_engine::BurnSide::None,
         }
+    }
+
+    /// Trains on `device` with the burn engine (the native engine runs on the CPU
+    /// whatever this says). The CPU by default.
+    pub fn on_device(mut self, device: Device) -> Self {
+        self.device = device;
+        self
     }
 
     /// Resumes from the checkpoint at `path` if the file exists, else starts a fresh run;
     /// either way a checkpoint is written to `path` after every epoch.
     pub fn resume_or_new(
-        model_config: &M::Config,
+        model_config: &C,
         config: TrainConfig,
-        device: &Device,
         path: impl AsRef<Path>,
     ) -> Result<Self, TrainError> {
-        Self::resume_or_new_in(model_config, config, serde_json::Value::Null, device, path)
+        Self::resume_or_new_in(model_config, config, serde_json::Value::Null, path)
     }
 
     /// [`Trainer::resume_or_new`] for a run described by `context`: whatever else shapes
@@ -113,17 +120,16 @@ impl<M: BeamModel> Trainer<M> {
     /// every checkpoint, and resuming one made with another context fails with
     /// [`TrainError::ResumeMismatch`] naming each differing field.
     pub fn resume_or_new_in(
-        model_config: &M::Config,
+        model_config: &C,
         config: TrainConfig,
         context: serde_json::Value,
-        device: &Device,
         path: impl AsRef<Path>,
     ) -> Result<Self, TrainError> {
         let path = path.as_ref();
         let mut trainer = if path.exists() {
-            Self::load_checkpoint_in(model_config, config, &context, device, path)?
+            Self::load_checkpoint_in(model_config, config, &context, path)?
         } else {
-            Self::new(model_config, config, device)
+            Self::new(model_config, config)
         };
         trainer.context = context;
         Ok(trainer.with_checkpoint(path))
@@ -135,14 +141,9 @@ impl<M: BeamModel> Trainer<M> {
         self
     }
 
-    /// The model (on the autodiff device, training mode).
-    pub fn model(&self) -> &M {
-        &self.model
-    }
-
-    /// The model in validation mode on the plain device (for inference or saving).
-    pub fn valid_model(&self) -> M {
-        self.model.valid()
+    /// The network as it is now (the last epoch's weights).
+    pub fn network(&self) -> &Network<C> {
+        &self.net
     }
 
     /// Run state (epochs done, learning rate, scheduler, RNG, history).
@@ -186,6 +187,28 @@ impl<M: BeamModel> Trainer<M> {
             || (self.config.early_stop.is_some() && self.state.early_stop.stopped_after.is_some())
     }
 
+    /// The engine of the next epoch, from the state after the last one.
+    fn start_run(&self) -> Result<Run<C>, TrainError> {
+        match self.config.engine {
+            TrainEngine::Native => {
+                let net = self.net.state.clone();
+                let adam = self
+                    .native_adam
+                    .clone()
+                    .unwrap_or_else(|| Adam::new(self.config.native_adam(), net.params.data.len()));
+                Ok(Run::Native(Box::new((net, adam))))
+            }
+            #[cfg(feature = "burn")]
+            TrainEngine::Burn => Ok(Run::Burn(self.burn.run(
+                &self.net,
+                &self.config,
+                self.device,
+            )?)),
+            #[cfg(not(feature = "burn"))]
+            TrainEngine::Burn => Err(TrainError::NoBurn),
+        }
+    }
+
     /// One epoch (training pass, validation, schedule step, checkpoint), reporting every
     /// training batch to `observer` (the epoch itself is [`Trainer::fit`]'s to report).
     /// A failed epoch leaves the trainer as it was.
@@ -199,29 +222,18 @@ impl<M: BeamModel> Trainer<M> {
         let epoch = self.state.epochs_done;
         let lr = self.state.lr;
         let seed = self.state.seed;
+        let mut run = self.start_run()?;
         // Work on a copy of the RNG so that a failed epoch leaves the state untouched.
         let mut rng = self.state.rng.clone();
         train.start_epoch(epoch, &mut rng);
         let batches_per_pass = train.batches_per_pass();
-        let mut model = self.model.clone();
-        let mut optim = self.optim.clone();
-        let mut native = match self.config.engine {
-            TrainEngine::Burn => None,
-            TrainEngine::Native => {
-                let net = model.to_net()?;
-                let adam = self
-                    .native_adam
-                    .clone()
-                    .unwrap_or_else(|| Adam::new(self.config.native_adam(), net.params.data.len()));
-                Some((net, adam))
-            }
-        };
         let mut tally = Tally::default();
         let mut batch_idx = 0usize;
         while let Some(batch) = next_checked(train, epoch, batch_idx)? {
             let dropout_seed = derive_seed(seed, &[epoch as u64, batch_idx as u64]);
-            let (value, counts) = match native.as_mut() {
-                Some((net, adam)) => {
+            let (value, counts) = match &mut run {
+                Run::Native(b) => {
+                    let (net, adam) = &mut **b;
                     let v = checked_view(net, &batch, epoch, batch_idx)?;
                     let mask = net.dropout_mask(dropout_seed, &v);
                     let out = net.step(&v, Mode::Train(mask.as_deref()));
@@ -237,25 +249,10 @@ impl<M: BeamModel> Trainer<M> {
                     adam.step(&mut net.params, &mut grads, lr);
                     (out.loss, (out.correct, out.total))
                 }
-                None => {
-                    let (x, o, y) = batch.to_tensors(&self.device);
-                    let logits = with_backend_seed(&self.device, dropout_seed, || {
-                        model.forward_queries(x, o)
-                    });
-                    let loss = query_cross_entropy(logits.clone(), y.clone());
-                    let value = loss.clone().into_scalar::<f32>() as f64;
-                    if !value.is_finite() {
-                        return Err(TrainError::NonFiniteLoss {
-                            epoch,
-                            batch: batch_idx,
-                            value,
-                        });
-                    }
-                    let counts = top1_counts(logits, y);
-                    let grads = GradientsParams::from_grads(loss.backward(), &model);
-                    model = optim.step(lr, model, grads);
-                    (value, counts)
-                }
+                #[cfg(feature = "burn")]
+                Run::Burn(b) => b.step(&batch, dropout_seed, lr, epoch, batch_idx)?,
+                #[cfg(not(feature = "burn"))]
+                Run::Never(_) => unreachable!(),
             };
             tally.add(value, batch.batch_size(), counts);
             batch_idx += 1;
@@ -271,24 +268,29 @@ impl<M: BeamModel> Trainer<M> {
                 lr,
             });
         }
-        let (native_adam, native_net) = match native {
-            Some((net, adam)) => {
-                model = model.with_net(&net);
-                (Some(adam), Some(net))
-            }
-            None => (self.native_adam.clone(), None),
-        };
         let train_stats = tally.finish(epoch)?;
-        let valid_stats = match valid {
-            Some(src) => {
-                let mut vrng = SeedRng::new(derive_seed(seed, &[0xa11d, epoch as u64]));
-                Some(match &native_net {
-                    Some(net) => evaluate_net(net, src, epoch, &mut vrng)?,
-                    None => evaluate(&model, src, &self.device, epoch, &mut vrng)?,
-                })
+        let mut vrng = SeedRng::new(derive_seed(seed, &[0xa11d, epoch as u64]));
+        let (net, valid_stats) = match &run {
+            Run::Native(b) => {
+                let net = &b.0;
+                let stats = match valid {
+                    Some(src) => Some(evaluate_net(net, src, epoch, &mut vrng)?),
+                    None => None,
+                };
+                (net.clone(), stats)
             }
-            None => None,
+            #[cfg(feature = "burn")]
+            Run::Burn(b) => {
+                let stats = match valid {
+                    Some(src) => Some(b.evaluate(src, epoch, &mut vrng)?),
+                    None => None,
+                };
+                (b.net()?, stats)
+            }
+            #[cfg(not(feature = "burn"))]
+            Run::Never(_) => unreachable!(),
         };
+        let net = Network::from_state(self.net.config.clone(), net);
         let metric = valid_stats.map(|v| v.loss).unwrap_or(train_stats.loss);
         let mut plateau = self.state.plateau.clone();
         let next_lr = plateau.step(&self.config.plateau, metric, lr);
@@ -296,7 +298,7 @@ impl<M: BeamModel> Trainer<M> {
         let mut best = self.best.clone();
         if let Some(cfg) = &self.config.early_stop {
             if early.step(cfg, epoch, metric) && cfg.restore_best {
-                best = Some(model_to_bytes(&model)?);
+                best = Some(net.clone());
             }
         }
         let stats = EpochStats {
@@ -307,9 +309,14 @@ impl<M: BeamModel> Trainer<M> {
             seconds: start.elapsed().as_secs_f64(),
         };
         // Commit the epoch.
-        self.model = model;
-        self.optim = optim;
-        self.native_adam = native_adam;
+        match run {
+            Run::Native(b) => self.native_adam = Some(b.1),
+            #[cfg(feature = "burn")]
+            Run::Burn(b) => self.burn = super::burn_engine::BurnSide::Live(b),
+            #[cfg(not(feature = "burn"))]
+            Run::Never(_) => unreachable!(),
+        }
+        self.net = net;
         self.best = best;
         self.state.epochs_done = epoch + 1;
         self.state.lr = next_lr;
@@ -323,31 +330,39 @@ impl<M: BeamModel> Trainer<M> {
         Ok(stats)
     }
 
-    /// Writes a checkpoint (weights, Adam state, run state) atomically to `path`.
+    /// The weights and optimizer state parts of a checkpoint.
+    fn engine_parts(&self) -> Result<(Vec<u8>, Vec<u8>), TrainError> {
+        match self.config.engine {
+            TrainEngine::Native => Ok((
+                self.net.to_bytes()?,
+                self.native_adam
+                    .as_ref()
+                    .map(Adam::to_bytes)
+                    .unwrap_or_default(),
+            )),
+            #[cfg(feature = "burn")]
+            TrainEngine::Burn => self.burn.parts(&self.net, &self.config, self.device),
+            #[cfg(not(feature = "burn"))]
+            TrainEngine::Burn => Err(TrainError::NoBurn),
+        }
+    }
+
+    /// Writes a checkpoint (weights, optimizer state, run state) atomically to `path`.
     pub fn save_checkpoint(&self, path: impl AsRef<Path>) -> Result<(), TrainError> {
         let meta = CheckpointMeta {
-            kind: M::KIND.to_string(),
-            model_config: serde_json::to_value(self.model.config()).expect("config serialises"),
+            kind: C::KIND.to_string(),
+            model_config: serde_json::to_value(self.net.config()).expect("config serialises"),
             train_config: self.config.clone(),
             state: self.state.clone(),
             context: self.context.clone(),
         };
         let meta = serde_json::to_vec(&meta).expect("checkpoint meta serialises");
-        let weights = model_to_bytes(&self.model)?;
-        let optim = match self.config.engine {
-            TrainEngine::Burn => self
-                .optim
-                .into_bytes()
-                .map_err(|e| CheckpointError::Optimizer(e.to_string()))?
-                .to_vec(),
-            TrainEngine::Native => self
-                .native_adam
-                .as_ref()
-                .map(Adam::to_bytes)
-                .unwrap_or_default(),
+        let (weights, optim) = self.engine_parts()?;
+        let best = match &self.best {
+            Some(b) => b.to_bytes()?,
+            None => Vec::new(),
         };
-        let best = self.best.as_deref().unwrap_or(&[]);
-        let out = checkpoint::encode([&meta, &weights, &optim, best]);
+        let out = checkpoint::encode([&meta, &weights, &optim, &best]);
         write_atomic(path.as_ref(), &out)?;
         Ok(())
     }
@@ -360,21 +375,19 @@ impl<M: BeamModel> Trainer<M> {
     /// fields. A damaged file is [`CheckpointError::Checksum`] or
     /// [`CheckpointError::Truncated`] (inside [`TrainError::Checkpoint`]).
     pub fn load_checkpoint(
-        model_config: &M::Config,
+        model_config: &C,
         config: TrainConfig,
-        device: &Device,
         path: impl AsRef<Path>,
     ) -> Result<Self, TrainError> {
-        Self::load_checkpoint_in(model_config, config, &serde_json::Value::Null, device, path)
+        Self::load_checkpoint_in(model_config, config, &serde_json::Value::Null, path)
     }
 
     /// [`Trainer::load_checkpoint`] of a run described by `context` (see
     /// [`Trainer::resume_or_new_in`]).
     pub fn load_checkpoint_in(
-        model_config: &M::Config,
+        model_config: &C,
         config: TrainConfig,
         context: &serde_json::Value,
-        device: &Device,
         path: impl AsRef<Path>,
     ) -> Result<Self, TrainError> {
         let path = path.as_ref();
@@ -383,17 +396,17 @@ impl<M: BeamModel> Trainer<M> {
             path: path.to_path_buf(),
             message: m.to_string(),
         };
-        let parts = checkpoint::decode(path, &bytes)?;
+        let mut parts = checkpoint::decode(path, &bytes)?;
         let meta: CheckpointMeta =
             serde_json::from_slice(&parts[0]).map_err(|e| bad(&format!("metadata: {e}")))?;
-        if meta.kind != M::KIND {
-            return Err(crate::files::ModelFileError::KindMismatch {
-                expected: M::KIND.into(),
+        if meta.kind != C::KIND {
+            return Err(ModelFileError::KindMismatch {
+                expected: C::KIND.into(),
                 found: meta.kind,
             }
             .into());
         }
-        let stored: M::Config = serde_json::from_value(meta.model_config)
+        let stored: C = serde_json::from_value(meta.model_config)
             .map_err(|e| bad(&format!("model config: {e}")))?;
         let mut diffs = config_diff(model_config, &stored);
         let comparable = TrainConfig {
@@ -433,47 +446,55 @@ impl<M: BeamModel> Trainer<M> {
                 }],
             });
         }
-        let device = device.clone().autodiff();
-        let model = model_from_bytes(stored.init(&device), parts[1].clone())?;
-        let best = parts.get(3).filter(|p| !p.is_empty()).cloned();
+        let weights = std::mem::take(&mut parts[1]);
+        let optim = std::mem::take(&mut parts[2]);
+        // Both engines' weights are burnpack files with the same tensors.
+        let net = Network::from_bytes(&stored, weights.clone())?;
+        let best = match parts.get(3).filter(|p| !p.is_empty()) {
+            Some(b) => Some(Network::from_bytes(&stored, b.clone())?),
+            None => None,
+        };
         // A finished run on the other engine trains no further: its optimizer state is
         // not needed, so it is not read.
-        let (optim, native_adam) = match (stored_engine, config.engine) {
-            (TrainEngine::Burn, TrainEngine::Burn) => (
-                config
-                    .optimizer()
-                    .from_bytes(Bytes::from_bytes_vec(parts[2].clone()))
-                    .map_err(|e| CheckpointError::Optimizer(e.to_string()))?,
-                None,
-            ),
-            (TrainEngine::Native, TrainEngine::Native) if !parts[2].is_empty() => {
-                let len = model.to_net()?.params.data.len();
-                let adam =
-                    Adam::from_bytes(config.native_adam(), len, &parts[2]).ok_or_else(|| {
+        let native_adam = match (stored_engine, config.engine) {
+            (TrainEngine::Native, TrainEngine::Native) if !optim.is_empty() => {
+                let len = net.state.params.data.len();
+                Some(
+                    Adam::from_bytes(config.native_adam(), len, &optim).ok_or_else(|| {
                         CheckpointError::Optimizer(format!(
                             "native Adam state of {} bytes, expected {} for {len} parameters",
-                            parts[2].len(),
+                            optim.len(),
                             8 + 8 * len
                         ))
-                    })?;
-                (config.optimizer(), Some(adam))
+                    })?,
+                )
             }
-            _ => (config.optimizer(), None),
+            _ => None,
         };
+        #[cfg(feature = "burn")]
+        let burn = match (stored_engine, config.engine) {
+            (TrainEngine::Burn, TrainEngine::Burn) => {
+                super::burn_engine::BurnSide::Pending { weights, optim }
+            }
+            _ => super::burn_engine::BurnSide::None,
+        };
+        #[cfg(not(feature = "burn"))]
+        let _ = (weights, optim);
         Ok(Self {
-            model,
-            optim,
+            net,
             state: meta.state,
             config,
-            device,
+            device: Device::Cpu,
             checkpoint: None,
             context: meta.context,
             best,
             native_adam,
+            #[cfg(feature = "burn")]
+            burn,
         })
     }
 
-    /// Epoch (0-based) whose weights [`Trainer::into_valid_model`] returns: the best one
+    /// Epoch (0-based) whose weights [`Trainer::into_network`] returns: the best one
     /// under early stopping with `restore_best`, else the last one done.
     pub fn returned_epoch(&self) -> Option<usize> {
         match &self.best {
@@ -482,17 +503,9 @@ impl<M: BeamModel> Trainer<M> {
         }
     }
 
-    /// Consumes the trainer, returning the model in validation mode on the plain device:
-    /// the best epoch's weights under early stopping with `restore_best`, else the last.
-    ///
-    /// # Panics
-    /// If the stored best weights cannot be read back (they were written by this run).
-    pub fn into_valid_model(self) -> M {
-        match self.best {
-            Some(bytes) => model_from_bytes(self.model.config().init(&self.device), bytes)
-                .expect("best weights written by this run load back")
-                .valid(),
-            None => self.model.valid(),
-        }
+    /// Consumes the trainer, returning the network: the best epoch's weights under
+    /// early stopping with `restore_best`, else the last.
+    pub fn into_network(self) -> Network<C> {
+        self.best.unwrap_or(self.net)
     }
 }

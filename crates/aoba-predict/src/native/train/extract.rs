@@ -54,7 +54,11 @@ impl NetState {
                 let h = (xr[j] - mean[j]) * inv[j];
                 hr[j] = h;
                 let v = gamma[j] * h + beta[j];
-                yr[j] = if relu { v.max(0.0) } else { v };
+                yr[j] = if relu {
+                    crate::native::kernels::relu(v)
+                } else {
+                    v
+                };
             }
         }
         c.norm_hat[bn.run] = hat;
@@ -150,7 +154,7 @@ impl NetState {
                 match conv.bn {
                     Some(bn) => c.norm_in[bn.run] = pre,
                     None => {
-                        c.maps[l + 1] = pre.into_iter().map(|v| v.max(0.0)).collect();
+                        c.maps[l + 1] = pre.into_iter().map(crate::native::kernels::relu).collect();
                     }
                 }
             });

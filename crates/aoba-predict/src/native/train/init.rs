@@ -14,10 +14,8 @@
 //! start at their constants.
 
 use super::net::{Bn, Bump, Conv, Lin, Net, NetState, Ode, Params, Running};
-use crate::bump::{INITIAL_LOG_ALPHA, INITIAL_LOG_KAPPA};
-use crate::extractor::{ExtractorConfig, Pooling};
-use crate::lstm_baseline::LstmBaselineConfig;
-use crate::model::{OdeLstmConfig, INITIAL_LOG_TAU0};
+use crate::spec::bump::{INITIAL_LOG_ALPHA, INITIAL_LOG_KAPPA};
+use crate::spec::{ExtractorConfig, LstmBaselineConfig, OdeLstmConfig, Pooling, INITIAL_LOG_TAU0};
 use rand::distr::{Distribution, Uniform};
 use rand::rngs::StdRng;
 use rand::SeedableRng;

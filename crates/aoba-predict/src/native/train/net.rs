@@ -5,10 +5,10 @@
 //! which is how a natively trained model is saved in the ordinary model folder format.
 
 use crate::error::NativeError;
-use crate::extractor::{ExtractorConfig, FeatureExtractor, Pooling};
-use crate::lstm_baseline::{LstmBaseline, LstmBaselineConfig};
-use crate::model::{OdeLstm, OdeLstmConfig};
-use crate::ode::OdeSolver;
+use crate::extractor::FeatureExtractor;
+use crate::lstm_baseline::LstmBaseline;
+use crate::model::OdeLstm;
+use crate::spec::{ExtractorConfig, LstmBaselineConfig, OdeLstmConfig, OdeSolver, Pooling};
 use burn::module::{Param, RunningState};
 use burn::nn::{BatchNorm, Linear};
 use burn::tensor::{Gradients, Tensor, TensorData};

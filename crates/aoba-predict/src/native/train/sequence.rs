@@ -8,9 +8,9 @@
 use super::gemm::{add_bias, add_col_sums, mm};
 use super::net::{Lin, NetState, Ode};
 use super::step::{BatchView, Chunk};
-use crate::bump::{DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL};
 use crate::native::kernels::{sigmoid, tanh};
-use crate::ode::OdeSolver;
+use crate::spec::bump::{DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL};
+use crate::spec::OdeSolver;
 
 /// `y[rows][out] = x[rows][in] W + b`.
 fn lin_forward(p: &NetState, l: &Lin, x: &[f32], rows: usize) -> Vec<f32> {
@@ -214,7 +214,7 @@ impl NetState {
                 }
                 let mut y = lin_forward(self, pr, &flat, rows);
                 for v in y.iter_mut() {
-                    *v = v.max(0.0);
+                    *v = crate::native::kernels::relu(*v);
                 }
                 c.flat = flat;
                 y

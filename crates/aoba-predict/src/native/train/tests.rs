@@ -4,10 +4,9 @@
 
 use super::{BatchView, Mode, NativeTrainable};
 use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::extractor::Pooling;
 use crate::loss::query_cross_entropy;
-use crate::ode::OdeSolver;
 use crate::rng::{with_backend_seed, SeedRng};
+use crate::spec::{OdeSolver, Pooling};
 use crate::{HostBatch, LstmBaselineConfig, OdeLstmConfig};
 use burn::module::Module;
 use burn::tensor::Device;

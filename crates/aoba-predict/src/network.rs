@@ -1,0 +1,94 @@
+//! A model as plain arrays: its configuration, parameters and BatchNorm running
+//! statistics, without any tensor library. This is what the native engine trains, what a
+//! model folder holds (`weights.bpk` is its burnpack encoding, the same file burn writes
+//! for the same model) and what [`NativeModel`] freezes for inference.
+
+use crate::error::{ConfigError, NativeError};
+use crate::files::ModelFileError;
+use crate::native::{init_native, NativeModel, NetState};
+use crate::spec::ModelSpec;
+
+/// A model of configuration `C` (an [`crate::OdeLstmConfig`] or a
+/// [`crate::LstmBaselineConfig`]) as plain arrays.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Network<C> {
+    pub(crate) config: C,
+    pub(crate) state: NetState,
+}
+
+impl<C: ModelSpec> Network<C> {
+    /// The initial network of `config` for `seed`: the weights [`crate::init_seeded`]
+    /// gives burn's model for the same seed, bit for bit.
+    pub fn init(config: &C, seed: u64) -> Result<Self, ConfigError> {
+        config.validate()?;
+        Ok(Self {
+            config: config.clone(),
+            state: init_native(config, seed),
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &C {
+        &self.config
+    }
+
+    /// Number of output classes (probed beams), S or Q.
+    pub fn num_beams(&self) -> usize {
+        self.config.num_beams()
+    }
+
+    /// Input channels per beam.
+    pub fn in_channels(&self) -> usize {
+        self.config.in_channels()
+    }
+
+    /// The network frozen for fast single-user inference (validation mode).
+    pub fn native(&self) -> Result<NativeModel, NativeError> {
+        self.state.freeze()
+    }
+
+    /// The weights and running statistics as burnpack bytes (`weights.bpk`).
+    pub fn to_bytes(&self) -> Result<Vec<u8>, ModelFileError> {
+        self.state.to_burnpack()
+    }
+
+    /// The network of `config` with the weights of the burnpack `bytes` (written by
+    /// [`Network::to_bytes`] or by burn for the same model). The error names the first
+    /// tensor that is missing, extra, of another shape or not finite.
+    pub fn from_bytes(config: &C, bytes: Vec<u8>) -> Result<Self, ModelFileError> {
+        config
+            .validate()
+            .map_err(|e| ModelFileError::InvalidConfig(e.to_string()))?;
+        let mut state = config.init_net(0);
+        state.load_burnpack(bytes)?;
+        Ok(Self {
+            config: config.clone(),
+            state,
+        })
+    }
+
+    /// The network of `config` holding `state`.
+    pub(crate) fn from_state(config: C, state: NetState) -> Self {
+        Self { config, state }
+    }
+}
+
+impl<C: crate::BeamModelConfig> Network<C> {
+    /// The burn model of this network on `device`.
+    pub fn to_burn(&self, device: &burn::tensor::Device) -> C::Model {
+        // Building the model draws its (overwritten) initial weights from burn's RNG:
+        // under the lock, so that no other draw of this process is disturbed.
+        crate::rng::with_backend_seed(device, 0, || {
+            crate::NativeTrainable::with_net(self.config.init(device), &self.state)
+        })
+    }
+
+    /// The network of a burn model (its weights and running statistics as they are now).
+    pub fn from_burn(model: &C::Model) -> Result<Self, NativeError> {
+        use crate::BeamModel;
+        Ok(Self {
+            config: model.config().clone(),
+            state: crate::NativeTrainable::to_net(model)?,
+        })
+    }
+}
