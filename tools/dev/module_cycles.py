@@ -30,10 +30,11 @@ def strip_comments(text: str) -> str:
 
 
 def targets(code: str, here, is_dir_module: bool):
-    parent = here if is_dir_module else here[:-1]
+    # `super` is the parent of the module the file is, whether the file is `a/b.rs`
+    # or `a/b/mod.rs` (both the module a::b): here[:-1].
     out = []
     for m in re.finditer(r"\b(crate|super)::(\{[^}]*\}|" + IDENT + ")", code):
-        base = [] if m.group(1) == "crate" else parent[:-1]
+        base = [] if m.group(1) == "crate" else here[:-1]
         heads = [m.group(2)]
         if heads[0].startswith("{"):
             heads = [h.strip().split("::")[0] for h in heads[0][1:-1].split(",")]

@@ -3,7 +3,6 @@
 
 use crate::error::BatchShapeError;
 use crate::rng::SeedRng;
-use burn::tensor::{Device, Int, Tensor, TensorData};
 
 /// Error type a [`BatchSource`] may return.
 pub type BatchError = Box<dyn std::error::Error + Send + Sync>;
@@ -85,8 +84,18 @@ impl HostBatch {
         Ok(())
     }
 
-    /// The batch as tensors on `device`: pilots `[B,2,P,N]`, offsets `[B,P,K]`, labels `[B,P,K]`.
-    pub fn to_tensors(&self, device: &Device) -> (Tensor<4>, Tensor<3>, Tensor<3, Int>) {
+    /// The batch as burn tensors on `device`: pilots `[B,2,P,N]`, offsets `[B,P,K]`,
+    /// labels `[B,P,K]` (the `burn` cargo feature).
+    #[cfg(feature = "burn")]
+    pub fn to_tensors(
+        &self,
+        device: &burn::tensor::Device,
+    ) -> (
+        burn::tensor::Tensor<4>,
+        burn::tensor::Tensor<3>,
+        burn::tensor::Tensor<3, burn::tensor::Int>,
+    ) {
+        use burn::tensor::{Tensor, TensorData};
         let qs = self.query_shape();
         let pilots = Tensor::from_data(
             TensorData::new(self.pilots.clone(), self.pilots_shape),

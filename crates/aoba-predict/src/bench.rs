@@ -5,16 +5,11 @@
 //! warm-up runs.
 
 use crate::batch::HostBatch;
-use crate::beam_model::{BeamModel, BeamModelConfig};
 use crate::error::BenchError;
-use crate::infer::SingleUserPredictor;
-use crate::loss::query_cross_entropy;
-use crate::native::{Adam, BatchView, Mode, NativeTrainable, ToNative};
+use crate::native::{init_native, Adam, BatchView, Mode};
+use crate::network::Network;
 use crate::prediction::UserPredictor;
 use crate::spec::{LstmBaselineConfig, OdeLstmConfig};
-use crate::train::init_seeded;
-use burn::optim::{AdamConfig, GradientsParams};
-use burn::tensor::Device;
 use std::fmt;
 use std::time::Instant;
 
@@ -63,7 +58,7 @@ impl fmt::Display for BenchModel {
 /// Inference engine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Engine {
-    /// The burn model ([`SingleUserPredictor`]).
+    /// The burn model (`SingleUserPredictor`).
     Burn,
     /// The frozen native copy ([`crate::NativeModel`]).
     Native,
@@ -124,15 +119,19 @@ fn timed(runs: usize, mut f: impl FnMut()) -> f64 {
     median(times)
 }
 
-fn train_config<C: BeamModelConfig>(
+#[cfg(feature = "burn")]
+fn train_config<C: crate::BeamModelConfig>(
     cfg: &C,
     model: BenchModel,
     batch: usize,
     steps: usize,
-    device: &Device,
+    device: &burn::tensor::Device,
 ) -> TrainSpeed {
+    use crate::loss::query_cross_entropy;
+    use crate::BeamModel;
+    use burn::optim::{AdamConfig, GradientsParams};
     let device = device.clone().autodiff();
-    let mut net = Some(init_seeded(cfg, &device, 1));
+    let mut net = Some(crate::init_seeded(cfg, &device, 1));
     let mut optim = AdamConfig::new().init();
     let hb = random_batch(model.beams(), batch, 10, 9, 2);
     let seconds = timed(steps, || {
@@ -169,14 +168,13 @@ pub fn train_speed_native(
     }
 }
 
-fn native_config<C: BeamModelConfig>(
+fn native_config<C: crate::NetConfig>(
     cfg: &C,
     model: BenchModel,
     batch: usize,
     steps: usize,
 ) -> Result<TrainSpeed, BenchError> {
-    let device = Device::flex().autodiff();
-    let mut net = init_seeded(cfg, &device, 1).to_net()?;
+    let mut net = init_native(cfg, 1);
     let tc = crate::TrainConfig::default();
     let mut adam = Adam::new(tc.native_adam(), net.params.data.len());
     let hb = random_batch(model.beams(), batch, 10, 9, 2);
@@ -200,8 +198,30 @@ fn native_config<C: BeamModelConfig>(
 }
 
 /// Training speed of `model` at `batch` samples (P = 10 pilots, K = 9 queries per period),
-/// median over `steps` timed steps, on `device` (made autodiff).
-pub fn train_speed(model: BenchModel, batch: usize, steps: usize, device: &Device) -> TrainSpeed {
+/// median over `steps` timed steps, on `device` (made autodiff), with burn
+/// ([`BenchError::NoBurn`] in a build without the `burn` cargo feature).
+pub fn train_speed(
+    model: BenchModel,
+    batch: usize,
+    steps: usize,
+    device: crate::Device,
+) -> Result<TrainSpeed, BenchError> {
+    #[cfg(not(feature = "burn"))]
+    {
+        let _ = (model, batch, steps, device);
+        Err(BenchError::NoBurn)
+    }
+    #[cfg(feature = "burn")]
+    Ok(train_speed_burn(model, batch, steps, &device.burn()))
+}
+
+#[cfg(feature = "burn")]
+fn train_speed_burn(
+    model: BenchModel,
+    batch: usize,
+    steps: usize,
+    device: &burn::tensor::Device,
+) -> TrainSpeed {
     match model {
         BenchModel::OdeTrack => {
             train_config(&OdeLstmConfig::tracking(), model, batch, steps, device)
@@ -218,35 +238,39 @@ pub fn train_speed(model: BenchModel, batch: usize, steps: usize, device: &Devic
     }
 }
 
-fn engine_for<C: BeamModelConfig>(
+fn engine_for<C: crate::Trainable>(
     cfg: &C,
     engine: Engine,
-    device: &Device,
-) -> Result<Box<dyn UserPredictor>, BenchError>
-where
-    C::Model: ToNative,
-{
-    let net: C::Model = init_seeded(cfg, device, 1);
+) -> Result<Box<dyn UserPredictor>, BenchError> {
+    let net = Network::init(cfg, 1).expect("a preset is valid");
     Ok(match engine {
-        Engine::Burn => Box::new(SingleUserPredictor::new(net, device)),
+        #[cfg(feature = "burn")]
+        Engine::Burn => {
+            let device = burn::tensor::Device::flex();
+            Box::new(crate::SingleUserPredictor::new(
+                net.to_burn(&device),
+                &device,
+            ))
+        }
+        #[cfg(not(feature = "burn"))]
+        Engine::Burn => return Err(BenchError::NoBurn),
         Engine::Native => Box::new(net.native()?),
     })
 }
 
 /// Latency of one user's prediction at `instants` evenly spaced instants after a
-/// 10-pilot window, median over `runs` calls.
+/// 10-pilot window, median over `runs` calls, on the CPU.
 pub fn infer_latency(
     model: BenchModel,
     engine: Engine,
     instants: usize,
     runs: usize,
-    device: &Device,
 ) -> Result<InferLatency, BenchError> {
     let pred = match model {
-        BenchModel::OdeTrack => engine_for(&OdeLstmConfig::tracking(), engine, device)?,
-        BenchModel::OdeScan => engine_for(&OdeLstmConfig::scanning(), engine, device)?,
-        BenchModel::LstmTrack => engine_for(&LstmBaselineConfig::tracking(), engine, device)?,
-        BenchModel::LstmScan => engine_for(&LstmBaselineConfig::scanning(), engine, device)?,
+        BenchModel::OdeTrack => engine_for(&OdeLstmConfig::tracking(), engine)?,
+        BenchModel::OdeScan => engine_for(&OdeLstmConfig::scanning(), engine)?,
+        BenchModel::LstmTrack => engine_for(&LstmBaselineConfig::tracking(), engine)?,
+        BenchModel::LstmScan => engine_for(&LstmBaselineConfig::scanning(), engine)?,
     };
     let hb = random_batch(model.beams(), 1, 10, 1, 3);
     let offsets: Vec<f32> = (1..=instants)

@@ -9,10 +9,14 @@
 //! SplitMix64 on the host, two elements per 64-bit draw, applied in one multiplication.
 
 use crate::rng::SeedRng;
-use burn::nn::Dropout;
-use burn::tensor::{Distribution, Tensor, TensorData};
+#[cfg(feature = "burn")]
+use burn::{
+    nn::Dropout,
+    tensor::{Distribution, Tensor, TensorData},
+};
 
 /// Applies `layer` (its probability and training flag) to `x`; see the module docs.
+#[cfg(feature = "burn")]
 pub fn dropout<const D: usize>(layer: &Dropout, x: Tensor<D>) -> Tensor<D> {
     if !layer.training.is_enabled() || !x.device().is_autodiff() || layer.prob == 0.0 {
         return x;
@@ -25,6 +29,7 @@ pub fn dropout<const D: usize>(layer: &Dropout, x: Tensor<D>) -> Tensor<D> {
 
 /// The seed of a dropout mask: two uniform draws from burn's backend RNG of `device`
 /// (the draw [`dropout`] makes; the native engine makes the same one).
+#[cfg(feature = "burn")]
 pub(crate) fn mask_seed(device: &burn::tensor::Device) -> u64 {
     let draw = Tensor::<1>::random([2], Distribution::Uniform(0.0, 1.0), device)
         .into_data()
@@ -88,9 +93,10 @@ mod tests {
             assert_eq!(mask(5, n, 0.3), want, "n = {n}");
         }
     }
-    use burn::nn::DropoutConfig;
-    use burn::tensor::Device;
+    #[cfg(feature = "burn")]
+    use burn::{nn::DropoutConfig, tensor::Device};
 
+    #[cfg(feature = "burn")]
     #[test]
     fn drops_the_stated_share_scales_the_rest_and_is_off_outside_training() {
         let layer = DropoutConfig::new(0.3).init();

@@ -9,6 +9,15 @@
 
 use thiserror::Error;
 
+/// burn was asked for (an engine, a device or its inference) in a build without the
+/// `burn` cargo feature.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Error)]
+#[error(
+    "burn is not in this build: use the native engine, or rebuild with the `burn` cargo \
+     feature (`cargo build --release -p aoba-cli --features burn`)"
+)]
+pub struct NoBurn;
+
 /// A training device that cannot be had ([`crate::device_named`]).
 #[derive(Clone, Debug, PartialEq, Eq, Error)]
 pub enum DeviceError {
@@ -92,7 +101,7 @@ pub enum BatchShapeError {
 }
 
 /// A model configuration whose sizes do not fit together
-/// ([`crate::BeamModelConfig::validate`], [`crate::ExtractorConfig::validate`]).
+/// ([`crate::ModelSpec::validate`], [`crate::ExtractorConfig::validate`]).
 #[derive(Clone, Debug, PartialEq, Error)]
 pub enum ConfigError {
     /// The extractor has no beam or no input channel.
@@ -217,4 +226,10 @@ pub enum BenchError {
     /// A timed prediction failed.
     #[error(transparent)]
     Predict(#[from] PredictError),
+    /// The burn engine was asked for in a build without burn.
+    #[error(
+        "burn is not in this build: measure `--engine native`, or rebuild with the `burn` \
+         cargo feature (`cargo build --release -p aoba-cli --features burn`)"
+    )]
+    NoBurn,
 }

@@ -11,12 +11,7 @@
 //! Folders of format version 1 carry no checksum: they are refused with a message to
 //! retrain ([`ModelFileError::Version`]) rather than trusted unchecked.
 
-use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::network::Network;
 use crate::spec::ModelSpec;
-use burn::module::Module;
-use burn::store::ModuleRecord;
-use burn::tensor::{Bytes, Device};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::fmt;
@@ -291,41 +286,9 @@ impl FileSum {
 /// What to do about a damaged `weights.bpk`.
 const RETRAIN: &str = "retrain the model (`aoba train`) or restore the folder from a copy";
 
-/// Serialises the model's parameters (running statistics synchronised) to burnpack bytes.
-pub fn model_to_bytes<M: Module>(model: &M) -> Result<Vec<u8>, ModelFileError> {
-    // `valid()` synchronises BatchNorm running statistics and drops autodiff; parameter ids
-    // are kept, so an optimizer state saved beside these weights still matches them.
-    let bytes = model
-        .valid()
-        .into_record()
-        .into_bytes()
-        .map_err(|e| ModelFileError::Record(e.to_string()))?;
-    Ok(bytes.to_vec())
-}
-
-/// Applies burnpack bytes (from [`model_to_bytes`]) to `model`.
-pub fn model_from_bytes<M: Module>(model: M, bytes: Vec<u8>) -> Result<M, ModelFileError> {
-    let record = ModuleRecord::from_bytes(Bytes::from_bytes_vec(bytes))
-        .map_err(|e| ModelFileError::Record(e.to_string()))?;
-    model
-        .try_load_record(record)
-        .map_err(|e| ModelFileError::Record(e.to_string()))
-}
-
-/// Saves `model` into directory `dir` (created if needed): `config.json` + `weights.bpk`.
-pub fn save_model<M: BeamModel>(model: &M, dir: &Path) -> Result<(), ModelFileError> {
-    write_folder::<M::Config>(dir, model.config(), &model_to_bytes(model)?)
-}
-
-/// Saves `network` into directory `dir` (created if needed): `config.json` +
-/// `weights.bpk`, the same files [`save_model`] writes for the same model.
-pub fn save_network<C: ModelSpec>(network: &Network<C>, dir: &Path) -> Result<(), ModelFileError> {
-    write_folder(dir, network.config(), &network.to_bytes()?)
-}
-
 /// Writes `weights`, then `config.json` with their checksum (so a folder is complete
 /// once `config.json` exists).
-fn write_folder<C: ModelSpec>(
+pub(crate) fn write_folder<C: ModelSpec>(
     dir: &Path,
     config: &C,
     weights: &[u8],
@@ -370,7 +333,9 @@ pub fn read_model_kind(dir: &Path) -> Result<String, ModelFileError> {
     Ok(read_config_file(dir)?.0.kind)
 }
 
-fn read_config_of<C: ModelSpec>(dir: &Path) -> Result<(C, Option<FileSum>), ModelFileError> {
+pub(crate) fn read_config_of<C: ModelSpec>(
+    dir: &Path,
+) -> Result<(C, Option<FileSum>), ModelFileError> {
     let (file, path) = read_config_file(dir)?;
     if file.kind != C::KIND {
         return Err(ModelFileError::KindMismatch {
@@ -387,7 +352,7 @@ fn read_config_of<C: ModelSpec>(dir: &Path) -> Result<(C, Option<FileSum>), Mode
 
 /// The stored configuration of `dir`, checked to equal `expected`; a difference is
 /// reported as [`ModelFileError::ConfigMismatch`].
-fn read_expected<C: ModelSpec>(
+pub(crate) fn read_expected<C: ModelSpec>(
     dir: &Path,
     expected: &C,
 ) -> Result<(C, Option<FileSum>), ModelFileError> {
@@ -399,56 +364,9 @@ fn read_expected<C: ModelSpec>(
     Ok((stored, sum))
 }
 
-/// Loads a model from `dir`, checking that the stored kind and configuration equal
-/// `expected`; a difference is reported as [`ModelFileError::ConfigMismatch`].
-pub fn load_model<M: BeamModel>(
-    dir: &Path,
-    expected: &M::Config,
-    device: &Device,
-) -> Result<M, ModelFileError> {
-    let (stored, sum) = read_expected(dir, expected)?;
-    let bytes = read_weights(dir, &stored, sum)?;
-    model_from_bytes(stored.init(device), bytes)
-}
-
-/// Loads a model from `dir` using the configuration stored there.
-pub fn load_model_any<M: BeamModel>(dir: &Path, device: &Device) -> Result<M, ModelFileError> {
-    let (stored, sum) = read_config_of::<M::Config>(dir)?;
-    let bytes = read_weights(dir, &stored, sum)?;
-    model_from_bytes(stored.init(device), bytes)
-}
-
-/// Loads the network of `dir`, checking that the stored kind and configuration equal
-/// `expected` (as [`load_model`], without burn).
-pub fn load_network<C: ModelSpec>(dir: &Path, expected: &C) -> Result<Network<C>, ModelFileError> {
-    let (stored, sum) = read_expected(dir, expected)?;
-    let bytes = read_weights(dir, &stored, sum)?;
-    network_from(dir, &stored, bytes)
-}
-
-/// Loads the network of `dir` with the configuration stored there.
-pub fn load_network_any<C: ModelSpec>(dir: &Path) -> Result<Network<C>, ModelFileError> {
-    let (stored, sum) = read_config_of::<C>(dir)?;
-    let bytes = read_weights(dir, &stored, sum)?;
-    network_from(dir, &stored, bytes)
-}
-
-fn network_from<C: ModelSpec>(
-    dir: &Path,
-    config: &C,
-    bytes: Vec<u8>,
-) -> Result<Network<C>, ModelFileError> {
-    Network::from_bytes(config, bytes).map_err(|e| match e {
-        ModelFileError::Record(m) => {
-            ModelFileError::Record(format!("{}: {m}", dir.join(WEIGHTS_FILE).display()))
-        }
-        other => other,
-    })
-}
-
 /// `weights.bpk` of `dir`, checked against the size and CRC-32 recorded in its
 /// `config.json`, for a valid stored `config`.
-fn read_weights<C: ModelSpec>(
+pub(crate) fn read_weights<C: ModelSpec>(
     dir: &Path,
     config: &C,
     sum: Option<FileSum>,

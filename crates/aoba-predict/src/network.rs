@@ -4,9 +4,10 @@
 //! for the same model) and what [`NativeModel`] freezes for inference.
 
 use crate::error::{ConfigError, NativeError};
-use crate::files::ModelFileError;
-use crate::native::{init_native, NativeModel, NetState};
-use crate::spec::ModelSpec;
+use crate::files::WEIGHTS_FILE;
+use crate::files::{read_config_of, read_expected, read_weights, write_folder, ModelFileError};
+use crate::native::{init_native, NativeModel, NetConfig, NetState};
+use std::path::Path;
 
 /// A model of configuration `C` (an [`crate::OdeLstmConfig`] or a
 /// [`crate::LstmBaselineConfig`]) as plain arrays.
@@ -16,8 +17,8 @@ pub struct Network<C> {
     pub(crate) state: NetState,
 }
 
-impl<C: ModelSpec> Network<C> {
-    /// The initial network of `config` for `seed`: the weights [`crate::init_seeded`]
+impl<C: NetConfig> Network<C> {
+    /// The initial network of `config` for `seed`: the weights `crate::init_seeded`
     /// gives burn's model for the same seed, bit for bit.
     pub fn init(config: &C, seed: u64) -> Result<Self, ConfigError> {
         config.validate()?;
@@ -73,6 +74,7 @@ impl<C: ModelSpec> Network<C> {
     }
 }
 
+#[cfg(feature = "burn")]
 impl<C: crate::BeamModelConfig> Network<C> {
     /// The burn model of this network on `device`.
     pub fn to_burn(&self, device: &burn::tensor::Device) -> C::Model {
@@ -91,4 +93,38 @@ impl<C: crate::BeamModelConfig> Network<C> {
             state: crate::NativeTrainable::to_net(model)?,
         })
     }
+}
+
+/// Saves `network` into directory `dir` (created if needed): `config.json` +
+/// `weights.bpk`, the same files `save_model` writes for the same model.
+pub fn save_network<C: NetConfig>(network: &Network<C>, dir: &Path) -> Result<(), ModelFileError> {
+    write_folder(dir, network.config(), &network.to_bytes()?)
+}
+
+/// Loads the network of `dir`, checking that the stored kind and configuration equal
+/// `expected` (as `load_model`, without burn).
+pub fn load_network<C: NetConfig>(dir: &Path, expected: &C) -> Result<Network<C>, ModelFileError> {
+    let (stored, sum) = read_expected(dir, expected)?;
+    let bytes = read_weights(dir, &stored, sum)?;
+    network_from(dir, &stored, bytes)
+}
+
+/// Loads the network of `dir` with the configuration stored there.
+pub fn load_network_any<C: NetConfig>(dir: &Path) -> Result<Network<C>, ModelFileError> {
+    let (stored, sum) = read_config_of::<C>(dir)?;
+    let bytes = read_weights(dir, &stored, sum)?;
+    network_from(dir, &stored, bytes)
+}
+
+fn network_from<C: NetConfig>(
+    dir: &Path,
+    config: &C,
+    bytes: Vec<u8>,
+) -> Result<Network<C>, ModelFileError> {
+    Network::from_bytes(config, bytes).map_err(|e| match e {
+        ModelFileError::Record(m) => {
+            ModelFileError::Record(format!("{}: {m}", dir.join(WEIGHTS_FILE).display()))
+        }
+        other => other,
+    })
 }

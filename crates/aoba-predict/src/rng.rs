@@ -8,8 +8,8 @@
 //! device with a value derived from [`SeedRng`] state, and runs the closure. The state of a
 //! run is therefore fully described by `SeedRng` values, which are plain `u64`s.
 
-use burn::tensor::Device;
 use serde::{Deserialize, Serialize};
+#[cfg(feature = "burn")]
 use std::sync::Mutex;
 
 /// Lock held while this crate seeds burn's global RNG and draws from it, so that two
@@ -17,11 +17,13 @@ use std::sync::Mutex;
 ///
 /// Code outside this crate that draws from burn's RNG concurrently (e.g. `Tensor::random`
 /// in another thread) can still break reproducibility; it should take this lock too.
+#[cfg(feature = "burn")]
 pub static BACKEND_RNG_LOCK: Mutex<()> = Mutex::new(());
 
 /// Seeds the backend RNG of `device` with `seed`, then runs `f`, all under
 /// [`BACKEND_RNG_LOCK`].
-pub fn with_backend_seed<R>(device: &Device, seed: u64, f: impl FnOnce() -> R) -> R {
+#[cfg(feature = "burn")]
+pub fn with_backend_seed<R>(device: &burn::tensor::Device, seed: u64, f: impl FnOnce() -> R) -> R {
     let _guard = BACKEND_RNG_LOCK.lock().unwrap_or_else(|e| e.into_inner());
     device.seed(seed);
     f()

@@ -11,7 +11,7 @@ use common::random_batch;
 
 /// A model after one short epoch on random data, so that the BatchNorm running statistics
 /// and the weights are not their initial values.
-fn trained<C: BeamModelConfig>(cfg: &C, beams: usize, seed: u64) -> C::Model {
+fn trained<C: Trainable>(cfg: &C, beams: usize, seed: u64) -> C::Model {
     let c = channels_of(cfg);
     let hb = HostBatch::random(c, beams, 48, 4, 3, seed);
     let mut src =
@@ -53,7 +53,7 @@ fn user_pilots(c: usize, beams: usize, pilots: usize, seed: u64) -> Vec<f32> {
     x
 }
 
-fn check<C: BeamModelConfig>(cfg: &C, beams: usize, seed: u64)
+fn check<C: Trainable>(cfg: &C, beams: usize, seed: u64)
 where
     C::Model: ToNative,
 {

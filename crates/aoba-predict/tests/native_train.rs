@@ -28,7 +28,7 @@ impl TrainObserver for BatchLosses {
 }
 
 #[cfg(feature = "burn")]
-fn curve<C: BeamModelConfig>(cfg: &C, engine: TrainEngine) -> (Vec<f64>, Vec<EpochStats>) {
+fn curve<C: Trainable>(cfg: &C, engine: TrainEngine) -> (Vec<f64>, Vec<EpochStats>) {
     let data = synthetic(160, 2, 4, 1);
     let val = synthetic(48, 2, 4, 2);
     let mut t = Trainer::<C>::new(cfg, config(5, engine));
@@ -39,7 +39,7 @@ fn curve<C: BeamModelConfig>(cfg: &C, engine: TrainEngine) -> (Vec<f64>, Vec<Epo
 }
 
 #[cfg(feature = "burn")]
-fn same_curves<C: BeamModelConfig>(cfg: &C, label: &str) {
+fn same_curves<C: Trainable>(cfg: &C, label: &str) {
     let (burn, hb) = curve(cfg, TrainEngine::Burn);
     let (native, hn) = curve(cfg, TrainEngine::Native);
     assert_eq!(burn.len(), 50, "{label}: 50 steps");

@@ -9,6 +9,7 @@ use anyhow::{bail, Result};
 use aoba_dataset::{DatasetKind, DatasetSpec};
 use aoba_experiments::{dataset_generation_time, trace_throughput};
 use aoba_predict::bench::{infer_latency, train_speed, train_speed_native, BenchModel, Engine};
+use aoba_predict::Device;
 use clap::{Args, Subcommand, ValueEnum};
 
 /// Most positions of `aoba bench trace`.
@@ -71,7 +72,7 @@ enum BenchWhat {
         /// Timed steps (the median is reported), after 2 warm-up steps.
         #[arg(long, default_value_t = 15)]
         steps: usize,
-        /// Training engine.
+        /// Training engine (`both`: each one this build has; burn needs `--features burn`).
         #[arg(long, value_enum, default_value = "both")]
         engine: EngineArg,
     },
@@ -80,7 +81,7 @@ enum BenchWhat {
         /// Model preset (all four when omitted).
         #[arg(long, value_enum)]
         model: Option<Preset>,
-        /// Inference engine.
+        /// Inference engine (`both`: each one this build has; burn needs `--features burn`).
         #[arg(long, value_enum, default_value = "both")]
         engine: EngineArg,
         /// Query instants per prediction.
@@ -120,7 +121,7 @@ impl Preset {
 /// Engines of `aoba bench train|infer`.
 #[derive(Clone, Copy, ValueEnum)]
 enum EngineArg {
-    /// burn (flex CPU backend).
+    /// burn (flex CPU backend; builds with `--features burn`).
     Burn,
     /// The native engine (inference: the frozen copy; training: the native trainer).
     Native,
@@ -166,11 +167,12 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 "aoba bench train: batch {batch}, 10 pilots x 9 queries, median of {steps} steps, {} threads",
                 rayon::current_num_threads()
             );
-            let device = aoba_predict::cpu_device();
             for m in Preset::models(model) {
                 let mut runs = Vec::new();
-                if !matches!(engine, EngineArg::Native) {
-                    runs.push(("train ", train_speed(m, batch, steps, &device)));
+                if matches!(engine, EngineArg::Burn)
+                    || (matches!(engine, EngineArg::Both) && aoba_predict::HAS_BURN)
+                {
+                    runs.push(("train ", train_speed(m, batch, steps, Device::Cpu)?));
                 }
                 if !matches!(engine, EngineArg::Burn) {
                     runs.push(("train-native", train_speed_native(m, batch, steps)?));
@@ -197,15 +199,15 @@ pub fn run(a: BenchArgs) -> Result<()> {
             let engines = match engine {
                 EngineArg::Burn => vec![Engine::Burn],
                 EngineArg::Native => vec![Engine::Native],
-                EngineArg::Both => vec![Engine::Burn, Engine::Native],
+                EngineArg::Both if aoba_predict::HAS_BURN => vec![Engine::Burn, Engine::Native],
+                EngineArg::Both => vec![Engine::Native],
             };
             println!(
                 "aoba bench infer: one user, 10 pilots, {instants} instants, median of {runs} calls"
             );
-            let device = aoba_predict::cpu_device();
             for m in Preset::models(model) {
                 for &e in &engines {
-                    let l = infer_latency(m, e, instants, runs, &device)?;
+                    let l = infer_latency(m, e, instants, runs)?;
                     let tag = match e {
                         Engine::Burn => "infer",
                         Engine::Native => "infer-native",

@@ -21,6 +21,9 @@ fn engine_for(
     device: &str,
 ) -> anyhow::Result<aoba_predict::TrainEngine> {
     use aoba_predict::TrainEngine;
+    if engine == Some(TrainEngine::Burn) && !aoba_predict::HAS_BURN {
+        anyhow::bail!("--engine burn: {}", aoba_predict::NoBurn);
+    }
     match engine {
         Some(TrainEngine::Native) if !cpu(device) => anyhow::bail!(
             "--engine native trains on the CPU; --device {device} needs --engine burn"

@@ -49,7 +49,8 @@ pub struct PredictArgs {
     /// periods (1: every period; 0: only the first, then tracking).
     #[arg(long)]
     scan_every: Option<usize>,
-    /// Inference engine: the native frozen copy (fast, CPU) or burn.
+    /// Inference engine: the native frozen copy (fast, CPU) or burn (builds with
+    /// `--features burn`).
     #[arg(long, value_enum, default_value = "native")]
     engine: EngineArg,
 }
@@ -87,7 +88,7 @@ impl From<BaselineArg> for Baseline {
 pub enum EngineArg {
     /// The model frozen into plain arrays (same function, faster on one user).
     Native,
-    /// The burn model on the CPU device.
+    /// The burn model on the CPU device (builds with `--features burn`).
     Burn,
 }
 
@@ -152,7 +153,7 @@ fn model_runner(
     let kind = loaded.model.kind();
     let engine: Box<dyn UserPredictor> = match a.engine {
         EngineArg::Native => Box::new(loaded.model.native()?),
-        EngineArg::Burn => loaded.model.burn_predictor(&aoba_predict::cpu_device()),
+        EngineArg::Burn => loaded.model.burn_predictor()?,
     };
     Ok((
         Runner::Model(protocol_predictor(engine, view, kind).from_folder(dir)),

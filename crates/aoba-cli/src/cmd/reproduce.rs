@@ -40,11 +40,11 @@ pub struct ReproduceArgs {
     /// Override the number of training epochs (of every model).
     #[arg(long)]
     epochs: Option<usize>,
-    /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
+    /// Training device: `cpu` or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
     /// Training engine: `native` (the CPU engine written for these models; the
-    /// default with --device cpu) or `burn` (autodiff on --device, the reference; the
+    /// default with --device cpu) or `burn` (builds with `--features burn`: autodiff on --device, the reference; the
     /// default with --device wgpu).
     #[arg(long)]
     engine: Option<TrainEngine>,

@@ -203,11 +203,11 @@ pub struct TrainArgs {
     /// total) and --device may change.
     #[arg(long)]
     resume: bool,
-    /// Training device: `cpu` (burn flex) or `wgpu` (builds with `--features wgpu`).
+    /// Training device: `cpu` or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
     /// Training engine: `native` (the CPU engine written for these models, several
-    /// times faster than burn; the default with --device cpu) or `burn` (autodiff on
+    /// times faster than burn; the default with --device cpu) or `burn` (builds with `--features burn`: autodiff on
     /// --device, the reference; the default with --device wgpu). An unfinished
     /// checkpoint resumes only on the engine that wrote it.
     #[arg(long)]

@@ -10,10 +10,10 @@ use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
 use super::training::{train_on_sets, TrainedModel};
 use super::view::PilotView;
 use crate::device::Device;
-use crate::error::NativeError;
-use crate::files::{config_diff, load_network_any, read_model_kind, write_atomic, ModelFileError};
+use crate::error::{NativeError, NoBurn};
+use crate::files::{config_diff, read_model_kind, write_atomic, ModelFileError};
 use crate::native::NativeModel;
-use crate::network::Network;
+use crate::network::{load_network_any, Network};
 use crate::prediction::UserPredictor;
 use crate::spec::{LstmBaselineConfig, ModelSpec, OdeLstmConfig};
 use crate::train::{TrainConfig, TrainObserver};
@@ -163,13 +163,21 @@ impl AnyModel {
         }
     }
 
-    /// The burn model as a single-user predictor on `device`.
-    #[cfg(feature = "burn")]
-    pub fn burn_predictor(self, device: &burn::tensor::Device) -> Box<dyn UserPredictor> {
-        use crate::infer::SingleUserPredictor;
-        match self {
-            Self::OdeLstm(m) => Box::new(SingleUserPredictor::new(m.to_burn(device), device)),
-            Self::Lstm(m) => Box::new(SingleUserPredictor::new(m.to_burn(device), device)),
+    /// The burn model as a single-user predictor on the CPU ([`NoBurn`] in a build
+    /// without the `burn` cargo feature).
+    pub fn burn_predictor(self) -> Result<Box<dyn UserPredictor>, NoBurn> {
+        #[cfg(not(feature = "burn"))]
+        {
+            Err(NoBurn)
+        }
+        #[cfg(feature = "burn")]
+        {
+            use crate::infer::SingleUserPredictor;
+            let device = burn::tensor::Device::flex();
+            Ok(match self {
+                Self::OdeLstm(m) => Box::new(SingleUserPredictor::new(m.to_burn(&device), &device)),
+                Self::Lstm(m) => Box::new(SingleUserPredictor::new(m.to_burn(&device), &device)),
+            })
         }
     }
 

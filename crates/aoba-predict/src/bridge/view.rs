@@ -167,7 +167,7 @@ impl PilotView {
                 } else {
                     let peak = stage.fractional_peak() / span;
                     let drift = previous.map_or(0.0, |p| {
-                        crate::bump::DRIFT_GAIN * (peak - p.fractional_peak() / span)
+                        crate::spec::bump::DRIFT_GAIN * (peak - p.fractional_peak() / span)
                     });
                     vec![mag, db, pos, vec![peak; n], vec![drift; n]]
                 }

@@ -7,9 +7,6 @@ use super::kernels::Dense;
 use super::train::net::{Bn, Conv, Lin, NetState};
 use super::{detect_simd, NativeBump, NativeConv, NativeModel, NativeOde};
 use crate::error::NativeError;
-use crate::lstm_baseline::LstmBaseline;
-use crate::model::OdeLstm;
-use crate::native::NativeTrainable;
 
 impl NetState {
     fn dense(&self, l: &Lin) -> Dense {
@@ -135,34 +132,3 @@ impl NetState {
 
 /// Per-channel `(scale, shift)` pairs of a folded BatchNorm.
 type Affine = Vec<(f32, f32)>;
-
-impl NativeModel {
-    /// Freezes an ODE-LSTM (its running statistics and weights as they are now).
-    pub fn from_ode_lstm(m: &OdeLstm) -> Result<Self, NativeError> {
-        m.to_net()?.freeze()
-    }
-
-    /// Freezes a one-step LSTM baseline.
-    pub fn from_lstm_baseline(m: &LstmBaseline) -> Result<Self, NativeError> {
-        m.to_net()?.freeze()
-    }
-}
-
-/// A burn model that can be frozen into a [`NativeModel`] for fast single-user inference
-/// on the CPU (validation mode: BatchNorm running statistics, no dropout).
-pub trait ToNative {
-    /// A frozen copy of the model's weights and running statistics as they are now.
-    fn native(&self) -> Result<NativeModel, NativeError>;
-}
-
-impl ToNative for OdeLstm {
-    fn native(&self) -> Result<NativeModel, NativeError> {
-        NativeModel::from_ode_lstm(self)
-    }
-}
-
-impl ToNative for LstmBaseline {
-    fn native(&self) -> Result<NativeModel, NativeError> {
-        NativeModel::from_lstm_baseline(self)
-    }
-}

@@ -9,14 +9,18 @@
 //! (AVX-512 or AVX2 with FMA when the CPU has them, detected at run time). Its probabilities agree with
 //! burn's within 2e-5 (`tests/native.rs` checks every preset, solver and SIMD path).
 //!
-//! Build one with [`ToNative::native`] from a trained model.
+//! Build one with [`crate::Network::native`] (or, with burn, `ToNative::native` from a
+//! burn model).
 
 mod extract;
-
-pub use extract::ToNative;
 mod kernels;
+#[cfg(feature = "burn")]
+mod to_native;
 pub(crate) mod train;
 
+#[cfg(feature = "burn")]
+pub use to_native::ToNative;
+#[cfg(feature = "burn")]
 pub use train::NativeTrainable;
 pub use train::{init_native, NetConfig};
 pub(crate) use train::{Adam, AdamSettings, BatchView, Clip, Mode, NetState};
@@ -73,7 +77,7 @@ pub(crate) struct NativeOde {
 /// statistics folded into the convolutions, no dropout), without burn's per-op overhead
 /// and with vectorised dense layers (AVX-512 or AVX2 with FMA when the CPU has them).
 /// Its probabilities agree with burn's within 2e-5. Build one with
-/// [`ToNative::native`].
+/// `ToNative::native`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NativeModel {
     /// Number of probed beams (input width and output classes).
@@ -169,7 +173,7 @@ impl NativeModel {
 
     /// Predicts at `offsets` (increasing, fractions of the period) after the last pilot of
     /// one user's window `pilots`, `[2, P, beams]` row-major: the same contract as
-    /// [`crate::SingleUserPredictor::predict`].
+    /// `crate::SingleUserPredictor::predict`.
     pub fn predict(
         &self,
         pilots: &[f32],
@@ -286,7 +290,9 @@ impl NativeModel {
                 }
             }
             if let Some(b) = &self.bump {
-                use crate::bump::{DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL};
+                use crate::spec::bump::{
+                    DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL,
+                };
                 let mut delta = [0.0f32];
                 b.shift.forward::<ISA>(hidden, &mut delta);
                 let velocity = channel(DRIFT_CHANNEL)[0] * (b.gamma / DRIFT_GAIN);

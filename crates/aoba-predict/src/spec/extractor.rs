@@ -19,7 +19,7 @@ pub enum Pooling {
     },
 }
 
-/// Configuration of the [`FeatureExtractor`].
+/// Configuration of the `FeatureExtractor`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ExtractorConfig {
     /// Number of probed beams in the input (S in tracking, Q in scanning).

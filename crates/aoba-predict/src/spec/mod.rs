@@ -19,19 +19,11 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 use std::fmt::Debug;
 
-/// A model configuration: serialisable, comparable, checked, and able to build the
-/// native engine's network ([`crate::NetConfig`]). Implemented by [`OdeLstmConfig`] and
-/// [`LstmBaselineConfig`].
+/// A model configuration: serialisable, comparable and checked. Implemented by
+/// [`OdeLstmConfig`] and [`LstmBaselineConfig`] (which the native engine also builds a
+/// network from: [`crate::NetConfig`]).
 pub trait ModelSpec:
-    Serialize
-    + DeserializeOwned
-    + Clone
-    + PartialEq
-    + Debug
-    + Send
-    + Sync
-    + 'static
-    + crate::native::NetConfig
+    Serialize + DeserializeOwned + Clone + PartialEq + Debug + Send + Sync + 'static
 {
     /// Name of the model kind, written into model files (`"ode_lstm"`, `"lstm_baseline"`).
     const KIND: &'static str;

@@ -124,7 +124,7 @@ impl ModelSpec for OdeLstmConfig {
         if self.sub_steps == 0 {
             return Err(ConfigError::NoSubSteps);
         }
-        if self.bump_head && self.extractor.in_channels <= crate::bump::DRIFT_CHANNEL {
+        if self.bump_head && self.extractor.in_channels <= crate::spec::bump::DRIFT_CHANNEL {
             return Err(ConfigError::BumpHeadChannels(self.extractor.in_channels));
         }
         if self.anchored && !self.bump_head {

@@ -9,10 +9,10 @@ use super::observe::EvalStats;
 use super::pass::evaluate;
 use crate::batch::{BatchSource, HostBatch};
 use crate::beam_model::{BeamModel, BeamModelConfig};
+use crate::burn_files::{model_from_bytes, model_to_bytes};
 use crate::device::Device;
-use crate::files::{model_from_bytes, model_to_bytes};
 use crate::loss::{query_cross_entropy, top1_counts};
-use crate::native::{NativeTrainable, NetState};
+use crate::native::{NativeTrainable, NetConfig, NetState};
 use crate::network::Network;
 use crate::rng::{with_backend_seed, SeedRng};
 use burn::module::Module;
@@ -20,7 +20,7 @@ use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::Bytes;
 
 /// What the trainer holds of a burn run.
-pub(super) enum BurnSide<C: BeamModelConfig> {
+pub(super) enum BurnSide<C: NetConfig + BeamModelConfig> {
     /// Nothing yet (a fresh run, or a native one).
     None,
     /// A burn run's checkpoint parts, read before its device was known.
@@ -30,13 +30,13 @@ pub(super) enum BurnSide<C: BeamModelConfig> {
 }
 
 /// A burn model on an autodiff device and its optimizer.
-pub(super) struct BurnRun<C: BeamModelConfig> {
+pub(super) struct BurnRun<C: NetConfig + BeamModelConfig> {
     model: Option<C::Model>,
     optim: ModuleOptimizer,
     device: burn::tensor::Device,
 }
 
-impl<C: BeamModelConfig> Clone for BurnRun<C> {
+impl<C: NetConfig + BeamModelConfig> Clone for BurnRun<C> {
     fn clone(&self) -> Self {
         Self {
             model: self.model.clone(),
@@ -46,7 +46,7 @@ impl<C: BeamModelConfig> Clone for BurnRun<C> {
     }
 }
 
-impl<C: BeamModelConfig> BurnSide<C> {
+impl<C: NetConfig + BeamModelConfig> BurnSide<C> {
     /// The run of the next epoch on `device`: the last one's, the checkpoint's, or a
     /// fresh one from `net`.
     pub(super) fn run(
@@ -97,7 +97,7 @@ impl<C: BeamModelConfig> BurnSide<C> {
     }
 }
 
-impl<C: BeamModelConfig> BurnRun<C> {
+impl<C: NetConfig + BeamModelConfig> BurnRun<C> {
     fn model(&self) -> &C::Model {
         self.model.as_ref().expect("a model between steps")
     }

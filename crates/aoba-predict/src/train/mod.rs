@@ -9,11 +9,11 @@
 //!
 //! # Reproducibility
 //! Every random draw is seeded from [`TrainConfig::seed`]: the initial weights
-//! ([`init_seeded`]), dropout (the backend RNG is re-seeded before each batch's forward pass
-//! from `(seed, epoch, batch)`, see [`with_backend_seed`](crate::with_backend_seed)), and shuffling (the caller's
-//! [`BatchSource`](crate::BatchSource) draws from the run's [`SeedRng`](crate::SeedRng),
-//! stored in [`TrainState`]). With the same seed, data and configuration, two runs give
-//! the same loss curve bit for bit (on the same machine and backend).
+//! ([`crate::Network::init`], the same as burn's `init_seeded`), dropout (a mask seeded from
+//! `(seed, epoch, batch)` per batch, drawn as burn's dropout draws it), and shuffling (the
+//! caller's [`BatchSource`](crate::BatchSource) draws from the run's
+//! [`SeedRng`](crate::SeedRng), stored in [`TrainState`]). With the same seed, data and
+//! configuration, two runs give the same loss curve bit for bit, on 1 or 2 threads.
 //!
 //! # Checkpoints
 //! After every epoch the trainer writes one file (temporary file + rename, so a kill never

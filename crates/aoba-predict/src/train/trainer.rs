@@ -18,18 +18,18 @@ use crate::rng::{derive_seed, SeedRng};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// A configuration the [`Trainer`] trains: every [`ModelSpec`](crate::ModelSpec) (with the `burn` cargo
-/// feature, one that also builds a burn module, as both of this crate's do).
+/// A configuration the [`Trainer`] trains: every [`NetConfig`](crate::NetConfig) (with the
+/// `burn` cargo feature, one that also builds a burn module, as both of this crate's do).
 #[cfg(feature = "burn")]
-pub trait Trainable: crate::BeamModelConfig {}
+pub trait Trainable: crate::NetConfig + crate::BeamModelConfig {}
 #[cfg(feature = "burn")]
-impl<C: crate::BeamModelConfig> Trainable for C {}
-/// A configuration the [`Trainer`] trains: every [`ModelSpec`](crate::ModelSpec) (with the `burn` cargo
-/// feature, one that also builds a burn module, as both of this crate's do).
+impl<C: crate::NetConfig + crate::BeamModelConfig> Trainable for C {}
+/// A configuration the [`Trainer`] trains: every [`NetConfig`](crate::NetConfig) (with the
+/// `burn` cargo feature, one that also builds a burn module, as both of this crate's do).
 #[cfg(not(feature = "burn"))]
-pub trait Trainable: crate::spec::ModelSpec {}
+pub trait Trainable: crate::NetConfig {}
 #[cfg(not(feature = "burn"))]
-impl<C: crate::spec::ModelSpec> Trainable for C {}
+impl<C: crate::NetConfig> Trainable for C {}
 
 /// Owns a network, its optimizer state and the run state.
 pub struct Trainer<C: Trainable> {
@@ -63,10 +63,10 @@ enum Run<C: Trainable> {
 
 impl<C: Trainable> Trainer<C> {
     /// A fresh run: the initial weights of `config.seed` ([`Network::init`], the same
-    /// as [`crate::init_seeded`]'s).
+    /// as `crate::init_seeded`'s).
     ///
     /// # Panics
-    /// If `model_config` is invalid ([`ModelSpec::validate`]).
+    /// If `model_config` is invalid (`ModelSpec::validate`).
     pub fn new(model_config: &C, config: TrainConfig) -> Self {
         let net = Network::init(model_config, config.seed)
             .unwrap_or_else(|e| panic!("invalid model configuration: {e}"));

@@ -15,7 +15,9 @@
 
 use super::net::{Bn, Bump, Conv, Lin, Net, NetState, Ode, Params, Running};
 use crate::spec::bump::{INITIAL_LOG_ALPHA, INITIAL_LOG_KAPPA};
-use crate::spec::{ExtractorConfig, LstmBaselineConfig, OdeLstmConfig, Pooling, INITIAL_LOG_TAU0};
+use crate::spec::{
+    ExtractorConfig, LstmBaselineConfig, ModelSpec, OdeLstmConfig, Pooling, INITIAL_LOG_TAU0,
+};
 use rand::distr::{Distribution, Uniform};
 use rand::rngs::StdRng;
 use rand::SeedableRng;
@@ -135,7 +137,7 @@ impl Builder {
 }
 
 /// A configuration the native engine can build a network from.
-pub trait NetConfig {
+pub trait NetConfig: ModelSpec {
     /// The initial network of this configuration for the RNG seed `seed`: the weights
     /// burn draws when its backend RNG is seeded with `seed` (see the module doc).
     #[doc(hidden)]
@@ -202,7 +204,7 @@ pub(crate) fn dropout_seed(seed: u64) -> u64 {
     (u64::from(a.to_bits()) << 32) | u64::from(b.to_bits())
 }
 
-/// The network [`crate::init_seeded`] builds for `seed`, without burn: the same initial
+/// The network `crate::init_seeded` builds for `seed`, without burn: the same initial
 /// weights, bit for bit.
 pub fn init_native<C: NetConfig>(config: &C, seed: u64) -> NetState {
     config.init_net(crate::rng::derive_seed(seed, &[crate::rng::INIT_SEED_PART]))

@@ -5,11 +5,14 @@
 //! cross-entropy summed over query instants), Adam with burn's clipping, on plain `f32`
 //! arrays with the `gemm` crate's kernels and rayon threads over fixed chunks of the
 //! batch. [`crate::Trainer`] runs it when [`crate::TrainConfig::engine`] is
-//! [`crate::TrainEngine::Native`]; the burn model stays the reference
-//! (`tests/native_train.rs` compares gradients and loss curves) and holds the weights
-//! between epochs, so checkpoints and model folders are the same files for both engines.
+//! [`crate::TrainEngine::Native`]. The network is built from its configuration with
+//! burn's initial weights (`init.rs`) and saved as burn's burnpack file (`pack.rs`); with
+//! the `burn` cargo feature, burn autodiff is the reference it is checked against
+//! (`tests.rs`, `tests/native_train.rs`: gradients and loss curves).
 
 mod adam;
+#[cfg(feature = "burn")]
+mod burn_io;
 mod extract;
 mod gemm;
 mod init;
@@ -19,9 +22,10 @@ mod sequence;
 mod step;
 
 pub(crate) use adam::{Adam, AdamSettings, Clip};
+#[cfg(feature = "burn")]
+pub use burn_io::NativeTrainable;
 pub(crate) use init::dropout_seed;
 pub use init::{init_native, NetConfig};
-pub use net::NativeTrainable;
 pub(crate) use net::NetState;
 pub(crate) use step::{BatchView, Mode};
 
@@ -77,5 +81,5 @@ impl NetState {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "burn"))]
 mod tests;

@@ -284,7 +284,7 @@ fn trained_looking<C: BeamModelConfig + super::NetConfig>(cfg: &C) -> (C::Model,
 }
 
 fn burnpack_round_trip<C: BeamModelConfig + super::NetConfig>(cfg: &C, label: &str) {
-    use crate::files::{model_from_bytes, model_to_bytes};
+    use crate::burn_files::{model_from_bytes, model_to_bytes};
     let (model, st) = trained_looking(cfg);
     let theirs = model_to_bytes(&model).unwrap();
     let mut read = super::init_native(cfg, 99);
