@@ -9,7 +9,7 @@
 # > 1 means burn is faster).
 #
 # Usage (from the workspace root):
-#   cargo build --release -p aoba-cli                         # once
+#   cargo build --release -p aoba-cli --features burn          # once (burn: the burn rows)
 #   bash bench/compare.sh                                     # ROUNDS=3 by default
 #   ROUNDS=3 BENCH_STEPS=15 AOBA=target/release/aoba \
 #     PYTHON=/work/torch-venv/bin/python bash bench/compare.sh
@@ -37,7 +37,9 @@ TRIES="${TRIES:-8}"               # runs at most, per measurement, until one is 
 QUIET_MAX="${QUIET_MAX:-0.15}"     # cores that other processes may use for it to count as quiet
 mkdir -p "$OUTDIR"
 
-[ -x "$AOBA" ] || { echo "no aoba binary at $AOBA (cargo build --release -p aoba-cli first)" >&2; exit 1; }
+[ -x "$AOBA" ] || { echo "no aoba binary at $AOBA (cargo build --release -p aoba-cli --features burn first)" >&2; exit 1; }
+# The burn rows need a binary built with burn; the default build has only the native engine.
+"$AOBA" bench train --engine burn --steps 1 --model track >/dev/null 2>&1 || { echo "$AOBA has no burn (build it with --features burn)" >&2; exit 1; }
 rust_bench() {
     "$AOBA" bench train --steps "$BENCH_STEPS" && "$AOBA" bench infer --engine both --runs 50
 }

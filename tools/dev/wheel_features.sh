@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Prints every dependency whose features differ between `cargo test --workspace`
-# and the Python wheel's build (`-p aoba-py`); nothing when they agree, so the
-# wheel that .ci/run builds after the tests reuses their compiled dependencies.
+# and the Python wheel's build (`-p aoba-py`). The tests build aoba-predict with
+# burn and the wheel without it: expect aoba-predict's `burn` and features that
+# burn turns on (gemm's f16, half, hashbrown, ...), and nothing else.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 tree() { cargo tree "$@" -f "{p}|{f}" --prefix none 2>/dev/null | sed 's/ (\*)//; s/ (proc-macro)//' | sort -u; }

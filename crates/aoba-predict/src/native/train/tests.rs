@@ -292,6 +292,20 @@ fn burnpack_round_trip<C: BeamModelConfig + super::NetConfig>(cfg: &C, label: &s
     assert!(read == st, "{label}: the native reader of burn's file");
     let ours = st.to_burnpack().unwrap();
     assert_eq!(ours.len(), theirs.len(), "{label}: the same layout");
+    // The same bytes as burn's own writer of the same tensors and ids.
+    let tensors = st
+        .burnpack_tensors()
+        .into_iter()
+        .map(|(name, shape, values, id)| {
+            let bytes = burn_pack::Bytes::from_elems(values);
+            burn_pack::Tensor::new(name, burn_pack::DType::F32, shape, Some(id), bytes)
+        })
+        .collect();
+    let burn_pack_bytes = burn_pack::Writer::new(tensors)
+        .into_bytes()
+        .unwrap()
+        .to_vec();
+    assert!(ours == burn_pack_bytes, "{label}: burn-pack's bytes");
     let back = model_from_bytes(cfg.init(&Device::flex()), ours).unwrap();
     assert!(
         back.to_net().unwrap() == st,
@@ -339,4 +353,12 @@ fn a_burnpack_file_of_another_network_or_with_nan_is_refused_by_name() {
     assert!(e.contains("`head.weight` holds NaN at element 5"), "{e}");
     let e = load(&plain, b"not a model".to_vec());
     assert!(e.contains("not a burnpack file"), "{e}");
+    let mut cut = of(&plain);
+    cut.truncate(cut.len() - 8);
+    let e = load(&plain, cut);
+    assert!(e.contains("of the data section are not its"), "{e}");
+    let mut other = of(&plain);
+    other[4] = 2;
+    let e = load(&plain, other);
+    assert!(e.contains("container version 2"), "{e}");
 }
