@@ -57,11 +57,7 @@ impl ModelSpec for LstmBaselineConfig {
         Ok(())
     }
 
-    fn num_beams(&self) -> usize {
-        self.extractor.num_beams
-    }
-
-    fn in_channels(&self) -> usize {
-        self.extractor.in_channels
+    fn extractor(&self) -> &ExtractorConfig {
+        &self.extractor
     }
 }

@@ -31,10 +31,17 @@ pub trait ModelSpec:
     /// Checks the sizes; returns a description of the first problem found.
     fn validate(&self) -> Result<(), ConfigError>;
 
+    /// The feature extractor, which fixes the input (and output) sizes.
+    fn extractor(&self) -> &ExtractorConfig;
+
     /// Number of output classes (probed beams), S or Q.
-    fn num_beams(&self) -> usize;
+    fn num_beams(&self) -> usize {
+        self.extractor().num_beams
+    }
 
     /// Input channels per beam (2 for real/imaginary parts, 3 or 5 for the other
     /// encodings).
-    fn in_channels(&self) -> usize;
+    fn in_channels(&self) -> usize {
+        self.extractor().in_channels
+    }
 }

@@ -136,11 +136,7 @@ impl ModelSpec for OdeLstmConfig {
         Ok(())
     }
 
-    fn num_beams(&self) -> usize {
-        self.extractor.num_beams
-    }
-
-    fn in_channels(&self) -> usize {
-        self.extractor.in_channels
+    fn extractor(&self) -> &ExtractorConfig {
+        &self.extractor
     }
 }

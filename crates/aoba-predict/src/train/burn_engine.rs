@@ -84,10 +84,15 @@ impl<C: NetConfig + BeamModelConfig> BurnSide<C> {
         config: &TrainConfig,
         device: Device,
     ) -> Result<(Vec<u8>, Vec<u8>), TrainError> {
-        if let Self::Pending { weights, optim } = self {
-            return Ok((weights.clone(), optim.clone()));
-        }
-        let run = self.run(net, config, device)?;
+        let fresh;
+        let run = match self {
+            Self::Pending { weights, optim } => return Ok((weights.clone(), optim.clone())),
+            Self::Live(run) => run,
+            Self::None => {
+                fresh = self.run(net, config, device)?;
+                &fresh
+            }
+        };
         let optim = run
             .optim
             .into_bytes()
