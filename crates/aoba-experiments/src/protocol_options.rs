@@ -48,16 +48,7 @@ impl std::str::FromStr for SwitchingChoice {
 /// A candidate strategy by name: `even`, `uneven` (J0 = 2, the paper's) or
 /// `interleaved`.
 pub fn strategy_named(name: &str) -> Result<CandidateStrategy, String> {
-    Ok(match name {
-        "even" => CandidateStrategy::Even,
-        "uneven" => CandidateStrategy::Uneven { j0: 2 },
-        "interleaved" => CandidateStrategy::Interleaved,
-        other => {
-            return Err(format!(
-                "strategy `{other}`: expected even, uneven or interleaved"
-            ))
-        }
-    })
+    name.parse()
 }
 
 /// What the base station receives per probed beam.

@@ -43,6 +43,31 @@ pub enum CandidateStrategy {
     Interleaved,
 }
 
+/// The paper's number of tracking beams S (FACTS §5): the candidates probed in a
+/// tracking period.
+pub const PAPER_TRACKING_BEAMS: usize = 11;
+
+/// The paper's candidate strategy: uneven with J0 = 2 beams behind the motion.
+pub const PAPER_STRATEGY: CandidateStrategy = CandidateStrategy::Uneven { j0: 2 };
+
+impl std::str::FromStr for CandidateStrategy {
+    type Err = String;
+
+    /// `even`, `uneven` (the paper's J0 = 2, [`PAPER_STRATEGY`]) or `interleaved`.
+    fn from_str(name: &str) -> Result<Self, String> {
+        Ok(match name {
+            "even" => Self::Even,
+            "uneven" => PAPER_STRATEGY,
+            "interleaved" => Self::Interleaved,
+            other => {
+                return Err(format!(
+                    "strategy `{other}`: expected even, uneven or interleaved"
+                ))
+            }
+        })
+    }
+}
+
 impl std::fmt::Display for CandidateStrategy {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {

@@ -29,7 +29,9 @@ pub use aligner::{
     KEEP_PATHS_MAX_DB,
 };
 // Candidate sets of the tracking mode.
-pub use candidates::{candidate_set, CandidateStrategy, Direction};
+pub use candidates::{
+    candidate_set, CandidateStrategy, Direction, PAPER_STRATEGY, PAPER_TRACKING_BEAMS,
+};
 // Stages, and what a system observes (the environment) or may not (the genie).
 pub use stage::{Environment, Genie, Mode, Stage};
 // A data-set trajectory as an environment and a genie.

@@ -4,7 +4,7 @@
 //! the pilot report, with their ranges ([`AlignerConfig::validate`]).
 
 use super::AlignError;
-use crate::candidates::CandidateStrategy;
+use crate::candidates::{CandidateStrategy, PAPER_STRATEGY, PAPER_TRACKING_BEAMS};
 use crate::rsrp::PilotReport;
 use crate::switching::{GainSource, SwitchingRule, PAPER_SCAN_EVERY};
 use serde::{Deserialize, Serialize};
@@ -96,8 +96,8 @@ pub struct AlignerConfig {
 impl Default for AlignerConfig {
     fn default() -> Self {
         Self {
-            strategy: CandidateStrategy::Uneven { j0: 2 },
-            tracking_beams: 11,
+            strategy: PAPER_STRATEGY,
+            tracking_beams: PAPER_TRACKING_BEAMS,
             switching: SwitchingRule::Periodic {
                 every: PAPER_SCAN_EVERY,
             },
