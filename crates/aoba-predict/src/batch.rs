@@ -83,28 +83,6 @@ impl HostBatch {
         }
         Ok(())
     }
-
-    /// The batch as burn tensors on `device`: pilots `[B,2,P,N]`, offsets `[B,P,K]`,
-    /// labels `[B,P,K]` (the `burn` cargo feature).
-    #[cfg(feature = "burn")]
-    pub fn to_tensors(
-        &self,
-        device: &burn::tensor::Device,
-    ) -> (
-        burn::tensor::Tensor<4>,
-        burn::tensor::Tensor<3>,
-        burn::tensor::Tensor<3, burn::tensor::Int>,
-    ) {
-        use burn::tensor::{Tensor, TensorData};
-        let qs = self.query_shape();
-        let pilots = Tensor::from_data(
-            TensorData::new(self.pilots.clone(), self.pilots_shape),
-            device,
-        );
-        let offsets = Tensor::from_data(TensorData::new(self.offsets.clone(), qs), device);
-        let labels = Tensor::from_data(TensorData::new(self.labels.clone(), qs), device);
-        (pilots, offsets, labels)
-    }
 }
 
 /// A supplier of batches, one pass (epoch) at a time.

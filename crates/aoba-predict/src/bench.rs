@@ -5,9 +5,9 @@
 //! warm-up runs.
 
 use crate::batch::HostBatch;
+use crate::engine::network::Network;
+use crate::engine::{init_native, Adam, BatchView, Mode};
 use crate::error::BenchError;
-use crate::native::{init_native, Adam, BatchView, Mode};
-use crate::network::Network;
 use crate::prediction::UserPredictor;
 use crate::spec::{LstmBaselineConfig, OdeLstmConfig};
 use std::fmt;
@@ -127,7 +127,7 @@ fn train_config<C: crate::BeamModelConfig>(
     steps: usize,
     device: &burn::tensor::Device,
 ) -> TrainSpeed {
-    use crate::loss::query_cross_entropy;
+    use crate::burn_ref::loss::query_cross_entropy;
     use crate::BeamModel;
     use burn::optim::{AdamConfig, GradientsParams};
     let device = device.clone().autodiff();

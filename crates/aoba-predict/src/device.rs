@@ -32,14 +32,4 @@ impl Device {
     pub fn is_cpu(self) -> bool {
         self == Self::Cpu
     }
-
-    /// burn's device for this device.
-    #[cfg(feature = "burn")]
-    pub fn burn(self) -> burn::tensor::Device {
-        match self {
-            Self::Cpu => burn::tensor::Device::flex(),
-            #[cfg(feature = "wgpu")]
-            Self::Wgpu => burn::tensor::Device::wgpu(burn::tensor::DeviceKind::DefaultDevice),
-        }
-    }
 }

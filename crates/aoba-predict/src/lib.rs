@@ -1,17 +1,24 @@
 //! `aoba-predict`: the continuous-time beam predictor of AOBA (arXiv 2311.01752) — an
-//! ODE-LSTM — and its one-step LSTM baseline, with their training core, single-user
-//! inference and model files.
+//! ODE-LSTM — and its one-step LSTM baseline: the native engine that trains and runs them,
+//! their model files, and the bridge to the alignment protocol.
 //!
-//! A model is a [`Network`]: its configuration ([`ModelSpec`]: [`OdeLstmConfig`],
-//! [`LstmBaselineConfig`]) and its weights as plain arrays. The native engine trains it
-//! ([`Trainer`]), freezes it for one user at a time ([`NativeModel`]) and saves it as a
-//! model folder in burn's burnpack format ([`save_network`]), all without burn.
-//!
-//! The cargo feature `burn` adds burn 0.22: the same two models as burn modules
-//! (`OdeLstm`, `LstmBaseline`), training on burn's autodiff (`TrainEngine::Burn`, the
-//! reference the native engine is tested against; the crate's tests always build with
-//! it), burn's single-user inference and model files of burn modules. The feature `wgpu`
-//! adds burn's GPU backend ([`Device`]`::Wgpu`).
+//! The crate in four parts:
+//! - **What a model is** (`spec/`): [`ModelSpec`], [`OdeLstmConfig`],
+//!   [`LstmBaselineConfig`].
+//! - **The native engine** (`engine/`, the core, no burn): a model as plain arrays
+//!   ([`Network`]), its forward and analytic backward passes and Adam
+//!   ([`Trainer`] with [`TrainEngine::Native`], the default), single-user inference
+//!   ([`NativeModel`]) and model folders in burn's burnpack format ([`save_network`],
+//!   [`load_network`]). `train/` is the training loop over either engine: epochs,
+//!   schedules, early stopping, checkpoints.
+//! - **The protocol bridge** ([`bridge`]): what the protocol shows a model (views,
+//!   pilot encodings), training samples from data sets, recipes, model folders and the
+//!   online predictor the aligner calls.
+//! - **The burn reference** (`burn_ref/`, the cargo feature `burn`; the crate's tests
+//!   always build it): the same two models as burn 0.22 modules (`OdeLstm`,
+//!   `LstmBaseline`), training on burn's autodiff (`TrainEngine::Burn`), burn's
+//!   single-user inference and model files of burn modules; the native engine is tested
+//!   against it. The feature `wgpu` adds burn's GPU backend ([`Device`]`::Wgpu`).
 //!
 //! Data layout used throughout:
 //! - pilots `[batch, C, P, beams]`: `C` channels per probed beam (2 for the authors' real
@@ -25,45 +32,22 @@
 
 #![warn(missing_docs)]
 
-#[cfg(feature = "burn")]
-mod act;
 mod batch;
-#[cfg(feature = "burn")]
-mod beam_model;
 pub mod bench;
 pub mod bridge;
 #[cfg(feature = "burn")]
-mod bump;
-#[cfg(feature = "burn")]
-mod burn_files;
-#[cfg(feature = "burn")]
-mod cell;
+mod burn_ref;
 mod device;
-mod dropout;
+mod engine;
 mod error;
-#[cfg(feature = "burn")]
-mod extractor;
-mod files;
-#[cfg(feature = "burn")]
-mod infer;
 mod labels;
-#[cfg(feature = "burn")]
-mod loss;
-#[cfg(feature = "burn")]
-mod lstm_baseline;
-#[cfg(feature = "burn")]
-mod model;
-mod native;
-mod network;
-#[cfg(feature = "burn")]
-mod ode;
 mod prediction;
 mod rng;
 mod spec;
 mod train;
 
 // What a model is, and the model as plain arrays.
-pub use network::Network;
+pub use engine::network::Network;
 pub use spec::{
     ExtractorConfig, LstmBaselineConfig, ModelSpec, OdeLstmConfig, OdeSolver, Pooling,
     INITIAL_LOG_TAU0,
@@ -80,19 +64,20 @@ pub use train::{
     check_checkpoint_file, evaluate_network, BatchProgress, CheckpointError, EarlyStopConfig,
     EarlyStopState, EpochStats, EvalStats, GradClip, OnEpoch, PlateauConfig, PlateauState,
     TrainConfig, TrainEngine, TrainError, TrainObserver, TrainState, Trainable, Trainer,
+    CHECKPOINT_FILE,
 };
 // The native engine's view of a configuration.
-pub use native::{init_native, NetConfig};
+pub use engine::{init_native, NetConfig};
 
 // Model files.
-pub use files::{
+pub use engine::files::{
     config_diff, read_model_config, FieldDiff, FileSum, ModelFileError, CONFIG_FILE,
     MODEL_FORMAT_VERSION, WEIGHTS_FILE,
 };
-pub use network::{load_network, load_network_any, save_network};
+pub use engine::network::{load_network, load_network_any, save_network};
 
 // Single-user inference.
-pub use native::{detect_simd, NativeModel, Simd};
+pub use engine::{detect_simd, NativeModel, Simd};
 pub use prediction::{check_request, Prediction, UserPredictor};
 
 // Errors outside training and model files.
@@ -112,26 +97,27 @@ pub fn device_named(name: &str) -> Result<Device, DeviceError> {
 // burn (the `burn` cargo feature): its modules of both models, autodiff training
 // (`TrainEngine::Burn`), single-user inference and model files, the reference the
 // native engine is tested against.
-#[cfg(feature = "burn")]
-pub use {
-    beam_model::{BeamModel, BeamModelConfig},
-    burn_files::{load_model, load_model_any, model_from_bytes, model_to_bytes, save_model},
-    cell::{LstmCell, LstmCellConfig, LstmState},
-    extractor::FeatureExtractor,
-    infer::SingleUserPredictor,
-    loss::query_cross_entropy,
-    lstm_baseline::LstmBaseline,
-    model::OdeLstm,
-    native::{NativeTrainable, ToNative},
-    ode::{chained_intervals, integrate_queries, FnField, OdeFunc, OdeFuncConfig, VectorField},
-    rng::{with_backend_seed, BACKEND_RNG_LOCK},
-    train::{evaluate, init_seeded},
-};
-
 /// Re-export of the burn crate this library is built on (pinned to 0.22.1; the `burn`
 /// cargo feature).
 #[cfg(feature = "burn")]
 pub use burn;
+#[cfg(feature = "burn")]
+pub use burn_ref::{
+    beam_model::{BeamModel, BeamModelConfig},
+    cell::{LstmCell, LstmCellConfig, LstmState},
+    evaluate::evaluate,
+    extractor::FeatureExtractor,
+    files::{load_model, load_model_any, model_from_bytes, model_to_bytes, save_model},
+    infer::SingleUserPredictor,
+    loss::query_cross_entropy,
+    lstm_baseline::LstmBaseline,
+    model::OdeLstm,
+    native_io::NativeTrainable,
+    ode::{chained_intervals, integrate_queries, FnField, OdeFunc, OdeFuncConfig, VectorField},
+    rng::{with_backend_seed, BACKEND_RNG_LOCK},
+    seeded::init_seeded,
+    to_native::ToNative,
+};
 
 /// The CPU device: burn's pure-Rust `flex` backend (the `burn` cargo feature).
 #[cfg(feature = "burn")]

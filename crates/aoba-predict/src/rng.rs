@@ -1,33 +1,8 @@
-//! Small, serialisable, seedable random number generator (SplitMix64) and the
-//! process-wide lock that makes burn's global backend RNG usable reproducibly.
-//!
-//! burn's `flex` backend keeps one global RNG (`Device::seed` replaces it); parameter
-//! initialisation and dropout draw from it. Its state cannot be read back, so this crate
-//! never relies on it surviving a checkpoint: every random burn operation issued by this
-//! crate happens inside [`with_backend_seed`], which takes [`BACKEND_RNG_LOCK`], re-seeds the
-//! device with a value derived from [`SeedRng`] state, and runs the closure. The state of a
-//! run is therefore fully described by `SeedRng` values, which are plain `u64`s.
+//! Small, serialisable, seedable random number generator (SplitMix64) and the seed
+//! derivation every random draw of training flows from. (burn's global backend RNG is
+//! seeded from these under a lock in `burn_ref/rng.rs`.)
 
 use serde::{Deserialize, Serialize};
-#[cfg(feature = "burn")]
-use std::sync::Mutex;
-
-/// Lock held while this crate seeds burn's global RNG and draws from it, so that two
-/// threads of the same process do not interleave their draws.
-///
-/// Code outside this crate that draws from burn's RNG concurrently (e.g. `Tensor::random`
-/// in another thread) can still break reproducibility; it should take this lock too.
-#[cfg(feature = "burn")]
-pub static BACKEND_RNG_LOCK: Mutex<()> = Mutex::new(());
-
-/// Seeds the backend RNG of `device` with `seed`, then runs `f`, all under
-/// [`BACKEND_RNG_LOCK`].
-#[cfg(feature = "burn")]
-pub fn with_backend_seed<R>(device: &burn::tensor::Device, seed: u64, f: impl FnOnce() -> R) -> R {
-    let _guard = BACKEND_RNG_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-    device.seed(seed);
-    f()
-}
 
 /// Mixes a 64-bit value (the SplitMix64 finaliser); used to derive independent seeds.
 pub fn mix64(mut z: u64) -> u64 {

@@ -5,8 +5,8 @@
 //! (`#[error(transparent)]`), so callers can match on it and a chain printer such as
 //! anyhow's `{:#}` prints each cause once.
 
+use crate::engine::files::{join_diffs, FieldDiff, ModelFileError};
 use crate::error::BatchShapeError;
-use crate::files::{join_diffs, FieldDiff, ModelFileError};
 use crate::train::TrainError;
 use aoba_protocol::AlignError;
 use std::path::PathBuf;

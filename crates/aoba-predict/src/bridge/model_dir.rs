@@ -10,10 +10,10 @@ use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
 use super::training::{train_on_sets, TrainedModel};
 use super::view::PilotView;
 use crate::device::Device;
+use crate::engine::files::{config_diff, read_model_kind, write_atomic, ModelFileError};
+use crate::engine::network::{load_network_any, Network};
+use crate::engine::NativeModel;
 use crate::error::{NativeError, NoBurn};
-use crate::files::{config_diff, read_model_kind, write_atomic, ModelFileError};
-use crate::native::NativeModel;
-use crate::network::{load_network_any, Network};
 use crate::prediction::UserPredictor;
 use crate::spec::{LstmBaselineConfig, ModelSpec, OdeLstmConfig};
 use crate::train::{TrainConfig, TrainObserver};
@@ -172,7 +172,7 @@ impl AnyModel {
         }
         #[cfg(feature = "burn")]
         {
-            use crate::infer::SingleUserPredictor;
+            use crate::burn_ref::infer::SingleUserPredictor;
             let device = burn::tensor::Device::flex();
             Ok(match self {
                 Self::OdeLstm(m) => Box::new(SingleUserPredictor::new(m.to_burn(&device), &device)),

@@ -6,8 +6,9 @@ use super::error::TrainModelError;
 use super::samples::protocol_samples;
 use super::view::PilotView;
 use crate::device::Device;
-use crate::network::{load_network, save_network, Network};
-use crate::train::{EpochStats, TrainConfig, TrainObserver, Trainable, Trainer};
+use crate::engine::files::WEIGHTS_FILE;
+use crate::engine::network::{load_network, save_network, Network};
+use crate::train::{EpochStats, TrainConfig, TrainObserver, Trainable, Trainer, CHECKPOINT_FILE};
 use aoba_dataset::Dataset;
 use aoba_protocol::AlignerConfig;
 use std::path::Path;
@@ -87,8 +88,8 @@ pub fn train_on_sets<C: Trainable>(
     device: Device,
     observer: &mut dyn TrainObserver,
 ) -> Result<TrainedModel<Network<C>>, TrainModelError> {
-    let ckpt = dir.join("checkpoint.bin");
-    if !ckpt.exists() && dir.join("weights.bpk").exists() {
+    let ckpt = dir.join(CHECKPOINT_FILE);
+    if !ckpt.exists() && dir.join(WEIGHTS_FILE).exists() {
         if let Ok(model) = load_network(dir, config) {
             return Ok(TrainedModel {
                 model,

@@ -10,6 +10,9 @@ use super::state::TrainState;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// The file name of a training checkpoint inside a model folder.
+pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
+
 /// Layout 3: layout 2 (four parts) and a CRC-32 trailer.
 const MAGIC: &[u8; 8] = b"AOBACKP3";
 /// Older layouts, without a checksum; refused.

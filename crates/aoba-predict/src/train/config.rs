@@ -106,9 +106,9 @@ impl Default for TrainConfig {
 
 impl TrainConfig {
     /// The native engine's Adam with these settings and the gradient clipping.
-    pub(crate) fn native_adam(&self) -> crate::native::AdamSettings {
-        use crate::native::Clip;
-        crate::native::AdamSettings {
+    pub(crate) fn native_adam(&self) -> crate::engine::AdamSettings {
+        use crate::engine::Clip;
+        crate::engine::AdamSettings {
             beta1: self.beta1,
             beta2: self.beta2,
             eps: self.adam_epsilon,
@@ -117,23 +117,6 @@ impl TrainConfig {
                 GradClip::Value(v) => Clip::Value(v),
                 GradClip::PerTensorNorm(v) => Clip::Norm(v),
             },
-        }
-    }
-
-    /// burn's Adam with these settings and the gradient clipping.
-    #[cfg(feature = "burn")]
-    pub(super) fn optimizer(&self) -> burn::optim::ModuleOptimizer {
-        use burn::grad_clipping::GradientClipping;
-        use burn::optim::AdamConfig;
-        let optim = AdamConfig::new()
-            .with_beta_1(self.beta1)
-            .with_beta_2(self.beta2)
-            .with_epsilon(self.adam_epsilon)
-            .init();
-        match self.grad_clip {
-            GradClip::None => optim,
-            GradClip::Value(v) => optim.with_grad_clipping(GradientClipping::Value(v)),
-            GradClip::PerTensorNorm(v) => optim.with_grad_clipping(GradientClipping::Norm(v)),
         }
     }
 }

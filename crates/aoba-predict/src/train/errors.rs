@@ -6,8 +6,8 @@
 //! variant for callers that match on it.
 
 use crate::batch::BatchError;
+use crate::engine::files::{join_diffs, FieldDiff, ModelFileError};
 use crate::error::BatchShapeError;
-use crate::files::{join_diffs, FieldDiff, ModelFileError};
 use std::path::PathBuf;
 use thiserror::Error;
 

@@ -37,28 +37,20 @@
 //! rescales a tensor whose L2 norm exceeds the threshold; [`GradClip::Value`] clamps every
 //! component); there is no global-norm clipping. The authors used none.
 
-#[cfg(feature = "burn")]
-mod burn_engine;
 mod checkpoint;
 mod config;
 mod errors;
 mod observe;
-mod pass;
+pub(crate) mod pass;
 mod schedule;
-#[cfg(feature = "burn")]
-mod seeded;
 mod state;
 mod trainer;
 
-pub use checkpoint::check_checkpoint_file;
+pub use checkpoint::{check_checkpoint_file, CHECKPOINT_FILE};
 pub use config::{GradClip, TrainConfig, TrainEngine};
 pub use errors::{CheckpointError, TrainError};
 pub use observe::{BatchProgress, EpochStats, EvalStats, OnEpoch, TrainObserver};
-#[cfg(feature = "burn")]
-pub use pass::evaluate;
 pub use pass::evaluate_network;
 pub use schedule::{EarlyStopConfig, EarlyStopState, PlateauConfig, PlateauState};
-#[cfg(feature = "burn")]
-pub use seeded::init_seeded;
 pub use state::TrainState;
 pub use trainer::{Trainable, Trainer};

@@ -1,14 +1,14 @@
 //! One pass of a batch source: the checked next batch, the running loss and accuracy
-//! ([`Tally`]) and the evaluation pass ([`evaluate`]).
+//! ([`Tally`]) (the evaluation pass of a burn model is `burn_ref/evaluate.rs`).
 
 use super::errors::TrainError;
 use super::observe::EvalStats;
 use crate::batch::{BatchSource, HostBatch};
-use crate::native::{BatchView, Mode, NetState};
+use crate::engine::{BatchView, Mode, NetState};
 use crate::rng::SeedRng;
 
 /// The next batch of a pass, checked; `None` at the end of the pass.
-pub(super) fn next_checked(
+pub(crate) fn next_checked(
     source: &mut (dyn BatchSource + '_),
     epoch: usize,
     batch: usize,
@@ -30,7 +30,7 @@ pub(super) fn next_checked(
 
 /// Running loss and accuracy of a pass.
 #[derive(Default)]
-pub(super) struct Tally {
+pub(crate) struct Tally {
     loss_sum: f64,
     correct: usize,
     total: usize,
@@ -38,7 +38,7 @@ pub(super) struct Tally {
 }
 
 impl Tally {
-    pub(super) fn add(&mut self, loss: f64, samples: usize, (correct, total): (usize, usize)) {
+    pub(crate) fn add(&mut self, loss: f64, samples: usize, (correct, total): (usize, usize)) {
         self.loss_sum += loss * samples as f64;
         self.correct += correct;
         self.total += total;
@@ -53,42 +53,12 @@ impl Tally {
         }
     }
 
-    pub(super) fn finish(&self, epoch: usize) -> Result<EvalStats, TrainError> {
+    pub(crate) fn finish(&self, epoch: usize) -> Result<EvalStats, TrainError> {
         if self.samples == 0 {
             return Err(TrainError::EmptySource { epoch });
         }
         Ok(self.stats())
     }
-}
-
-#[cfg(feature = "burn")]
-/// Evaluates `model` (put in validation mode: dropout off, BatchNorm running statistics)
-/// over one pass of `source`. `rng` is handed to the source's `start_epoch`.
-pub fn evaluate<M: crate::BeamModel>(
-    model: &M,
-    source: &mut dyn BatchSource,
-    device: &burn::tensor::Device,
-    epoch: usize,
-    rng: &mut SeedRng,
-) -> Result<EvalStats, TrainError> {
-    let model = model.valid();
-    let device = device.clone().without_autodiff();
-    source.start_epoch(epoch, rng);
-    let mut tally = Tally::default();
-    let mut batch_idx = 0;
-    while let Some(batch) = next_checked(source, epoch, batch_idx)? {
-        let (x, o, y) = batch.to_tensors(&device);
-        let logits = model.forward_queries(x, o);
-        let loss: f64 =
-            crate::loss::query_cross_entropy(logits.clone(), y.clone()).into_scalar::<f32>() as f64;
-        tally.add(
-            loss,
-            batch.batch_size(),
-            crate::loss::top1_counts(logits, y),
-        );
-        batch_idx += 1;
-    }
-    tally.finish(epoch)
 }
 
 /// The batch's arrays as the native engine reads them, once its channels and beams are

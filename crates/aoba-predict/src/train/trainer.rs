@@ -11,9 +11,9 @@ use super::schedule::{EarlyStopState, PlateauState};
 use super::state::TrainState;
 use crate::batch::BatchSource;
 use crate::device::Device;
-use crate::files::{config_diff, diff_values, write_atomic, FieldDiff, ModelFileError};
-use crate::native::{Adam, Mode, NetState};
-use crate::network::Network;
+use crate::engine::files::{config_diff, diff_values, write_atomic, FieldDiff, ModelFileError};
+use crate::engine::network::Network;
+use crate::engine::{Adam, Mode, NetState};
 use crate::rng::{derive_seed, SeedRng};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -48,14 +48,14 @@ pub struct Trainer<C: Trainable> {
     native_adam: Option<Adam>,
     /// The burn engine's model and optimizer (burn runs).
     #[cfg(feature = "burn")]
-    burn: super::burn_engine::BurnSide<C>,
+    burn: crate::burn_ref::train::BurnSide<C>,
 }
 
 /// The engine of one epoch, with the state it changes.
 enum Run<C: Trainable> {
     Native(Box<(NetState, Adam)>),
     #[cfg(feature = "burn")]
-    Burn(super::burn_engine::BurnRun<C>),
+    Burn(crate::burn_ref::train::BurnRun<C>),
     #[cfg(not(feature = "burn"))]
     #[allow(dead_code)]
     Never(std::marker::PhantomData<C>),
@@ -94,7 +94,7 @@ impl<C: Trainable> Trainer<C> {
             best: None,
             native_adam: None,
             #[cfg(feature = "burn")]
-            burn: super::burn_engine::BurnSide::None,
+            burn: crate::burn_ref::train::BurnSide::None,
         }
     }
 
@@ -312,7 +312,7 @@ impl<C: Trainable> Trainer<C> {
         match run {
             Run::Native(b) => self.native_adam = Some(b.1),
             #[cfg(feature = "burn")]
-            Run::Burn(b) => self.burn = super::burn_engine::BurnSide::Live(b),
+            Run::Burn(b) => self.burn = crate::burn_ref::train::BurnSide::Live(b),
             #[cfg(not(feature = "burn"))]
             Run::Never(_) => unreachable!(),
         }
@@ -474,9 +474,9 @@ impl<C: Trainable> Trainer<C> {
         #[cfg(feature = "burn")]
         let burn = match (stored_engine, config.engine) {
             (TrainEngine::Burn, TrainEngine::Burn) => {
-                super::burn_engine::BurnSide::Pending { weights, optim }
+                crate::burn_ref::train::BurnSide::Pending { weights, optim }
             }
-            _ => super::burn_engine::BurnSide::None,
+            _ => crate::burn_ref::train::BurnSide::None,
         };
         #[cfg(not(feature = "burn"))]
         let _ = (weights, optim);

@@ -2,10 +2,12 @@
 //! BatchNorm running statistics after one training step, for every preset and solver,
 //! on random weights and batches with dropout; and the same numbers on 1 and 2 threads.
 
-use super::{BatchView, Mode, NativeTrainable};
-use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::loss::query_cross_entropy;
-use crate::rng::{with_backend_seed, SeedRng};
+use super::rng::with_backend_seed;
+use super::NativeTrainable;
+use crate::burn_ref::beam_model::{BeamModel, BeamModelConfig};
+use crate::burn_ref::loss::query_cross_entropy;
+use crate::engine::train::{BatchView, Mode};
+use crate::rng::SeedRng;
 use crate::spec::{OdeSolver, Pooling};
 use crate::{HostBatch, LstmBaselineConfig, OdeLstmConfig};
 use burn::module::Module;
@@ -167,13 +169,13 @@ fn running_statistics_follow_burn_over_many_steps() {
     let cfg = OdeLstmConfig::tracking();
     let mut model = seeded(&cfg, &device, 5).train();
     let mut st = model.to_net().unwrap();
-    let settings = super::AdamSettings {
+    let settings = crate::engine::train::AdamSettings {
         beta1: 0.9,
         beta2: 0.999,
         eps: 1e-8,
-        clip: super::Clip::Norm(1.0),
+        clip: crate::engine::train::Clip::Norm(1.0),
     };
-    let mut adam = super::Adam::new(settings, st.params.data.len());
+    let mut adam = crate::engine::train::Adam::new(settings, st.params.data.len());
     let mut optim = AdamConfig::new()
         .with_epsilon(settings.eps)
         .init()
@@ -240,7 +242,7 @@ fn native_initial_networks_are_burns_bit_for_bit() {
         for cfg in every_ode_lstm() {
             let burn = crate::init_seeded(&cfg, &device, seed).to_net().unwrap();
             assert!(
-                super::init_native(&cfg, seed) == burn,
+                crate::engine::train::init_native(&cfg, seed) == burn,
                 "{cfg:?}, seed {seed}"
             );
         }
@@ -250,7 +252,7 @@ fn native_initial_networks_are_burns_bit_for_bit() {
         ] {
             let burn = crate::init_seeded(&cfg, &device, seed).to_net().unwrap();
             assert!(
-                super::init_native(&cfg, seed) == burn,
+                crate::engine::train::init_native(&cfg, seed) == burn,
                 "{cfg:?}, seed {seed}"
             );
         }
@@ -261,14 +263,22 @@ fn native_initial_networks_are_burns_bit_for_bit() {
 fn native_dropout_seeds_are_burns() {
     let device = Device::flex().autodiff();
     for seed in [0, 1, 99, u64::MAX] {
-        let burn = with_backend_seed(&device, seed, || crate::dropout::mask_seed(&device));
-        assert_eq!(super::dropout_seed(seed), burn, "seed {seed}");
+        let burn = with_backend_seed(&device, seed, || {
+            crate::burn_ref::dropout::mask_seed(&device)
+        });
+        assert_eq!(
+            crate::engine::train::dropout_seed(seed),
+            burn,
+            "seed {seed}"
+        );
     }
 }
 
 /// A model of `cfg` with every weight and running statistic moved off its initial
 /// value, as burn holds it and as the native engine does.
-fn trained_looking<C: BeamModelConfig + super::NetConfig>(cfg: &C) -> (C::Model, super::NetState) {
+fn trained_looking<C: BeamModelConfig + crate::engine::train::NetConfig>(
+    cfg: &C,
+) -> (C::Model, crate::engine::train::NetState) {
     let model = crate::init_seeded(cfg, &Device::flex(), 3);
     let mut st = model.to_net().unwrap();
     let mut rng = SeedRng::new(4);
@@ -283,11 +293,11 @@ fn trained_looking<C: BeamModelConfig + super::NetConfig>(cfg: &C) -> (C::Model,
     (model.with_net(&st), st)
 }
 
-fn burnpack_round_trip<C: BeamModelConfig + super::NetConfig>(cfg: &C, label: &str) {
-    use crate::burn_files::{model_from_bytes, model_to_bytes};
+fn burnpack_round_trip<C: BeamModelConfig + crate::engine::train::NetConfig>(cfg: &C, label: &str) {
+    use crate::burn_ref::files::{model_from_bytes, model_to_bytes};
     let (model, st) = trained_looking(cfg);
     let theirs = model_to_bytes(&model).unwrap();
-    let mut read = super::init_native(cfg, 99);
+    let mut read = crate::engine::train::init_native(cfg, 99);
     read.load_burnpack(theirs.clone()).unwrap();
     assert!(read == st, "{label}: the native reader of burn's file");
     let ours = st.to_burnpack().unwrap();
@@ -325,7 +335,7 @@ fn burnpack_files_pass_between_burn_and_the_native_engine() {
 #[test]
 fn a_burnpack_file_of_another_network_or_with_nan_is_refused_by_name() {
     let load = |into: &OdeLstmConfig, bytes: Vec<u8>| {
-        let mut st = super::init_native(into, 1);
+        let mut st = crate::engine::train::init_native(into, 1);
         let before = st.clone();
         let e = st.load_burnpack(bytes).unwrap_err().to_string();
         assert!(st == before, "unchanged on error");
@@ -336,7 +346,11 @@ fn a_burnpack_file_of_another_network_or_with_nan_is_refused_by_name() {
     skip.pilot_skip = true;
     let mut wide = plain.clone();
     wide.ode_hidden_size = 32;
-    let of = |c: &OdeLstmConfig| super::init_native(c, 2).to_burnpack().unwrap();
+    let of = |c: &OdeLstmConfig| {
+        crate::engine::train::init_native(c, 2)
+            .to_burnpack()
+            .unwrap()
+    };
     let e = load(&plain, of(&skip));
     assert!(e.contains("`skip.bias` is not part"), "{e}");
     let e = load(&skip, of(&plain));
@@ -346,7 +360,7 @@ fn a_burnpack_file_of_another_network_or_with_nan_is_refused_by_name() {
         e.contains("`ode.inner.weight` has shape [64, 64], the configuration needs [64, 32]"),
         "{e}"
     );
-    let mut st = super::init_native(&plain, 2);
+    let mut st = crate::engine::train::init_native(&plain, 2);
     let slot = st.net.head.w;
     st.params.get_mut(slot)[5] = f32::NAN;
     let e = load(&plain, st.to_burnpack().unwrap());

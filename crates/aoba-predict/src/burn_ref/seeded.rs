@@ -1,7 +1,8 @@
 //! burn models with reproducible initial weights ([`init_seeded`]).
 
-use crate::beam_model::BeamModelConfig;
-use crate::rng::{derive_seed, with_backend_seed, INIT_SEED_PART};
+use super::rng::with_backend_seed;
+use crate::burn_ref::beam_model::BeamModelConfig;
+use crate::rng::{derive_seed, INIT_SEED_PART};
 use burn::module::{Module, ModuleVisitor, Param};
 use burn::tensor::{Device, Tensor};
 

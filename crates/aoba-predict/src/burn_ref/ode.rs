@@ -6,7 +6,7 @@
 //! order: interval `k` runs from offset `k-1` (0 for the first) to offset `k`, and is split
 //! into `sub_steps` equal solver steps. Each row of the batch has its own offsets.
 
-use crate::act::tanh;
+use crate::burn_ref::act::tanh;
 use crate::spec::OdeSolver;
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};

@@ -2,8 +2,10 @@
 //! burnpack bytes and back, and model folders of burn modules. The folder format is
 //! [`crate::files`]'; the native [`crate::Network`] reads and writes the same files.
 
-use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::files::{read_config_of, read_expected, read_weights, write_folder, ModelFileError};
+use crate::burn_ref::beam_model::{BeamModel, BeamModelConfig};
+use crate::engine::files::{
+    read_config_of, read_expected, read_weights, write_folder, ModelFileError,
+};
 use burn::module::Module;
 use burn::store::ModuleRecord;
 use burn::tensor::{Bytes, Device};

@@ -5,7 +5,7 @@
 //! [`LstmCell::forward_sequence`], a single input projection for the whole sequence).
 //! Gate order in the fused output is PyTorch's: input `i`, forget `f`, cell `g`, output `o`.
 
-use crate::act::tanh;
+use crate::burn_ref::act::tanh;
 use burn::module::Module;
 use burn::nn::{Linear, LinearConfig};
 use burn::tensor::activation::sigmoid;

@@ -2,11 +2,13 @@
 //! [`NetState`] and written back ([`NativeTrainable`], the `burn` cargo feature): how the
 //! engine is checked against burn autodiff, and how a burn model is frozen.
 
-use super::net::{Bn, Bump, Conv, Extracted, Lin, Net, NetState, Ode, Params, Running};
+use crate::burn_ref::extractor::FeatureExtractor;
+use crate::burn_ref::lstm_baseline::LstmBaseline;
+use crate::burn_ref::model::OdeLstm;
+use crate::engine::train::net::{
+    Bn, Bump, Conv, Extracted, Lin, Net, NetState, Ode, Params, Running,
+};
 use crate::error::NativeError;
-use crate::extractor::FeatureExtractor;
-use crate::lstm_baseline::LstmBaseline;
-use crate::model::OdeLstm;
 use crate::spec::{ExtractorConfig, LstmBaselineConfig, OdeLstmConfig, Pooling};
 use burn::module::{Param, RunningState};
 use burn::nn::{BatchNorm, Linear};
@@ -217,7 +219,7 @@ fn shared(
     r: &mut Reader<'_>,
     e: &FeatureExtractor,
     cfg: &ExtractorConfig,
-    lstm: &crate::cell::LstmCell,
+    lstm: &crate::burn_ref::cell::LstmCell,
 ) -> Result<(Extracted, Lin), NativeError> {
     let extracted = r.extractor(e, cfg)?;
     let lstm = r.linear(&lstm.gates)?;

@@ -5,9 +5,9 @@
 //! hidden 256 even for S = 11; [`LstmBaselineConfig::tracking`] uses the tracking-size CNN
 //! like the ODE-LSTM preset. Both are configurable.)
 
-use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::cell::{LstmCell, LstmCellConfig};
-use crate::extractor::FeatureExtractor;
+use crate::burn_ref::beam_model::{BeamModel, BeamModelConfig};
+use crate::burn_ref::cell::{LstmCell, LstmCellConfig};
+use crate::burn_ref::extractor::FeatureExtractor;
 use crate::spec::LstmBaselineConfig;
 use crate::spec::ModelSpec;
 use burn::module::Module;
@@ -53,7 +53,7 @@ impl LstmBaseline {
         let feats = self.extractor.forward(pilots);
         let (hidden, _) = self.lstm.forward_sequence(feats);
         self.head
-            .forward(crate::dropout::dropout(&self.dropout, hidden))
+            .forward(crate::burn_ref::dropout::dropout(&self.dropout, hidden))
     }
 }
 
@@ -89,9 +89,10 @@ impl BeamModel for LstmBaseline {
         let n = self.num_beams();
         let feats = self.extractor.forward(pilots);
         let (_, last) = self.lstm.forward_sequence(feats);
-        let logits = self
-            .head
-            .forward(crate::dropout::dropout(&self.dropout, last.hidden)); // [b, n]
+        let logits = self.head.forward(crate::burn_ref::dropout::dropout(
+            &self.dropout,
+            last.hidden,
+        )); // [b, n]
         logits.unsqueeze_dim::<3>(1).expand([b, k, n])
     }
 }

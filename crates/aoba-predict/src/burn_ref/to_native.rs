@@ -1,11 +1,11 @@
 //! Freezing a burn model into a [`NativeModel`] through its [`NetState`](super::NetState)
 //! (the `burn` cargo feature).
 
-use super::NativeModel;
+use super::NativeTrainable;
+use crate::burn_ref::lstm_baseline::LstmBaseline;
+use crate::burn_ref::model::OdeLstm;
+use crate::engine::NativeModel;
 use crate::error::NativeError;
-use crate::lstm_baseline::LstmBaseline;
-use crate::model::OdeLstm;
-use crate::native::NativeTrainable;
 
 impl NativeModel {
     /// Freezes an ODE-LSTM (its running statistics and weights as they are now).

@@ -1,34 +1,19 @@
-//! Native single-user inference: a trained ODE-LSTM or one-step LSTM frozen into plain
-//! `f32` arrays, with a forward pass written for one user on the CPU.
+//! Native single-user inference: a trained network frozen into plain `f32` arrays
+//! ([`NativeModel`]), with a forward pass written for one user on the CPU.
 //!
 //! burn runs every tensor op through its dispatch layer, which costs microseconds per op;
 //! predicting 99 instants of one user takes about a thousand such ops, so per-op overhead,
-//! not arithmetic, dominates [`crate::SingleUserPredictor`]. [`NativeModel`] computes the
+//! not arithmetic, dominates burn's single-user predictor. [`NativeModel`] computes the
 //! same function (validation mode: BatchNorm with running statistics folded into the
 //! convolutions, no dropout) with no allocation per op and vectorised dense layers
-//! (AVX-512 or AVX2 with FMA when the CPU has them, detected at run time). Its probabilities agree with
-//! burn's within 2e-5 (`tests/native.rs` checks every preset, solver and SIMD path).
-//!
-//! Build one with [`crate::Network::native`] (or, with burn, `ToNative::native` from a
-//! burn model).
+//! (AVX-512 or AVX2 with FMA when the CPU has them, detected at run time). Its
+//! probabilities agree with burn's within 2e-5 (`tests/native.rs` checks every preset,
+//! solver and SIMD path). Build one with [`crate::Network::native`].
 
-mod extract;
-mod kernels;
-#[cfg(feature = "burn")]
-mod to_native;
-pub(crate) mod train;
-
-#[cfg(feature = "burn")]
-pub use to_native::ToNative;
-#[cfg(feature = "burn")]
-pub use train::NativeTrainable;
-pub use train::{init_native, NetConfig};
-pub(crate) use train::{Adam, AdamSettings, BatchView, Clip, Mode, NetState};
-
+use super::kernels::{sigmoid, softmax, tanh, tanh_all, Dense, AVX2, AVX512, PORTABLE};
 use crate::error::PredictError;
 use crate::prediction::{check_request, Prediction, UserPredictor};
 use crate::spec::OdeSolver;
-use kernels::{sigmoid, softmax, tanh, tanh_all, Dense, AVX2, AVX512, PORTABLE};
 
 /// A convolution along the beam axis (kernel `(1, k)`), with the BatchNorm that follows it
 /// folded into its weights, as a dense layer over the flattened `[channel][tap]` patch.
@@ -103,8 +88,8 @@ pub struct NativeModel {
     pub(crate) ode: Option<NativeOde>,
     /// Output layer, hidden to beams.
     pub(crate) head: Dense,
-    in_channels: usize,
-    simd: Simd,
+    pub(super) in_channels: usize,
+    pub(super) simd: Simd,
 }
 
 impl UserPredictor for NativeModel {
@@ -369,7 +354,7 @@ impl NativeModel {
             for (x, o) in xs.iter().zip(out.chunks_exact_mut(f)) {
                 project.forward::<ISA>(x, o);
                 for v in o.iter_mut() {
-                    *v = kernels::relu(*v);
+                    *v = super::kernels::relu(*v);
                 }
             }
             return out;
@@ -412,7 +397,7 @@ impl NativeConv {
             }
             self.dense.forward::<ISA>(&patch, yj);
             for v in yj.iter_mut() {
-                *v = kernels::relu(*v);
+                *v = super::kernels::relu(*v);
             }
         }
         (y, out_w)

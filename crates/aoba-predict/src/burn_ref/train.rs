@@ -3,24 +3,24 @@
 //! engine is checked against, and the GPU path. A checkpoint of a burn run keeps burn's
 //! own record of the weights, whose parameter ids key the optimizer state beside it.
 
-use super::config::TrainConfig;
-use super::errors::{CheckpointError, TrainError};
-use super::observe::EvalStats;
-use super::pass::evaluate;
+use super::evaluate::evaluate;
+use super::rng::with_backend_seed;
+use super::NativeTrainable;
 use crate::batch::{BatchSource, HostBatch};
-use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::burn_files::{model_from_bytes, model_to_bytes};
+use crate::burn_ref::beam_model::{BeamModel, BeamModelConfig};
+use crate::burn_ref::files::{model_from_bytes, model_to_bytes};
+use crate::burn_ref::loss::{query_cross_entropy, top1_counts};
 use crate::device::Device;
-use crate::loss::{query_cross_entropy, top1_counts};
-use crate::native::{NativeTrainable, NetConfig, NetState};
-use crate::network::Network;
-use crate::rng::{with_backend_seed, SeedRng};
+use crate::engine::network::Network;
+use crate::engine::{NetConfig, NetState};
+use crate::rng::SeedRng;
+use crate::train::{CheckpointError, EvalStats, GradClip, TrainConfig, TrainError};
 use burn::module::Module;
 use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::Bytes;
 
 /// What the trainer holds of a burn run.
-pub(super) enum BurnSide<C: NetConfig + BeamModelConfig> {
+pub(crate) enum BurnSide<C: NetConfig + BeamModelConfig> {
     /// Nothing yet (a fresh run, or a native one).
     None,
     /// A burn run's checkpoint parts, read before its device was known.
@@ -30,7 +30,7 @@ pub(super) enum BurnSide<C: NetConfig + BeamModelConfig> {
 }
 
 /// A burn model on an autodiff device and its optimizer.
-pub(super) struct BurnRun<C: NetConfig + BeamModelConfig> {
+pub(crate) struct BurnRun<C: NetConfig + BeamModelConfig> {
     model: Option<C::Model>,
     optim: ModuleOptimizer,
     device: burn::tensor::Device,
@@ -49,7 +49,7 @@ impl<C: NetConfig + BeamModelConfig> Clone for BurnRun<C> {
 impl<C: NetConfig + BeamModelConfig> BurnSide<C> {
     /// The run of the next epoch on `device`: the last one's, the checkpoint's, or a
     /// fresh one from `net`.
-    pub(super) fn run(
+    pub(crate) fn run(
         &self,
         net: &Network<C>,
         config: &TrainConfig,
@@ -62,8 +62,7 @@ impl<C: NetConfig + BeamModelConfig> BurnSide<C> {
                 let model = with_backend_seed(&device, 0, || net.config().init(&device));
                 BurnRun {
                     model: Some(model_from_bytes(model, weights.clone())?),
-                    optim: config
-                        .optimizer()
+                    optim: optimizer(config)
                         .from_bytes(Bytes::from_bytes_vec(optim.clone()))
                         .map_err(|e| CheckpointError::Optimizer(e.to_string()))?,
                     device,
@@ -71,14 +70,14 @@ impl<C: NetConfig + BeamModelConfig> BurnSide<C> {
             }
             Self::None => BurnRun {
                 model: Some(net.to_burn(&device).train()),
-                optim: config.optimizer(),
+                optim: optimizer(config),
                 device,
             },
         })
     }
 
     /// The weights and optimizer parts of a checkpoint of this run.
-    pub(super) fn parts(
+    pub(crate) fn parts(
         &self,
         net: &Network<C>,
         config: &TrainConfig,
@@ -109,7 +108,7 @@ impl<C: NetConfig + BeamModelConfig> BurnRun<C> {
 
     /// One step on `batch` with dropout seeded by `dropout_seed`: the loss and the top-1
     /// counts.
-    pub(super) fn step(
+    pub(crate) fn step(
         &mut self,
         batch: &HostBatch,
         dropout_seed: u64,
@@ -136,7 +135,7 @@ impl<C: NetConfig + BeamModelConfig> BurnRun<C> {
     }
 
     /// The validation pass of the model as it is now.
-    pub(super) fn evaluate(
+    pub(crate) fn evaluate(
         &self,
         source: &mut dyn BatchSource,
         epoch: usize,
@@ -146,7 +145,23 @@ impl<C: NetConfig + BeamModelConfig> BurnRun<C> {
     }
 
     /// The model's weights and running statistics as they are now.
-    pub(super) fn net(&self) -> Result<NetState, TrainError> {
+    pub(crate) fn net(&self) -> Result<NetState, TrainError> {
         Ok(self.model().valid().to_net()?)
+    }
+}
+
+/// burn's Adam with these settings and the gradient clipping.
+fn optimizer(config: &TrainConfig) -> burn::optim::ModuleOptimizer {
+    use burn::grad_clipping::GradientClipping;
+    use burn::optim::AdamConfig;
+    let optim = AdamConfig::new()
+        .with_beta_1(config.beta1)
+        .with_beta_2(config.beta2)
+        .with_epsilon(config.adam_epsilon)
+        .init();
+    match config.grad_clip {
+        GradClip::None => optim,
+        GradClip::Value(v) => optim.with_grad_clipping(GradientClipping::Value(v)),
+        GradClip::PerTensorNorm(v) => optim.with_grad_clipping(GradientClipping::Norm(v)),
     }
 }

@@ -1,7 +1,7 @@
 //! The network the training engine runs, as plain arrays: one flat parameter vector
 //! (`Params`, in burn's layouts: a Linear's weight `[inputs][outputs]`, a convolution's
 //! `[out][in][1][k]`), the layers as indices into it (`Net`), the BatchNorm running
-//! statistics. `burn_io.rs` reads a burn model into one and writes one back.
+//! statistics. `burn_ref/native_io.rs` reads a burn model into one and writes one back.
 
 use crate::spec::{ExtractorConfig, OdeSolver};
 
@@ -15,7 +15,7 @@ pub(crate) struct Params {
 }
 
 impl Params {
-    pub(super) fn push(&mut self, values: Vec<f32>) -> usize {
+    pub(crate) fn push(&mut self, values: Vec<f32>) -> usize {
         self.slots.push((self.data.len(), values.len()));
         self.data.extend(values);
         self.slots.len() - 1
@@ -144,7 +144,7 @@ pub(crate) type Extracted = (Option<Bn>, Vec<Conv>, Option<Lin>);
 impl Net {
     /// The layers both models have: the extractor `cfg` read as `extracted`, the LSTM
     /// and the head; no ODE, skip, bump or anchor (the one-step LSTM).
-    pub(super) fn base(
+    pub(crate) fn base(
         cfg: &ExtractorConfig,
         (hidden, dropout): (usize, f64),
         (input_bn, convs, project): Extracted,

@@ -8,9 +8,9 @@
 //! same on plain `f32` arrays, several times faster for one user on the CPU; both answer
 //! through [`UserPredictor`].
 
-use crate::beam_model::BeamModel;
+use crate::burn_ref::beam_model::BeamModel;
+use crate::burn_ref::loss::probabilities;
 use crate::error::PredictError;
-use crate::loss::probabilities;
 use crate::prediction::{check_request, Prediction, UserPredictor};
 use burn::tensor::{Device, Tensor, TensorData};
 

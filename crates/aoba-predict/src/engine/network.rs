@@ -3,10 +3,12 @@
 //! model folder holds (`weights.bpk` is its burnpack encoding, the same file burn writes
 //! for the same model) and what [`NativeModel`] freezes for inference.
 
+use crate::engine::files::WEIGHTS_FILE;
+use crate::engine::files::{
+    read_config_of, read_expected, read_weights, write_folder, ModelFileError,
+};
+use crate::engine::{init_native, NativeModel, NetConfig, NetState};
 use crate::error::{ConfigError, NativeError};
-use crate::files::WEIGHTS_FILE;
-use crate::files::{read_config_of, read_expected, read_weights, write_folder, ModelFileError};
-use crate::native::{init_native, NativeModel, NetConfig, NetState};
 use std::path::Path;
 
 /// A model of configuration `C` (an [`crate::OdeLstmConfig`] or a
@@ -71,27 +73,6 @@ impl<C: NetConfig> Network<C> {
     /// The network of `config` holding `state`.
     pub(crate) fn from_state(config: C, state: NetState) -> Self {
         Self { config, state }
-    }
-}
-
-#[cfg(feature = "burn")]
-impl<C: crate::BeamModelConfig> Network<C> {
-    /// The burn model of this network on `device`.
-    pub fn to_burn(&self, device: &burn::tensor::Device) -> C::Model {
-        // Building the model draws its (overwritten) initial weights from burn's RNG:
-        // under the lock, so that no other draw of this process is disturbed.
-        crate::rng::with_backend_seed(device, 0, || {
-            crate::NativeTrainable::with_net(self.config.init(device), &self.state)
-        })
-    }
-
-    /// The network of a burn model (its weights and running statistics as they are now).
-    pub fn from_burn(model: &C::Model) -> Result<Self, NativeError> {
-        use crate::BeamModel;
-        Ok(Self {
-            config: model.config().clone(),
-            state: crate::NativeTrainable::to_net(model)?,
-        })
     }
 }
 

@@ -18,11 +18,11 @@
 //! hidden state after its pilot, and the ODE-evolved state is never fed back into the LSTM.
 //! That makes all periods of a batch one ODE problem of `batch * P` rows, integrated together.
 
-use crate::beam_model::{BeamModel, BeamModelConfig};
-use crate::bump::{BumpHead, PilotChannels};
-use crate::cell::{LstmCell, LstmCellConfig};
-use crate::extractor::FeatureExtractor;
-use crate::ode::{integrate_queries, OdeFunc, OdeFuncConfig};
+use crate::burn_ref::beam_model::{BeamModel, BeamModelConfig};
+use crate::burn_ref::bump::{BumpHead, PilotChannels};
+use crate::burn_ref::cell::{LstmCell, LstmCellConfig};
+use crate::burn_ref::extractor::FeatureExtractor;
+use crate::burn_ref::ode::{integrate_queries, OdeFunc, OdeFuncConfig};
 use crate::spec::ModelSpec;
 use crate::spec::{OdeLstmConfig, INITIAL_LOG_TAU0};
 use burn::module::{Module, Param};
@@ -136,7 +136,10 @@ impl OdeLstm {
         ); // [b*p, k, h]
         let learned: Tensor<4> = self
             .head
-            .forward(crate::dropout::dropout(&self.dropout, states.clone()))
+            .forward(crate::burn_ref::dropout::dropout(
+                &self.dropout,
+                states.clone(),
+            ))
             .reshape([b, p, k, n]);
         let learned = match prior {
             Some(prior) => learned + prior.unsqueeze_dim::<4>(2).expand([b, p, k, n]),
@@ -226,9 +229,10 @@ impl BeamModel for OdeLstm {
         let last = pilots.clone().narrow(2, p - 1, 1);
         let prior = self.pilot_prior(last.clone());
         let (start, states) = self.last_period_start_and_states(pilots, offsets.clone());
-        let learned = self
-            .head
-            .forward(crate::dropout::dropout(&self.dropout, states.clone()));
+        let learned = self.head.forward(crate::burn_ref::dropout::dropout(
+            &self.dropout,
+            states.clone(),
+        ));
         let learned = match prior {
             // [b, 1, n] broadcast over the K queries of [b, K, n].
             Some(prior) => {

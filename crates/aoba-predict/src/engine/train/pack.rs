@@ -12,7 +12,7 @@
 //! the tensor's name, and ignores the ids it reads.
 
 use super::net::{Bn, Lin, Net, NetState};
-use crate::files::ModelFileError;
+use crate::engine::files::ModelFileError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -163,7 +163,7 @@ impl NetState {
 
     /// Each tensor of the file in the order written: name, shape, values, parameter id.
     #[cfg(test)]
-    pub(super) fn burnpack_tensors(&self) -> Vec<(String, Vec<usize>, Vec<f32>, u64)> {
+    pub(crate) fn burnpack_tensors(&self) -> Vec<(String, Vec<usize>, Vec<f32>, u64)> {
         entries(&self.net)
             .into_iter()
             .map(|e| {

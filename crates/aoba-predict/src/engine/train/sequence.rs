@@ -8,7 +8,7 @@
 use super::gemm::{add_bias, add_col_sums, mm};
 use super::net::{Lin, NetState, Ode};
 use super::step::{BatchView, Chunk};
-use crate::native::kernels::{sigmoid, tanh};
+use crate::engine::kernels::{sigmoid, tanh};
 use crate::spec::bump::{DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL};
 use crate::spec::OdeSolver;
 
@@ -214,7 +214,7 @@ impl NetState {
                 }
                 let mut y = lin_forward(self, pr, &flat, rows);
                 for v in y.iter_mut() {
-                    *v = crate::native::kernels::relu(*v);
+                    *v = crate::engine::kernels::relu(*v);
                 }
                 c.flat = flat;
                 y

@@ -55,7 +55,7 @@ impl NetState {
                 hr[j] = h;
                 let v = gamma[j] * h + beta[j];
                 yr[j] = if relu {
-                    crate::native::kernels::relu(v)
+                    crate::engine::kernels::relu(v)
                 } else {
                     v
                 };
@@ -154,7 +154,7 @@ impl NetState {
                 match conv.bn {
                     Some(bn) => c.norm_in[bn.run] = pre,
                     None => {
-                        c.maps[l + 1] = pre.into_iter().map(crate::native::kernels::relu).collect();
+                        c.maps[l + 1] = pre.into_iter().map(crate::engine::kernels::relu).collect();
                     }
                 }
             });

@@ -8,11 +8,9 @@
 //! [`crate::TrainEngine::Native`]. The network is built from its configuration with
 //! burn's initial weights (`init.rs`) and saved as burn's burnpack file (`pack.rs`); with
 //! the `burn` cargo feature, burn autodiff is the reference it is checked against
-//! (`tests.rs`, `tests/native_train.rs`: gradients and loss curves).
+//! (`burn_ref/engine_tests.rs`, `tests/native_train.rs`: gradients and loss curves).
 
 mod adam;
-#[cfg(feature = "burn")]
-mod burn_io;
 mod extract;
 mod gemm;
 mod init;
@@ -22,8 +20,6 @@ mod sequence;
 mod step;
 
 pub(crate) use adam::{Adam, AdamSettings, Clip};
-#[cfg(feature = "burn")]
-pub use burn_io::NativeTrainable;
 pub(crate) use init::dropout_seed;
 pub use init::{init_native, NetConfig};
 pub(crate) use net::NetState;
@@ -73,13 +69,10 @@ impl NetState {
             Some(_) => rows * batch.queries * self.net.hidden,
             None => rows * self.net.hidden,
         };
-        Some(crate::dropout::mask(
+        Some(crate::engine::dropout::mask(
             dropout_seed(seed),
             len,
             self.net.dropout,
         ))
     }
 }
-
-#[cfg(all(test, feature = "burn"))]
-mod tests;

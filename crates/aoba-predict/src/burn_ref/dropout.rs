@@ -1,4 +1,4 @@
-//! Dropout with a host-generated mask.
+//! burn's dropout with a host-generated mask.
 //!
 //! burn 0.22's `Dropout` draws a Bernoulli tensor through its generic sampler (ChaCha,
 //! one `f32` per element) and then multiplies twice; on the `flex` backend that took about
@@ -8,15 +8,13 @@
 //! so the trainer's per-batch seeding still governs it, and expands it into the mask with
 //! SplitMix64 on the host, two elements per 64-bit draw, applied in one multiplication.
 
-use crate::rng::SeedRng;
-#[cfg(feature = "burn")]
+use crate::engine::dropout::mask;
 use burn::{
     nn::Dropout,
     tensor::{Distribution, Tensor, TensorData},
 };
 
 /// Applies `layer` (its probability and training flag) to `x`; see the module docs.
-#[cfg(feature = "burn")]
 pub fn dropout<const D: usize>(layer: &Dropout, x: Tensor<D>) -> Tensor<D> {
     if !layer.training.is_enabled() || !x.device().is_autodiff() || layer.prob == 0.0 {
         return x;
@@ -29,7 +27,6 @@ pub fn dropout<const D: usize>(layer: &Dropout, x: Tensor<D>) -> Tensor<D> {
 
 /// The seed of a dropout mask: two uniform draws from burn's backend RNG of `device`
 /// (the draw [`dropout`] makes; the native engine makes the same one).
-#[cfg(feature = "burn")]
 pub(crate) fn mask_seed(device: &burn::tensor::Device) -> u64 {
     let draw = Tensor::<1>::random([2], Distribution::Uniform(0.0, 1.0), device)
         .into_data()
@@ -38,71 +35,17 @@ pub(crate) fn mask_seed(device: &burn::tensor::Device) -> u64 {
     (u64::from(draw[0].to_bits()) << 32) | u64::from(draw[1].to_bits())
 }
 
-/// The mask of `n` elements for drop probability `prob` from `seed`: SplitMix64, two
-/// elements per 64-bit draw, kept elements `1 / (1 - prob)`, dropped ones 0.
-pub(crate) fn mask(seed: u64, n: usize, prob: f64) -> Vec<f32> {
-    use rayon::prelude::*;
-    let keep = 1.0 - prob;
-    let threshold = (keep * 4_294_967_296.0) as u64; // P(u32 < threshold) = keep
-    let scale = (1.0 / keep) as f32;
-    // SplitMix64 is a counter: draw `j` of the stream is `mix(state + (j + 1) * gamma)`,
-    // so blocks of the mask are made in parallel and equal the sequential stream.
-    let start = SeedRng::new(seed).state;
-    let mut mask = vec![0.0f32; n + (n & 1)];
-    const BLOCK: usize = 1 << 14;
-    mask.par_chunks_mut(2 * BLOCK)
-        .enumerate()
-        .for_each(|(b, out)| {
-            let mut rng = SeedRng {
-                state: start.wrapping_add((b as u64 * BLOCK as u64).wrapping_mul(GAMMA)),
-            };
-            for pair in out.chunks_exact_mut(2) {
-                let bits = rng.next_u64();
-                pair[0] = if bits >> 32 < threshold { scale } else { 0.0 };
-                pair[1] = if bits & 0xffff_ffff < threshold {
-                    scale
-                } else {
-                    0.0
-                };
-            }
-        });
-    mask.truncate(n);
-    mask
-}
-
-/// SplitMix64's increment ([`SeedRng::next_u64`]).
-const GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_parallel_mask_is_the_sequential_stream() {
-        for n in [1, 2, 7, 40_000, 70_001] {
-            let mut rng = SeedRng::new(5);
-            let t = (0.7f64 * 4_294_967_296.0) as u64;
-            let mut want = Vec::new();
-            while want.len() < n {
-                let bits = rng.next_u64();
-                for half in [bits >> 32, bits & 0xffff_ffff] {
-                    want.push(if half < t { (1.0 / 0.7f64) as f32 } else { 0.0 });
-                }
-            }
-            want.truncate(n);
-            assert_eq!(mask(5, n, 0.3), want, "n = {n}");
-        }
-    }
-    #[cfg(feature = "burn")]
     use burn::{nn::DropoutConfig, tensor::Device};
 
-    #[cfg(feature = "burn")]
     #[test]
     fn drops_the_stated_share_scales_the_rest_and_is_off_outside_training() {
         let layer = DropoutConfig::new(0.3).init();
         let ad = Device::flex().autodiff();
         let x = Tensor::<2>::ones([200, 500], &ad);
-        let y = crate::rng::with_backend_seed(&ad, 7, || dropout(&layer, x.clone()))
+        let y = crate::burn_ref::rng::with_backend_seed(&ad, 7, || dropout(&layer, x.clone()))
             .into_data()
             .try_into_vec::<f32>()
             .unwrap();
@@ -110,12 +53,12 @@ mod tests {
         assert!((dropped - 0.3).abs() < 0.01, "dropped share {dropped}");
         assert!(y.iter().all(|&v| v == 0.0 || (v - 1.0 / 0.7).abs() < 1e-6));
         // Same backend seed, same mask; another seed, another mask.
-        let again = crate::rng::with_backend_seed(&ad, 7, || dropout(&layer, x.clone()))
+        let again = crate::burn_ref::rng::with_backend_seed(&ad, 7, || dropout(&layer, x.clone()))
             .into_data()
             .try_into_vec::<f32>()
             .unwrap();
         assert_eq!(y, again);
-        let other = crate::rng::with_backend_seed(&ad, 8, || dropout(&layer, x.clone()))
+        let other = crate::burn_ref::rng::with_backend_seed(&ad, 8, || dropout(&layer, x.clone()))
             .into_data()
             .try_into_vec::<f32>()
             .unwrap();

@@ -1,0 +1,21 @@
+//! The native engine, the crate's core: a model as plain `f32` arrays ([`crate::Network`],
+//! `network.rs`), its model files (`files.rs`, and the burnpack writer and reader in
+//! `train/pack.rs`), the training engine (`train/`: forward and analytic backward passes,
+//! Adam, initial weights, dropout masks in `dropout.rs`) and single-user inference
+//! (`infer.rs`: [`NativeModel`] with the SIMD kernels of `kernels.rs`, frozen from a
+//! network by `extract.rs`). Training, saving, loading and predicting need nothing else;
+//! burn is only the reference it is checked against (`crate::burn_ref`, the `burn` cargo
+//! feature).
+
+pub(crate) mod dropout;
+mod extract;
+pub(crate) mod files;
+mod infer;
+mod kernels;
+pub(crate) mod network;
+pub(crate) mod train;
+
+pub use infer::{detect_simd, NativeModel, Simd};
+pub(crate) use infer::{NativeBump, NativeConv, NativeOde};
+pub use train::{init_native, NetConfig};
+pub(crate) use train::{Adam, AdamSettings, BatchView, Clip, Mode, NetState};
