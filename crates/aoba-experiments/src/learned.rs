@@ -6,7 +6,7 @@
 use crate::cache_key::cache_key;
 use crate::epoch_log::EpochLog;
 use crate::methods::Factory;
-use crate::reproduce::LearnedModels;
+use crate::reproduce::{LearnedModels, ReproduceConfig, Scale};
 use crate::setting::Setting;
 use anyhow::{anyhow, Result};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
@@ -14,7 +14,7 @@ use aoba_predict::bridge::{
     protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements,
 };
 use aoba_predict::{Device, EpochStats, TrainConfig, TrainEngine};
-use aoba_protocol::CandidateStrategy;
+use aoba_protocol::{CandidateStrategy, PAPER_STRATEGY, PAPER_TRACKING_BEAMS};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -63,12 +63,30 @@ pub struct TrainPlan {
     /// files: 1).
     #[serde(default = "one_seed")]
     pub seeds: usize,
-    /// The engine that trains every model (absent in older files: burn).
-    #[serde(default)]
+    /// The engine that trains every model: the native one in [`TrainPlan::quick`] and
+    /// [`TrainPlan::full`] (absent in files written before the engine was recorded:
+    /// burn, which trained them).
+    #[serde(default = "engine_of_older_files")]
     pub engine: TrainEngine,
 }
 
 impl TrainPlan {
+    /// The plan that trains what `reproduce` evaluates under `run`: the sizes and
+    /// epochs of the run's scale ([`TrainPlan::quick`] or [`TrainPlan::full`]), with
+    /// the run's speeds, seed and tracking beams S, so training and evaluation
+    /// cannot disagree on them (`reproduce` also refuses models of another S).
+    pub fn for_run(run: &ReproduceConfig) -> Self {
+        let sizes = match run.scale {
+            Scale::Quick => Self::quick(run.seed),
+            Scale::Full => Self::full(run.seed),
+        };
+        Self {
+            speeds_mps: run.speeds_mps.clone(),
+            tracking_beams: run.tracking_beams,
+            ..sizes
+        }
+    }
+
     /// Small sets and few epochs (minutes on 2 cores).
     pub fn quick(seed: u64) -> Self {
         Self {
@@ -81,7 +99,7 @@ impl TrainPlan {
             batch_size: 32,
             strategies: vec![
                 CandidateStrategy::Even,
-                CandidateStrategy::Uneven { j0: 2 },
+                PAPER_STRATEGY,
                 CandidateStrategy::Interleaved,
             ],
             scanning: true,
@@ -89,8 +107,8 @@ impl TrainPlan {
             lstm_track: true,
             refinements: Refinements::of(Preset::Refined),
             paper_track: true,
-            engine: TrainEngine::Burn,
-            tracking_beams: 11,
+            engine: TrainEngine::Native,
+            tracking_beams: PAPER_TRACKING_BEAMS,
             seed,
             seeds: 3,
         }
@@ -160,6 +178,10 @@ fn one_seed() -> usize {
     1
 }
 
+fn engine_of_older_files() -> TrainEngine {
+    TrainEngine::Burn
+}
+
 /// The seed of training seed `k` of a plan seeded `seed`: `seed` itself for `k = 0`
 /// (so models trained before there were several seeds are reused), then well apart.
 pub fn training_seed(seed: u64, k: usize) -> u64 {
@@ -186,6 +208,8 @@ pub struct TrainedModels {
     /// The models of each seed; never empty.
     per_seed: Vec<SeedModels>,
     notes: Vec<String>,
+    /// The plan's tracking beams S.
+    tracking_beams: usize,
 }
 
 /// The models of one training seed.
@@ -214,6 +238,9 @@ impl LearnedModels for TrainedModels {
     }
     fn paper_tracking(&self) -> Option<Factory> {
         self.per_seed[0].paper_tracking()
+    }
+    fn tracking_beams(&self) -> Option<usize> {
+        Some(self.tracking_beams)
     }
     fn describe(&self) -> Vec<String> {
         self.notes.clone()
@@ -334,7 +361,11 @@ pub fn train_models(
         }));
         per_seed.push(m);
     }
-    Ok(TrainedModels { per_seed, notes })
+    Ok(TrainedModels {
+        per_seed,
+        notes,
+        tracking_beams: plan.tracking_beams,
+    })
 }
 
 /// Train (or reuse) every model of `plan` for training seed `k`, each in the
@@ -384,7 +415,7 @@ fn train_seed(
         let f = train(r, "ODE-LSTM", ode_dir.join(track_folder(st)), &tc)?;
         out.tracking.insert(st.to_string(), f);
     }
-    let uneven = CandidateStrategy::Uneven { j0: 2 };
+    let uneven = PAPER_STRATEGY;
     let paper = Refinements::of(Preset::Paper);
     if plan.paper_track && plan.refinements != paper {
         let r = ModelRecipe {
@@ -484,8 +515,34 @@ mod tests {
         );
         let mut old = serde_json::to_value(TrainPlan::quick(1)).unwrap();
         old.as_object_mut().unwrap().remove("seeds");
+        old.as_object_mut().unwrap().remove("engine");
         let back: TrainPlan = serde_json::from_value(old).unwrap();
         assert_eq!(back.seeds, 1);
+        // Plans written before the engine was recorded were trained on burn; a plan
+        // made now trains on the native engine, the default build's.
+        assert_eq!(back.engine, TrainEngine::Burn);
+        assert_eq!(TrainPlan::quick(1).engine, TrainEngine::Native);
+        assert_eq!(TrainPlan::quick(1).engine, TrainEngine::default());
+    }
+
+    #[test]
+    fn a_plan_for_a_run_takes_its_speeds_seed_and_tracking_size() {
+        let mut run = ReproduceConfig::full();
+        run.seed = 77;
+        run.speeds_mps = vec![5.0, 20.0];
+        run.tracking_beams = 9;
+        let plan = TrainPlan::for_run(&run);
+        assert_eq!(plan.seed, 77);
+        assert_eq!(plan.speeds_mps, vec![5.0, 20.0]);
+        assert_eq!(plan.tracking_beams, 9);
+        // The full scale's sizes, the paper's strategy among those trained.
+        assert_eq!(
+            plan.train_trajectories,
+            TrainPlan::full(77).train_trajectories
+        );
+        assert!(plan.strategies.contains(&PAPER_STRATEGY));
+        let quick = TrainPlan::for_run(&ReproduceConfig::quick());
+        assert_eq!(quick, TrainPlan::quick(ReproduceConfig::quick().seed));
     }
 
     #[test]

@@ -38,13 +38,13 @@ impl BenchmarkConfig {
     /// tracking ODE-LSTM (uneven, 14 epochs), the one-step LSTM on the same
     /// beams (14) and the all-beam ODE-LSTM (3), each with the plan's 3 seeds.
     pub fn quick(seed: u64) -> Self {
-        let mut plan = TrainPlan::quick(seed);
-        plan.strategies = vec![aoba_protocol::CandidateStrategy::Uneven { j0: 2 }];
+        let mut reproduce = ReproduceConfig::quick();
+        reproduce.seed = seed;
+        let mut plan = TrainPlan::for_run(&reproduce);
+        plan.strategies = vec![aoba_protocol::PAPER_STRATEGY];
         plan.paper_track = false;
         plan.lstm = false;
         plan.scan_epochs = 3;
-        let mut reproduce = ReproduceConfig::quick();
-        reproduce.seed = seed;
         Self {
             reproduce,
             plan,

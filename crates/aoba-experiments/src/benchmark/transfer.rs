@@ -6,7 +6,7 @@ use crate::reproduce::LearnedModels;
 use anyhow::{bail, Result};
 use aoba_protocol::CandidateStrategy;
 
-const UNEVEN: CandidateStrategy = CandidateStrategy::Uneven { j0: 2 };
+const UNEVEN: CandidateStrategy = aoba_protocol::PAPER_STRATEGY;
 
 /// `own`'s models, plus `other`'s uneven tracker as the transfer row.
 pub(super) struct Transfer<'a> {

@@ -61,7 +61,7 @@ impl ReproduceConfig {
             long_trajectories: 16,
             focus_speed_mps: 10.0,
             seed: 2024,
-            tracking_beams: 11,
+            tracking_beams: aoba_protocol::PAPER_TRACKING_BEAMS,
             periodic_every: aoba_protocol::PAPER_SCAN_EVERY,
             bootstrap_resamples: default_resamples(),
         }

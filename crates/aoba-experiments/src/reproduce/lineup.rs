@@ -11,8 +11,8 @@ use aoba_channel::{Codebook, Ula};
 use aoba_dataset::{DatasetKind, DatasetSpec};
 use aoba_protocol::{AlignerConfig, CandidateStrategy, GainSource, PilotReport, SwitchingRule};
 
-/// The uneven candidate strategy (J0 = 2) of AOBA's tracking.
-pub(super) const UNEVEN: CandidateStrategy = CandidateStrategy::Uneven { j0: 2 };
+/// AOBA's candidate strategy, the paper's: uneven with J0 = 2.
+pub(super) const UNEVEN: CandidateStrategy = aoba_protocol::PAPER_STRATEGY;
 
 /// A row of a line-up: a classical method, or a learned one as trained with
 /// each seed (the same name and protocol, one factory per seed).
@@ -80,6 +80,17 @@ impl<'a> Lineup<'a> {
     /// The line-up of `cfg` and `models`, on the array and codebook of the
     /// default test-set spec.
     pub(super) fn new(cfg: &'a ReproduceConfig, models: &'a dyn LearnedModels) -> Result<Self> {
+        if let Some(s) = models.tracking_beams() {
+            if s != cfg.tracking_beams {
+                bail!(
+                    "the learned tracking models were trained on S = {s} beams but this run \
+                     tracks with S = {}: train them for S = {} (TrainPlan::for_run) or run \
+                     with tracking_beams = {s}",
+                    cfg.tracking_beams,
+                    cfg.tracking_beams
+                );
+            }
+        }
         let mut seeds = vec![models];
         for k in 1..models.seeds() {
             let Some(m) = models.seed(k) else {
@@ -413,6 +424,36 @@ mod tests {
         let none = Lineup::new(&cfg, &NoModels).unwrap();
         assert!(none.one_second().iter().all(|r| !r.learned));
         assert_eq!(none.long()[0].method().name, "EKF track only");
+    }
+
+    /// Models trained on S = 9 beams.
+    struct NineBeams(Three);
+    impl LearnedModels for NineBeams {
+        fn tracking(&self, s: CandidateStrategy) -> Option<Factory> {
+            self.0.tracking(s)
+        }
+        fn scanning(&self) -> Option<Factory> {
+            None
+        }
+        fn lstm(&self) -> Option<Factory> {
+            None
+        }
+        fn tracking_beams(&self) -> Option<usize> {
+            Some(9)
+        }
+        fn describe(&self) -> Vec<String> {
+            vec![]
+        }
+    }
+
+    #[test]
+    fn models_of_another_tracking_size_are_refused() {
+        let mut cfg = ReproduceConfig::quick();
+        let models = NineBeams(Three::new(false));
+        let e = Lineup::new(&cfg, &models).err().unwrap().to_string();
+        assert!(e.contains("S = 9") && e.contains("S = 11"), "{e}");
+        cfg.tracking_beams = 9;
+        assert!(Lineup::new(&cfg, &models).is_ok());
     }
 
     #[test]

@@ -27,6 +27,12 @@ pub trait LearnedModels: Sync {
     fn transfer_tracking(&self) -> Option<(String, Factory)> {
         None
     }
+    /// The tracking beams S the tracking models were trained on; `None` when the
+    /// provider does not say (then its models must check the windows themselves).
+    /// `reproduce` refuses to evaluate models of another S than its own.
+    fn tracking_beams(&self) -> Option<usize> {
+        None
+    }
     /// One line per model: what it is and how it was trained.
     fn describe(&self) -> Vec<String>;
     /// How many training seeds the models come in: `reproduce` evaluates every

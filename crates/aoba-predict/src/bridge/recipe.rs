@@ -5,7 +5,9 @@
 
 use super::view::{PilotEncoding, PilotView};
 use crate::spec::{LstmBaselineConfig, OdeLstmConfig};
-use aoba_protocol::{AlignerConfig, CandidateStrategy, SwitchingRule};
+use aoba_protocol::{
+    AlignerConfig, CandidateStrategy, SwitchingRule, PAPER_STRATEGY, PAPER_TRACKING_BEAMS,
+};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -202,12 +204,13 @@ pub enum ModelConfig {
 }
 
 impl ModelRecipe {
-    /// A recipe with the given kind and preset, `S = 11`, `Q = 64`, uneven candidates.
+    /// A recipe with the given kind and preset and the paper's tracking design
+    /// ([`PAPER_TRACKING_BEAMS`], [`PAPER_STRATEGY`]) on `Q = 64` beams.
     pub fn new(kind: ModelKind, preset: Preset) -> Self {
         Self {
             kind,
-            strategy: CandidateStrategy::Uneven { j0: 2 },
-            tracking_beams: 11,
+            strategy: PAPER_STRATEGY,
+            tracking_beams: PAPER_TRACKING_BEAMS,
             codebook_beams: 64,
             refinements: Refinements::of(preset),
         }
