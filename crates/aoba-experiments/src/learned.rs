@@ -11,7 +11,7 @@ use crate::setting::Setting;
 use anyhow::{anyhow, Result};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bridge::{
-    protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements,
+    protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements, TrainJob,
 };
 use aoba_predict::{Device, EpochStats, TrainConfig, TrainEngine};
 use aoba_protocol::{CandidateStrategy, PAPER_STRATEGY, PAPER_TRACKING_BEAMS};
@@ -471,17 +471,15 @@ fn train_one(
     log(&format!("training {name}"));
     let t0 = std::time::Instant::now();
     let mut on_epoch = EpochLog::new(&name, log, std::time::Duration::from_secs(30));
-    let m = train_recipe(
-        recipe,
+    let job = TrainJob {
         train,
         val,
-        train_config,
-        plan.batch_size,
+        config: train_config,
+        batch_size: plan.batch_size,
         dir,
         device,
-        &mut on_epoch,
-    )
-    .map_err(|e| anyhow!("{name}: {e}"))?;
+    };
+    let m = train_recipe(recipe, &job, &mut on_epoch).map_err(|e| anyhow!("{name}: {e}"))?;
     notes.push(note(
         &name,
         &m.history,

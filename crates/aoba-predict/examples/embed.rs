@@ -17,7 +17,7 @@
 use aoba_channel::{Scene, TraceConfig, Tracer};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec, TrajectorySample};
 use aoba_predict::bridge::{
-    protocol_predictor, train_recipe, ModelDir, ModelKind, ModelRecipe, Preset,
+    protocol_predictor, train_recipe, ModelDir, ModelKind, ModelRecipe, Preset, TrainJob,
 };
 use aoba_predict::{Device, EpochStats, OnEpoch, TrainConfig};
 use aoba_protocol::{BeamAligner, Environment, RunRecord, SampleEnvironment};
@@ -130,16 +130,15 @@ pub fn train_tiny_model(dir: &Path) -> Result<()> {
         ..TrainConfig::default()
     };
     let mut quiet = OnEpoch(|_: &EpochStats| {});
-    train_recipe(
-        &recipe,
-        &train,
-        &val,
+    let job = TrainJob {
+        train: &train,
+        val: &val,
         config,
-        32,
+        batch_size: 32,
         dir,
-        Device::Cpu,
-        &mut quiet,
-    )?;
+        device: Device::Cpu,
+    };
+    train_recipe(&recipe, &job, &mut quiet)?;
     Ok(())
 }
 

@@ -11,7 +11,7 @@ use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_experiments::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{
-    train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements,
+    train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements, TrainJob,
 };
 use aoba_predict::TrainEngine;
 use aoba_predict::{EarlyStopConfig, TrainConfig};
@@ -297,8 +297,15 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
     eprintln!("training {}", recipe.describe());
     let t0 = std::time::Instant::now();
     let mut log = TrainBar::new(a.epochs);
-    let trained =
-        train_recipe(&recipe, &train, &val, tc, a.batch, &a.out, device, &mut log)?.report();
+    let job = TrainJob {
+        train: &train,
+        val: &val,
+        config: tc,
+        batch_size: a.batch,
+        dir: &a.out,
+        device,
+    };
+    let trained = train_recipe(&recipe, &job, &mut log)?.report();
     let (history, kept_epoch) = trained;
     if let Some(e) = kept_epoch {
         if e + 1 < history.len() {

@@ -22,5 +22,5 @@ pub use recipe::{
     ModelConfig, ModelKind, ModelRecipe, Preset, Refinements, TRAINING_SCAN_EVERY, WINDOW,
 };
 pub use samples::protocol_samples;
-pub use training::{train_on_sets, TrainedModel};
+pub use training::{train_on_sets, TrainJob, TrainedModel};
 pub use view::{PilotEncoding, PilotView};

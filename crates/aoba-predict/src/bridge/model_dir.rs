@@ -7,17 +7,15 @@
 use super::error::TrainModelError;
 use super::online::ProtocolPredictor;
 use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
-use super::training::{train_on_sets, TrainedModel};
+use super::training::{train_on_sets, TrainJob, TrainedModel};
 use super::view::PilotView;
-use crate::device::Device;
 use crate::engine::files::{config_diff, read_model_kind, write_atomic, ModelFileError};
 use crate::engine::network::{load_network_any, Network};
 use crate::engine::NativeModel;
 use crate::error::{NativeError, NoBurn};
 use crate::prediction::UserPredictor;
 use crate::spec::{LstmBaselineConfig, ModelSpec, OdeLstmConfig};
-use crate::train::{TrainConfig, TrainObserver};
-use aoba_dataset::Dataset;
+use crate::train::TrainObserver;
 use aoba_protocol::{AlignError, AlignerConfig, CandidateStrategy};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -237,19 +235,14 @@ pub fn protocol_predictor<P: UserPredictor>(
     ProtocolPredictor::new(engine, view, WINDOW, name)
 }
 
-/// Trains (or resumes, or reuses) the model of `recipe` on `train` (validated on
-/// `val`) in `dir`, and writes the whole model folder, `protocol.json` included.
-#[allow(clippy::too_many_arguments)]
+/// Trains (or resumes, or reuses) the model of `recipe` on `job`'s sets in
+/// `job.dir`, and writes the whole model folder, `protocol.json` included.
 pub fn train_recipe(
     recipe: &ModelRecipe,
-    train: &Dataset,
-    val: &Dataset,
-    train_config: TrainConfig,
-    batch_size: usize,
-    dir: &Path,
-    device: Device,
+    job: &TrainJob<'_>,
     observer: &mut dyn TrainObserver,
 ) -> Result<TrainedModel<AnyModel>, TrainModelError> {
+    let (train, dir) = (job.train, job.dir);
     let (view, aligner) = (recipe.view(), recipe.aligner());
     let protocol = ProtocolFile::of(recipe, &train.spec.speeds_mps);
     if dir.join(PROTOCOL_FILE).exists() {
@@ -264,32 +257,11 @@ pub fn train_recipe(
         }
     }
     let out = match recipe.config() {
-        ModelConfig::OdeLstm(c) => train_on_sets(
-            &c,
-            train,
-            val,
-            view,
-            &aligner,
-            train_config,
-            batch_size,
-            dir,
-            device,
-            observer,
-        )?
-        .map(|m| AnyModel::OdeLstm(Box::new(m))),
-        ModelConfig::Lstm(c) => train_on_sets(
-            &c,
-            train,
-            val,
-            view,
-            &aligner,
-            train_config,
-            batch_size,
-            dir,
-            device,
-            observer,
-        )?
-        .map(|m| AnyModel::Lstm(Box::new(m))),
+        ModelConfig::OdeLstm(c) => train_on_sets(&c, view, &aligner, job, observer)?
+            .map(|m| AnyModel::OdeLstm(Box::new(m))),
+        ModelConfig::Lstm(c) => {
+            train_on_sets(&c, view, &aligner, job, observer)?.map(|m| AnyModel::Lstm(Box::new(m)))
+        }
     };
     protocol.write(dir)?;
     Ok(out)

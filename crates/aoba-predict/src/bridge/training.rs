@@ -69,25 +69,46 @@ fn run_context(
     })
 }
 
-/// Train `config` on `train` (validated on `val`) as the protocol feeds it
-/// through `view`, saving the model in `dir`. A checkpoint in `dir` is resumed
+/// What a model is trained on and where: the training and validation sets, the
+/// trainer's settings, the batch size, the model folder and the device.
+#[derive(Clone, Debug)]
+pub struct TrainJob<'a> {
+    /// The training set.
+    pub train: &'a Dataset,
+    /// The validation set.
+    pub val: &'a Dataset,
+    /// The trainer's settings (epochs, learning rate, seed, engine, ...).
+    pub config: TrainConfig,
+    /// Samples per batch.
+    pub batch_size: usize,
+    /// The model folder (created if needed; its checkpoint is resumed).
+    pub dir: &'a Path,
+    /// The training device.
+    pub device: Device,
+}
+
+/// Train `config` on `job`'s sets as the protocol under `aligner` feeds it
+/// through `view`, saving the model in `job.dir`. A checkpoint there is resumed
 /// (a finished one trains no further, so the model is reused with its
 /// history); a model without a checkpoint is reused if its configuration is
 /// the same.
 /// Progress (every batch and epoch) goes to `observer`.
-#[allow(clippy::too_many_arguments)]
 pub fn train_on_sets<C: Trainable>(
     config: &C,
-    train: &Dataset,
-    val: &Dataset,
     view: PilotView,
     aligner: &AlignerConfig,
-    train_config: TrainConfig,
-    batch_size: usize,
-    dir: &Path,
-    device: Device,
+    job: &TrainJob<'_>,
     observer: &mut dyn TrainObserver,
 ) -> Result<TrainedModel<Network<C>>, TrainModelError> {
+    let TrainJob {
+        train,
+        val,
+        batch_size,
+        dir,
+        device,
+        ..
+    } = *job;
+    let train_config = job.config.clone();
     let ckpt = dir.join(CHECKPOINT_FILE);
     if !ckpt.exists() && dir.join(WEIGHTS_FILE).exists() {
         if let Ok(model) = load_network(dir, config) {

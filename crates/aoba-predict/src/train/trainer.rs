@@ -5,7 +5,7 @@
 use super::checkpoint::{self, CheckpointMeta};
 use super::config::{TrainConfig, TrainEngine};
 use super::errors::{CheckpointError, TrainError};
-use super::observe::{BatchProgress, EpochStats, TrainObserver};
+use super::observe::{BatchProgress, EpochStats, EvalStats, TrainObserver};
 use super::pass::{checked_view, evaluate_net, next_checked, Tally};
 use super::schedule::{EarlyStopState, PlateauState};
 use super::state::TrainState;
@@ -221,34 +221,41 @@ impl<C: Trainable> Trainer<C> {
         let start = Instant::now();
         let epoch = self.state.epochs_done;
         let lr = self.state.lr;
-        let seed = self.state.seed;
         let mut run = self.start_run()?;
         // Work on a copy of the RNG so that a failed epoch leaves the state untouched.
         let mut rng = self.state.rng.clone();
-        train.start_epoch(epoch, &mut rng);
+        let train_stats = self.train_pass(&mut run, train, &mut rng, observer)?;
+        let (net, valid_stats) = self.validate(&run, valid)?;
+        let net = Network::from_state(self.net.config.clone(), net);
+        let stats = EpochStats {
+            epoch,
+            lr,
+            train: train_stats,
+            valid: valid_stats,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        self.commit(run, net, rng, &stats)?;
+        Ok(stats)
+    }
+
+    /// The training pass of this epoch over `train`, one step per batch on `run`,
+    /// each reported to `observer`; the pass's loss and accuracy.
+    fn train_pass(
+        &self,
+        run: &mut Run<C>,
+        train: &mut dyn BatchSource,
+        rng: &mut SeedRng,
+        observer: &mut dyn TrainObserver,
+    ) -> Result<EvalStats, TrainError> {
+        let (epoch, lr, seed) = (self.state.epochs_done, self.state.lr, self.state.seed);
+        train.start_epoch(epoch, rng);
         let batches_per_pass = train.batches_per_pass();
         let mut tally = Tally::default();
         let mut batch_idx = 0usize;
         while let Some(batch) = next_checked(train, epoch, batch_idx)? {
             let dropout_seed = derive_seed(seed, &[epoch as u64, batch_idx as u64]);
-            let (value, counts) = match &mut run {
-                Run::Native(b) => {
-                    let (net, adam) = &mut **b;
-                    let v = checked_view(net, &batch, epoch, batch_idx)?;
-                    let mask = net.dropout_mask(dropout_seed, &v);
-                    let out = net.step(&v, Mode::Train(mask.as_deref()));
-                    if !out.loss.is_finite() {
-                        return Err(TrainError::NonFiniteLoss {
-                            epoch,
-                            batch: batch_idx,
-                            value: out.loss,
-                        });
-                    }
-                    net.update_running(&out.stats);
-                    let mut grads = out.grads.expect("a training step has gradients");
-                    adam.step(&mut net.params, &mut grads, lr);
-                    (out.loss, (out.correct, out.total))
-                }
+            let (value, counts) = match run {
+                Run::Native(b) => native_step(b, &batch, dropout_seed, lr, epoch, batch_idx)?,
                 #[cfg(feature = "burn")]
                 Run::Burn(b) => b.step(&batch, dropout_seed, lr, epoch, batch_idx)?,
                 #[cfg(not(feature = "burn"))]
@@ -268,9 +275,18 @@ impl<C: Trainable> Trainer<C> {
                 lr,
             });
         }
-        let train_stats = tally.finish(epoch)?;
-        let mut vrng = SeedRng::new(derive_seed(seed, &[0xa11d, epoch as u64]));
-        let (net, valid_stats) = match &run {
+        tally.finish(epoch)
+    }
+
+    /// The network after this epoch's pass on `run`, and its statistics on `valid`.
+    fn validate(
+        &self,
+        run: &Run<C>,
+        valid: Option<&mut (dyn BatchSource + '_)>,
+    ) -> Result<(NetState, Option<EvalStats>), TrainError> {
+        let epoch = self.state.epochs_done;
+        let mut vrng = SeedRng::new(derive_seed(self.state.seed, &[0xa11d, epoch as u64]));
+        Ok(match run {
             Run::Native(b) => {
                 let net = &b.0;
                 let stats = match valid {
@@ -289,9 +305,21 @@ impl<C: Trainable> Trainer<C> {
             }
             #[cfg(not(feature = "burn"))]
             Run::Never(_) => unreachable!(),
-        };
-        let net = Network::from_state(self.net.config.clone(), net);
-        let metric = valid_stats.map(|v| v.loss).unwrap_or(train_stats.loss);
+        })
+    }
+
+    /// Commits the epoch of `stats`: the schedule and early-stopping steps on its
+    /// validation loss (the training loss without validation), the engine state of
+    /// `run`, the network `net`, the RNG `rng`, then the checkpoint.
+    fn commit(
+        &mut self,
+        run: Run<C>,
+        net: Network<C>,
+        rng: SeedRng,
+        stats: &EpochStats,
+    ) -> Result<(), TrainError> {
+        let (epoch, lr) = (stats.epoch, stats.lr);
+        let metric = stats.valid.map(|v| v.loss).unwrap_or(stats.train.loss);
         let mut plateau = self.state.plateau.clone();
         let next_lr = plateau.step(&self.config.plateau, metric, lr);
         let mut early = self.state.early_stop.clone();
@@ -301,14 +329,6 @@ impl<C: Trainable> Trainer<C> {
                 best = Some(net.clone());
             }
         }
-        let stats = EpochStats {
-            epoch,
-            lr,
-            train: train_stats,
-            valid: valid_stats,
-            seconds: start.elapsed().as_secs_f64(),
-        };
-        // Commit the epoch.
         match run {
             Run::Native(b) => self.native_adam = Some(b.1),
             #[cfg(feature = "burn")]
@@ -327,7 +347,7 @@ impl<C: Trainable> Trainer<C> {
         if let Some(path) = self.checkpoint.clone() {
             self.save_checkpoint(&path)?;
         }
-        Ok(stats)
+        Ok(())
     }
 
     /// The weights and optimizer state parts of a checkpoint.
@@ -508,4 +528,31 @@ impl<C: Trainable> Trainer<C> {
     pub fn into_network(self) -> Network<C> {
         self.best.unwrap_or(self.net)
     }
+}
+
+/// One native training step on `batch`: forward, backward, the BatchNorm running
+/// statistics and Adam at `lr`; the batch's loss and (correct, total) counts.
+fn native_step(
+    b: &mut (NetState, Adam),
+    batch: &crate::HostBatch,
+    dropout_seed: u64,
+    lr: f64,
+    epoch: usize,
+    batch_idx: usize,
+) -> Result<(f64, (usize, usize)), TrainError> {
+    let (net, adam) = b;
+    let v = checked_view(net, batch, epoch, batch_idx)?;
+    let mask = net.dropout_mask(dropout_seed, &v);
+    let out = net.step(&v, Mode::Train(mask.as_deref()));
+    if !out.loss.is_finite() {
+        return Err(TrainError::NonFiniteLoss {
+            epoch,
+            batch: batch_idx,
+            value: out.loss,
+        });
+    }
+    net.update_running(&out.stats);
+    let mut grads = out.grads.expect("a training step has gradients");
+    adam.step(&mut net.params, &mut grads, lr);
+    Ok((out.loss, (out.correct, out.total)))
 }
