@@ -16,55 +16,86 @@ use crate::model::Model;
 use crate::predictor::{PythonEngine, Raised};
 use anyhow::Context;
 use aoba_dataset::Dataset;
-use aoba_experiments::{check_fit, evaluate_method, native_method, predict, strategy_named};
+use aoba_experiments::ProtocolOptions;
+use aoba_experiments::{check_fit, evaluate_method, native_method, predict};
 use aoba_experiments::{Method, Runner};
-use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::UserPredictor;
-use aoba_protocol::{AlignerConfig, CentreRule, SwitchingRule};
+use aoba_protocol::{AlignerConfig, SwitchingRule};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The protocol keywords of `evaluate` and `run`.
-#[allow(clippy::too_many_arguments)]
-fn options(
-    strategy: Option<&str>,
-    tracking_beams: Option<usize>,
-    centre: Option<&str>,
-    keep_paths_db: Option<f64>,
-    switching: Option<&str>,
-    every: usize,
-    drop_db: f64,
-    edge: bool,
-    max_track: usize,
-    report: &str,
-    genie_candidates: bool,
-) -> PyResult<ProtocolOptions> {
-    Ok(ProtocolOptions {
-        strategy: strategy
-            .map(strategy_named)
-            .transpose()
-            .map_err(value_error)?,
-        tracking_beams,
-        centre: centre
-            .map(str::parse::<CentreRule>)
-            .transpose()
-            .map_err(value_error)?,
-        keep_paths_db,
-        switching: switching
-            .map(str::parse::<SwitchingChoice>)
-            .transpose()
-            .map_err(value_error)?,
-        every,
-        drop_db,
-        edge,
-        max_track,
-        report: report.parse::<ReportChoice>().map_err(value_error)?,
-        genie_candidates,
-    })
+/// The protocol keywords `evaluate` and `run` take (`**protocol`), each
+/// laid over [`ProtocolOptions::default`] (the defaults of `aoba evaluate`).
+const PROTOCOL_KEYWORDS: [&str; 11] = [
+    "strategy",
+    "tracking_beams",
+    "centre",
+    "keep_paths_db",
+    "switching",
+    "every",
+    "drop_db",
+    "edge",
+    "max_track",
+    "report",
+    "genie_candidates",
+];
+
+/// The protocol options of the keywords `protocol` of `function`: an unknown
+/// keyword is a `TypeError` that lists the known ones, a bad value a
+/// `ValueError` or `TypeError` that names the keyword.
+fn options(function: &str, protocol: Option<&Bound<'_, PyDict>>) -> PyResult<ProtocolOptions> {
+    let mut o = ProtocolOptions::default();
+    let Some(protocol) = protocol else {
+        return Ok(o);
+    };
+    for (key, value) in protocol.iter() {
+        let key: String = key.extract()?;
+        let named = |e: PyErr| {
+            let py = value.py();
+            PyErr::from_type(
+                e.get_type(py),
+                format!("{function}(): {key}: {}", e.value(py)),
+            )
+        };
+        match key.as_str() {
+            "strategy" => o.strategy = named_value(&value).map_err(named)?,
+            "tracking_beams" => o.tracking_beams = value.extract().map_err(named)?,
+            "centre" => o.centre = named_value(&value).map_err(named)?,
+            "keep_paths_db" => o.keep_paths_db = value.extract().map_err(named)?,
+            "switching" => o.switching = named_value(&value).map_err(named)?,
+            "every" => o.every = value.extract().map_err(named)?,
+            "drop_db" => o.drop_db = value.extract().map_err(named)?,
+            "edge" => o.edge = value.extract().map_err(named)?,
+            "max_track" => o.max_track = value.extract().map_err(named)?,
+            "report" => {
+                o.report = named_value(&value)
+                    .map_err(named)?
+                    .ok_or_else(|| named(value_error("expected a name, not None")))?
+            }
+            "genie_candidates" => o.genie_candidates = value.extract().map_err(named)?,
+            other => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{function}() got an unexpected keyword argument '{other}' (its \
+                     protocol keywords: {})",
+                    PROTOCOL_KEYWORDS.join(", ")
+                )))
+            }
+        }
+    }
+    Ok(o)
+}
+
+/// A keyword's value that names a choice (`None` stays `None`), parsed.
+fn named_value<T: std::str::FromStr<Err = String>>(v: &Bound<'_, PyAny>) -> PyResult<Option<T>> {
+    if v.is_none() {
+        return Ok(None);
+    }
+    let name: String = v.extract()?;
+    name.parse().map(Some).map_err(value_error)
 }
 
 /// The view a Python predictor gets under `aligner`: all Q beams when every
@@ -216,39 +247,16 @@ fn detached<T: Send>(
 /// Metrics of `predictor` on `dataset` through the protocol, as the dict of
 /// `aoba evaluate`'s `kpis.json`.
 #[pyfunction]
-#[pyo3(signature = (dataset, predictor, *, strategy=None, tracking_beams=None, centre=None, keep_paths_db=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, seed=0, name=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (dataset, predictor, *, seed=0, name=None, **protocol))]
 pub fn evaluate<'py>(
     py: Python<'py>,
     dataset: DatasetArg,
     predictor: &Bound<'py, PyAny>,
-    strategy: Option<&str>,
-    tracking_beams: Option<usize>,
-    centre: Option<&str>,
-    keep_paths_db: Option<f64>,
-    switching: Option<&str>,
-    every: usize,
-    drop_db: f64,
-    edge: bool,
-    max_track: usize,
-    report: &str,
-    genie_candidates: bool,
     seed: u64,
     name: Option<String>,
+    protocol: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let opts = options(
-        strategy,
-        tracking_beams,
-        centre,
-        keep_paths_db,
-        switching,
-        every,
-        drop_db,
-        edge,
-        max_track,
-        report,
-        genie_candidates,
-    )?;
+    let opts = options("evaluate", protocol)?;
     let (set, path) = dataset.resolve(py)?;
     if set.samples.is_empty() {
         return Err(value_error(format!(
@@ -271,39 +279,16 @@ pub fn evaluate<'py>(
 /// indices in `trajectories`), one row per period and query instant, as the
 /// columns of `aoba predict --out`'s CSV (a dict of numpy arrays).
 #[pyfunction]
-#[pyo3(signature = (dataset, predictor, *, trajectories=None, strategy=None, tracking_beams=None, centre=None, keep_paths_db=None, switching=None, every=aoba_protocol::PAPER_SCAN_EVERY, drop_db=6.0, edge=true, max_track=7, report="complex", genie_candidates=false, name=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (dataset, predictor, *, trajectories=None, name=None, **protocol))]
 pub fn run<'py>(
     py: Python<'py>,
     dataset: DatasetArg,
     predictor: &Bound<'py, PyAny>,
     trajectories: Option<Vec<usize>>,
-    strategy: Option<&str>,
-    tracking_beams: Option<usize>,
-    centre: Option<&str>,
-    keep_paths_db: Option<f64>,
-    switching: Option<&str>,
-    every: usize,
-    drop_db: f64,
-    edge: bool,
-    max_track: usize,
-    report: &str,
-    genie_candidates: bool,
     name: Option<String>,
+    protocol: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let opts = options(
-        strategy,
-        tracking_beams,
-        centre,
-        keep_paths_db,
-        switching,
-        every,
-        drop_db,
-        edge,
-        max_track,
-        report,
-        genie_candidates,
-    )?;
+    let opts = options("run", protocol)?;
     let (set, path) = dataset.resolve(py)?;
     let n = set.samples.len();
     let indices = trajectories.unwrap_or_else(|| (0..n).collect());
