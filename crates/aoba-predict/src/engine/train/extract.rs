@@ -2,7 +2,7 @@
 //! products, BatchNorm in training mode (statistics of the whole batch, summed chunk by
 //! chunk in order) or with running statistics, ReLU, and the backward pass through them.
 
-use super::gemm::{add_bias, add_col_sums, mm};
+use super::gemm::{add_bias, add_col_sums, mm, Op, Out};
 use super::net::{Bn, Conv, NetState, Running};
 use super::step::{BatchView, Chunk};
 use rayon::prelude::*;
@@ -191,15 +191,10 @@ impl NetState {
         let m = c.rows * wout;
         let mut out = vec![0.0f32; m * conv.cout];
         mm(
-            &mut out,
-            m,
-            conv.cout,
-            cols,
-            &patches,
-            false,
-            self.params.get(conv.w),
-            true,
-            false,
+            Out::Set(&mut out),
+            [m, conv.cout, cols],
+            Op::N(&patches),
+            Op::T(self.params.get(conv.w)),
         );
         if let Some(b) = conv.b {
             add_bias(&mut out, self.params.get(b));
@@ -319,15 +314,10 @@ impl NetState {
         let m = c.rows * wout;
         let patches = &c.patches[l];
         mm(
-            self.params.of_mut(&mut c.grads, conv.w),
-            conv.cout,
-            cols,
-            m,
-            du,
-            true,
-            patches,
-            false,
-            true,
+            Out::Add(self.params.of_mut(&mut c.grads, conv.w)),
+            [conv.cout, cols, m],
+            Op::T(du),
+            Op::N(patches),
         );
         if let Some(b) = conv.b {
             add_col_sums(self.params.of_mut(&mut c.grads, b), du);
@@ -337,15 +327,10 @@ impl NetState {
         }
         let mut dp = vec![0.0f32; m * cols];
         mm(
-            &mut dp,
-            m,
-            cols,
-            conv.cout,
-            du,
-            false,
-            self.params.get(conv.w),
-            false,
-            false,
+            Out::Set(&mut dp),
+            [m, cols, conv.cout],
+            Op::N(du),
+            Op::N(self.params.get(conv.w)),
         );
         let mut dx = vec![0.0f32; c.rows * conv.win * cin];
         for r in 0..c.rows {

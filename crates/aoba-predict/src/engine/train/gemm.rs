@@ -3,23 +3,38 @@
 //! thread (the engine parallelises over chunks of the batch, never inside a product, so
 //! every sum is taken in the same order on any number of threads).
 
-/// `c[m x n] (+)= op(a) op(b)`.
+/// Where a product goes: `Set` replaces the contents of the slice, `Add` adds to them.
+pub(crate) enum Out<'a> {
+    Set(&'a mut [f32]),
+    Add(&'a mut [f32]),
+}
+
+/// An operand as the product reads it: `N` as stored (row-major), `T` transposed
+/// (BLAS's `'N'` and `'T'`).
+#[derive(Clone, Copy)]
+pub(crate) enum Op<'a> {
+    N(&'a [f32]),
+    T(&'a [f32]),
+}
+
+/// `c[m x n] (+)= op(a) op(b)`, the shape given as `[m, n, k]`.
 ///
-/// `a` is `[m x k]` row-major, or `[k x m]` read transposed when `ta`; `b` is `[k x n]`,
-/// or `[n x k]` read transposed when `tb`. With `acc` the product is added to `c`, else
-/// it replaces it.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn mm(
-    c: &mut [f32],
-    m: usize,
-    n: usize,
-    k: usize,
-    a: &[f32],
-    ta: bool,
-    b: &[f32],
-    tb: bool,
-    acc: bool,
-) {
+/// `a` is `[m x k]` row-major (`Op::N`), or `[k x m]` read transposed (`Op::T`); `b` is
+/// `[k x n]`, or `[n x k]` read transposed. With `Out::Add` the product is added to `c`,
+/// with `Out::Set` it replaces it.
+pub(crate) fn mm(out: Out<'_>, [m, n, k]: [usize; 3], a: Op<'_>, b: Op<'_>) {
+    let (c, acc) = match out {
+        Out::Set(c) => (c, false),
+        Out::Add(c) => (c, true),
+    };
+    let (a, ta) = match a {
+        Op::N(a) => (a, false),
+        Op::T(a) => (a, true),
+    };
+    let (b, tb) = match b {
+        Op::N(b) => (b, false),
+        Op::T(b) => (b, true),
+    };
     assert!(c.len() >= m * n, "mm: output {} < {m} x {n}", c.len());
     assert!(a.len() >= m * k, "mm: lhs {} < {m} x {k}", a.len());
     assert!(b.len() >= k * n, "mm: rhs {} < {k} x {n}", b.len());
@@ -99,6 +114,14 @@ mod tests {
         c
     }
 
+    fn op(x: &[f32], t: bool) -> Op<'_> {
+        if t {
+            Op::T(x)
+        } else {
+            Op::N(x)
+        }
+    }
+
     #[test]
     fn every_transpose_matches_the_naive_product_and_accumulates() {
         let (m, n, k) = (37, 19, 23);
@@ -112,11 +135,12 @@ mod tests {
             for tb in [false, true] {
                 let want = naive(m, n, k, &a, ta, &b, tb);
                 let mut c = vec![7.0f32; m * n];
-                mm(&mut c, m, n, k, &a, ta, &b, tb, false);
+                let dims = [m, n, k];
+                mm(Out::Set(&mut c), dims, op(&a, ta), op(&b, tb));
                 for (x, y) in c.iter().zip(&want) {
                     assert!((x - y).abs() < 1e-4, "{ta} {tb}: {x} vs {y}");
                 }
-                mm(&mut c, m, n, k, &a, ta, &b, tb, true);
+                mm(Out::Add(&mut c), dims, op(&a, ta), op(&b, tb));
                 for (x, y) in c.iter().zip(&want) {
                     assert!((x - 2.0 * y).abs() < 2e-4, "acc {ta} {tb}: {x} vs {y}");
                 }

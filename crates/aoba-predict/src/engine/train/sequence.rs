@@ -5,7 +5,7 @@
 //! all of them (backpropagation through time in the LSTM, through every solver stage
 //! in the ODE) down to the gradient of the last conv map.
 
-use super::gemm::{add_bias, add_col_sums, mm};
+use super::gemm::{add_bias, add_col_sums, mm, Op, Out};
 use super::net::{Lin, NetState, Ode};
 use super::step::{BatchView, Chunk};
 use crate::engine::kernels::{sigmoid, tanh};
@@ -16,15 +16,10 @@ use crate::spec::OdeSolver;
 fn lin_forward(p: &NetState, l: &Lin, x: &[f32], rows: usize) -> Vec<f32> {
     let mut y = vec![0.0f32; rows * l.outputs];
     mm(
-        &mut y,
-        rows,
-        l.outputs,
-        l.inputs,
-        x,
-        false,
-        p.params.get(l.w),
-        false,
-        false,
+        Out::Set(&mut y),
+        [rows, l.outputs, l.inputs],
+        Op::N(x),
+        Op::N(p.params.get(l.w)),
     );
     if let Some(b) = l.b {
         add_bias(&mut y, p.params.get(b));
@@ -44,15 +39,10 @@ fn lin_backward(
     input: bool,
 ) -> Option<Vec<f32>> {
     mm(
-        p.params.of_mut(grads, l.w),
-        l.inputs,
-        l.outputs,
-        rows,
-        x,
-        true,
-        dy,
-        false,
-        true,
+        Out::Add(p.params.of_mut(grads, l.w)),
+        [l.inputs, l.outputs, rows],
+        Op::T(x),
+        Op::N(dy),
     );
     if let Some(b) = l.b {
         add_col_sums(p.params.of_mut(grads, b), dy);
@@ -60,15 +50,10 @@ fn lin_backward(
     input.then(|| {
         let mut dx = vec![0.0f32; rows * l.inputs];
         mm(
-            &mut dx,
-            rows,
-            l.inputs,
-            l.outputs,
-            dy,
-            false,
-            p.params.get(l.w),
-            true,
-            false,
+            Out::Set(&mut dx),
+            [rows, l.inputs, l.outputs],
+            Op::N(dy),
+            Op::T(p.params.get(l.w)),
         );
         dx
     })
@@ -121,15 +106,10 @@ impl NetState {
         let act = &tape.acts[e * rows * hi..][..rows * hi];
         let du = &mut tape.d_inner[e * rows * hi..][..rows * hi];
         mm(
-            du,
-            rows,
-            hi,
-            h,
-            gk,
-            false,
-            self.params.get(ode.outer.w),
-            true,
-            false,
+            Out::Set(du),
+            [rows, hi, h],
+            Op::N(gk),
+            Op::T(self.params.get(ode.outer.w)),
         );
         for (d, &a) in du.iter_mut().zip(act) {
             *d *= 1.0 - a * a;
@@ -137,15 +117,10 @@ impl NetState {
         tape.d_outer[e * rows * h..][..rows * h].copy_from_slice(gk);
         let mut gp = vec![0.0f32; rows * h];
         mm(
-            &mut gp,
-            rows,
-            h,
-            hi,
-            du,
-            false,
-            self.params.get(ode.inner.w),
-            true,
-            false,
+            Out::Set(&mut gp),
+            [rows, h, hi],
+            Op::N(du),
+            Op::T(self.params.get(ode.inner.w)),
         );
         gp
     }
@@ -155,29 +130,19 @@ impl NetState {
     fn ode_weight_grads(&self, ode: &Ode, tape: &OdeTape<'_>, grads: &mut [f32]) {
         let n = tape.acts.len() / ode.inner.outputs;
         mm(
-            self.params.of_mut(grads, ode.outer.w),
-            ode.outer.inputs,
-            ode.outer.outputs,
-            n,
-            tape.acts,
-            true,
-            &tape.d_outer,
-            false,
-            true,
+            Out::Add(self.params.of_mut(grads, ode.outer.w)),
+            [ode.outer.inputs, ode.outer.outputs, n],
+            Op::T(tape.acts),
+            Op::N(&tape.d_outer),
         );
         if let Some(b) = ode.outer.b {
             add_col_sums(self.params.of_mut(grads, b), &tape.d_outer);
         }
         mm(
-            self.params.of_mut(grads, ode.inner.w),
-            ode.inner.inputs,
-            ode.inner.outputs,
-            n,
-            tape.ins,
-            true,
-            &tape.d_inner,
-            false,
-            true,
+            Out::Add(self.params.of_mut(grads, ode.inner.w)),
+            [ode.inner.inputs, ode.inner.outputs, n],
+            Op::T(tape.ins),
+            Op::N(&tape.d_inner),
         );
         if let Some(b) = ode.inner.b {
             add_col_sums(self.params.of_mut(grads, b), &tape.d_inner);
@@ -238,7 +203,12 @@ impl NetState {
         let w = self.params.get(net.lstm.w);
         let (wx, wh) = w.split_at(f * 4 * h);
         let mut zx = vec![0.0f32; rows * 4 * h];
-        mm(&mut zx, rows, 4 * h, f, &c.feats, false, wx, false, false);
+        mm(
+            Out::Set(&mut zx),
+            [rows, 4 * h, f],
+            Op::N(&c.feats),
+            Op::N(wx),
+        );
         if let Some(b) = net.lstm.b {
             add_bias(&mut zx, self.params.get(b));
         }
@@ -254,7 +224,12 @@ impl NetState {
             }
             if t > 0 {
                 let prev = &c.hid[(t - 1) * samples * h..][..samples * h];
-                mm(&mut z, samples, 4 * h, h, prev, false, wh, false, true);
+                mm(
+                    Out::Add(&mut z),
+                    [samples, 4 * h, h],
+                    Op::N(prev),
+                    Op::N(wh),
+                );
             }
             for s in 0..samples {
                 let zs = &z[s * 4 * h..][..4 * h];
@@ -327,16 +302,31 @@ impl NetState {
             }
             if t > 0 {
                 let prev = &c.hid[(t - 1) * samples * h..][..samples * h];
-                mm(gw_h, h, 4 * h, samples, prev, true, &dz, false, true);
-                mm(&mut dh_next, samples, h, 4 * h, &dz, false, wh, true, false);
+                mm(Out::Add(gw_h), [h, 4 * h, samples], Op::T(prev), Op::N(&dz));
+                mm(
+                    Out::Set(&mut dh_next),
+                    [samples, h, 4 * h],
+                    Op::N(&dz),
+                    Op::T(wh),
+                );
             }
         }
-        mm(gw_x, f, 4 * h, rows, &c.feats, true, &dzx, false, true);
+        mm(
+            Out::Add(gw_x),
+            [f, 4 * h, rows],
+            Op::T(&c.feats),
+            Op::N(&dzx),
+        );
         if let Some(b) = net.lstm.b {
             add_col_sums(self.params.of_mut(&mut c.grads, b), &dzx);
         }
         let mut dfeats = vec![0.0f32; rows * f];
-        mm(&mut dfeats, rows, f, 4 * h, &dzx, false, wx, true, false);
+        mm(
+            Out::Set(&mut dfeats),
+            [rows, f, 4 * h],
+            Op::N(&dzx),
+            Op::T(wx),
+        );
         // Pooling backward.
         let mut d_map = vec![0.0f32; rows * mw * mc];
         match &net.project {
