@@ -1,11 +1,10 @@
 //! `aoba`: the command line of the aoba toolkit. Thin: it parses arguments
 //! and hands each subcommand to its module under `cmd/`.
 
+mod args;
 mod cmd;
 mod common;
-mod motion_args;
 mod progress;
-mod scenario_args;
 
 use clap::{Parser, Subcommand};
 

@@ -3,8 +3,7 @@
 //! dataset` data-set generation, `aoba bench train` training samples per
 //! second and `aoba bench infer` single-user prediction latency.
 
-use crate::cmd::dataset::SourceArgs;
-use crate::scenario_args::ScenarioArgs;
+use crate::args::{ScenarioArgs, SourceArgs};
 use anyhow::{bail, Result};
 use aoba_dataset::{DatasetKind, DatasetSpec};
 use aoba_experiments::{dataset_generation_time, trace_throughput};

@@ -3,7 +3,7 @@
 //! written into `--out DIR` (`benchmark.md`, `benchmark.json`, one
 //! `reproduce` folder per suite).
 
-use crate::cmd::dataset::SourceArgs;
+use crate::args::SourceArgs;
 use crate::common::lock_output;
 use anyhow::{bail, Result};
 use aoba_experiments::{benchmark, BenchmarkConfig};

@@ -1,16 +1,13 @@
 //! `aoba dataset`: generate a train / val / test / long set with a progress
 //! bar, write it as `.npz` (atomically) and print its summary.
 
+use crate::args::{MotionArgs, SourceArgs};
 use crate::common::remove_stale_beside;
-use crate::motion_args::MotionArgs;
-use crate::scenario_args::ScenarioArgs;
 use anyhow::{bail, Result};
 use aoba_channel::CodebookKind;
 use aoba_dataset::write_npz;
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, Summary};
-use aoba_experiments::{
-    describe_users, moved, DatasetOptions, Motion, ProfileChoice, Setting, SourceChoice,
-};
+use aoba_experiments::{DatasetOptions, ProfileChoice, Setting};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -24,51 +21,6 @@ pub enum Profile {
     Constant,
     /// Acceleration redrawn every 100 ms, normal with std 0.2 v m/s^2.
     Random,
-}
-
-/// Arguments shared by every command that builds a data-set generator.
-#[derive(Args, Clone)]
-pub struct SourceArgs {
-    #[command(flatten)]
-    pub scenario: ScenarioArgs,
-    /// Take channels from a DeepMIMO v4 scenario folder (nearest grid user) instead of the ray tracer.
-    #[arg(long)]
-    pub deepmimo: Option<PathBuf>,
-    /// Paths kept per position.
-    #[arg(long, default_value_t = 5)]
-    pub max_paths: usize,
-    /// Highest reflection order of the ray tracer.
-    #[arg(long, default_value_t = 3)]
-    pub max_order: usize,
-}
-
-impl SourceArgs {
-    /// Build the path source and where its users are (saying on stderr how
-    /// large a mesh scene's user area is).
-    pub fn build(&self) -> Result<Setting> {
-        self.build_with(Motion::paper())
-    }
-
-    /// What these flags choose, not yet built.
-    pub fn choice(&self) -> Result<SourceChoice> {
-        Ok(SourceChoice {
-            scenario: self.scenario.options()?,
-            deepmimo: self.deepmimo.clone(),
-            max_paths: self.max_paths,
-            max_order: self.max_order,
-        })
-    }
-
-    /// [`SourceArgs::build`] with users moving as `motion` says (routes on
-    /// a box scene run on its streets).
-    pub fn build_with(&self, motion: Motion) -> Result<Setting> {
-        let (site, setting) = self.choice()?.build_site()?;
-        let setting = moved(&site, setting, motion)?;
-        if setting.users.area().is_some() {
-            eprintln!("{}", describe_users(&setting.users));
-        }
-        Ok(setting)
-    }
 }
 
 /// Arguments of `aoba dataset`.

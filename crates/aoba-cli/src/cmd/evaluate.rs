@@ -4,8 +4,7 @@
 //! 1 dB, beam-power difference, DBA, RS overhead reduction) as JSON and CSV, and
 //! the beam-power-difference CDF as a figure and its CSV.
 
-use crate::cmd::predict::MethodArgs;
-use crate::cmd::train::Strategy;
+use crate::args::{MethodArgs, Strategy};
 use crate::common::lock_output;
 use anyhow::{bail, Result};
 use aoba_dataset::read_npz;

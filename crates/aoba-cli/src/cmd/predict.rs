@@ -3,6 +3,7 @@
 //! predicted beam, its probability, the true best beam and the normalised
 //! gain (CSV), plus a summary.
 
+use crate::args::MethodArgs;
 use crate::common::remove_stale_beside;
 use anyhow::{bail, Result};
 use aoba_channel::outdir::write_atomic;
@@ -13,26 +14,6 @@ use aoba_predict::UserPredictor;
 use aoba_protocol::{AlignerConfig, SwitchingRule};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
-
-/// What runs through the protocol, and on which data set: the options that
-/// `aoba predict` and `aoba evaluate` share.
-#[derive(Args)]
-pub struct MethodArgs {
-    /// Model directory written by `aoba train` (its protocol is the default).
-    #[arg(
-        long,
-        required_unless_present = "baseline",
-        conflicts_with = "baseline"
-    )]
-    pub model: Option<PathBuf>,
-    /// Run a classical baseline instead of a model, under the default protocol
-    /// (uneven candidates, a scan every 4 periods).
-    #[arg(long, value_enum)]
-    pub baseline: Option<BaselineArg>,
-    /// Data set (.npz from `aoba dataset`).
-    #[arg(long)]
-    pub dataset: PathBuf,
-}
 
 /// Arguments of `aoba predict`.
 #[derive(Args)]
@@ -53,34 +34,6 @@ pub struct PredictArgs {
     /// `--features burn`).
     #[arg(long, value_enum, default_value = "native")]
     engine: EngineArg,
-}
-
-/// A baseline of `aoba predict --baseline`.
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum BaselineArg {
-    /// Hold the strongest probed beam of the last stage.
-    Hold,
-    /// The EKF angle tracker on the probed beams.
-    Ekf,
-    /// ARIMA on the series of strongest probed beams.
-    Arima,
-    /// The fractional power peak carried along at the measured drift.
-    Drift,
-    /// The truly best probed beam (genie; with genie-centred windows it is the
-    /// ceiling of the tracking design).
-    WindowOracle,
-}
-
-impl From<BaselineArg> for Baseline {
-    fn from(b: BaselineArg) -> Self {
-        match b {
-            BaselineArg::Hold => Self::Hold,
-            BaselineArg::Ekf => Self::Ekf,
-            BaselineArg::Arima => Self::Arima,
-            BaselineArg::Drift => Self::Drift,
-            BaselineArg::WindowOracle => Self::WindowOracle,
-        }
-    }
 }
 
 /// Inference engine of `aoba predict`.

@@ -1,10 +1,8 @@
 //! `aoba reproduce`: the paper's experiments in one command (quick by
 //! default, `--full` for the paper's scale), written into `--out DIR`.
 
-use crate::cmd::dataset::SourceArgs;
-use crate::cmd::train::DesignArgs;
+use crate::args::{engine_for, DesignArgs, MotionArgs, SourceArgs};
 use crate::common::lock_output;
-use crate::motion_args::MotionArgs;
 use anyhow::Result;
 use aoba_experiments::{reproduce, train_models, NoModels, Recipe, ReproduceConfig, TrainPlan};
 use aoba_predict::TrainEngine;
@@ -56,7 +54,7 @@ pub struct ReproduceArgs {
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let device = aoba_predict::device_named(&a.device)?;
-    let engine = super::engine_for(a.engine, &a.device)?;
+    let engine = engine_for(a.engine, &a.device)?;
     let mut cfg = if a.full {
         ReproduceConfig::full()
     } else {

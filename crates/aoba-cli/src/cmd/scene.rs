@@ -2,8 +2,8 @@
 //! scene's buildings and user grid, or a mesh scene's triangles with its
 //! base stations and user area (free, covered cells).
 
+use crate::args::ScenarioArgs;
 use crate::common::parse_at_site;
-use crate::scenario_args::ScenarioArgs;
 use anyhow::{bail, Context, Result};
 use aoba_channel::{MeshScene, Path, Scene, TraceConfig};
 use aoba_dataset::limits::check_trajectory;

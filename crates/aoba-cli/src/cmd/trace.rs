@@ -5,8 +5,8 @@
 //! streamed to stdout or atomically to `--out`. A position with no path is
 //! counted in a notice on stderr.
 
+use crate::args::ScenarioArgs;
 use crate::common::{parse_at_site, read_positions_site, write_streamed};
-use crate::scenario_args::ScenarioArgs;
 use anyhow::{bail, Result};
 use aoba_channel::{Codebook, CodebookKind, TraceConfig, Ula, Vec3};
 use aoba_experiments::{write_trace, TraceFormat, TraceSetup};

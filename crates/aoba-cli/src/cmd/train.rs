@@ -4,18 +4,14 @@
 //! continues after a kill), early stopping, and the training curve as CSV and
 //! PNG next to the model.
 
-use crate::cmd::dataset::SourceArgs;
+use crate::args::{engine_for, DesignArgs, MotionArgs, SourceArgs, Strategy};
 use crate::common::lock_output;
-use crate::motion_args::MotionArgs;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_experiments::{training_sets, write_curve, TrainingSets};
-use aoba_predict::bridge::{
-    train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements,
-};
+use aoba_predict::bridge::{train_recipe, ModelKind, ModelRecipe, Preset};
 use aoba_predict::TrainEngine;
 use aoba_predict::{EarlyStopConfig, TrainConfig};
-use aoba_protocol::CandidateStrategy;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -39,117 +35,6 @@ impl From<ModelArg> for ModelKind {
             ModelArg::Scan => ModelKind::Scan,
             ModelArg::Lstm => ModelKind::Lstm,
             ModelArg::LstmTrack => ModelKind::LstmTrack,
-        }
-    }
-}
-
-/// ODE-LSTM design on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum PresetArg {
-    /// The authors' model (FACTS §4).
-    Paper,
-    /// Physics input, position-keeping CNN, pilot skip, bump head.
-    Refined,
-}
-
-impl From<PresetArg> for Preset {
-    fn from(p: PresetArg) -> Self {
-        match p {
-            PresetArg::Paper => Preset::Paper,
-            PresetArg::Refined => Preset::Refined,
-        }
-    }
-}
-
-/// Input encoding on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum EncodingArg {
-    /// Real and imaginary parts (the authors').
-    ReIm,
-    /// Phase-free: magnitude, dB below the strongest pilot, beam position.
-    Power,
-    /// Phase-free plus the fractional power peak and its drift per stage.
-    Physics,
-}
-
-impl From<EncodingArg> for PilotEncoding {
-    fn from(e: EncodingArg) -> Self {
-        match e {
-            EncodingArg::ReIm => PilotEncoding::ReIm,
-            EncodingArg::Power => PilotEncoding::Power,
-            EncodingArg::Physics => PilotEncoding::Physics,
-        }
-    }
-}
-
-/// The ODE-LSTM design options shared by `aoba train` and `aoba reproduce`.
-#[derive(Args, Clone)]
-pub struct DesignArgs {
-    /// ODE-LSTM design: `refined` (default) or the authors' `paper` model.
-    #[arg(long, value_enum, default_value = "refined")]
-    pub preset: PresetArg,
-    /// Override the preset's input encoding (ablation).
-    #[arg(long, value_enum)]
-    pub encoding: Option<EncodingArg>,
-    /// Override whether the extractor keeps the beam position (ablation).
-    #[arg(long)]
-    pub keep_position: Option<bool>,
-    /// Override whether the last pilot's input skips to the logits (ablation).
-    #[arg(long)]
-    pub pilot_skip: Option<bool>,
-    /// Override whether the bump head adds its physical prior (ablation; needs
-    /// `--encoding physics`).
-    #[arg(long)]
-    pub bump_head: Option<bool>,
-    /// Override whether the learned logits are anchored to the prior at the pilot
-    /// instant (ablation; needs the bump head).
-    #[arg(long)]
-    pub anchored: Option<bool>,
-}
-
-impl DesignArgs {
-    /// The refinements these options select.
-    pub fn refinements(&self) -> Refinements {
-        let mut r = Refinements::of(self.preset.into());
-        if let Some(e) = self.encoding {
-            r.encoding = e.into();
-        }
-        if let Some(k) = self.keep_position {
-            r.keep_position = k;
-        }
-        if let Some(s) = self.pilot_skip {
-            r.pilot_skip = s;
-        }
-        if let Some(b) = self.bump_head {
-            r.bump_head = b;
-        }
-        match self.anchored {
-            Some(a) => r.anchored = a,
-            // The anchor gates the learned part against the bump: without the bump, off.
-            None if !r.bump_head => r.anchored = false,
-            None => {}
-        }
-        r
-    }
-}
-
-/// Candidate strategy on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum Strategy {
-    /// c-5 .. c+5.
-    Even,
-    /// J0 = 2 beams behind, 8 ahead.
-    Uneven,
-    /// Steps of 2 ahead.
-    Interleaved,
-}
-
-impl From<Strategy> for CandidateStrategy {
-    fn from(s: Strategy) -> Self {
-        match s {
-            Strategy::Even => CandidateStrategy::Even,
-            Strategy::Uneven => CandidateStrategy::Uneven { j0: 2 },
-            Strategy::Interleaved => CandidateStrategy::Interleaved,
         }
     }
 }
@@ -219,7 +104,7 @@ pub struct TrainArgs {
 
 /// The settings that need no data, checked before any is made.
 fn check_settings(a: &TrainArgs) -> Result<()> {
-    super::engine_for(a.engine, &a.device)?;
+    engine_for(a.engine, &a.device)?;
     if !(a.lr.is_finite() && a.lr > 0.0 && a.lr <= 1.0) {
         bail!(
             "--lr {}: the learning rate must be finite and in (0, 1]",
@@ -284,7 +169,7 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
         lr: a.lr,
         seed: a.seed,
         early_stop: (a.early_stop > 0).then(|| EarlyStopConfig::new(a.early_stop)),
-        engine: super::engine_for(a.engine, &a.device)?,
+        engine: engine_for(a.engine, &a.device)?,
         ..TrainConfig::default()
     };
     let recipe = ModelRecipe {

@@ -1,0 +1,319 @@
+//! The argument groups that several commands share, each turned into what
+//! the library takes: the scenario (`--scenario`, `--bs`, ...), the data
+//! source (the scenario plus `--deepmimo`, `--max-paths`, `--max-order`), the
+//! motion (`--mobility`, `--blockers`, ...), the ODE-LSTM design (`--preset`
+//! and its ablation overrides), the method (`--model DIR` or `--baseline`)
+//! and the training engine on a device. The commands under `cmd/` take them
+//! from here, never from one another.
+
+use anyhow::{Context, Result};
+use aoba_channel::parse_position;
+use aoba_experiments::SourceChoice;
+use aoba_experiments::{describe_users, moved, Baseline, Motion, ScenarioOptions, Setting, Site};
+use aoba_predict::bridge::{PilotEncoding, Preset, Refinements};
+use aoba_protocol::CandidateStrategy;
+use clap::{Args, ValueEnum};
+use std::path::PathBuf;
+
+/// The scenario flags.
+#[derive(Args, Clone, Debug)]
+pub struct ScenarioArgs {
+    /// Scenario: `o1` (built-in), FILE.toml (a box scene; its user grid is
+    /// where users move), FILE.xml (a Mitsuba / Sionna RT scene) or
+    /// sionna:NAME (a scene of the installed sionna-rt, e.g. sionna:munich).
+    #[arg(long, default_value = "o1")]
+    pub scenario: String,
+    /// Base station id.
+    #[arg(long, default_value_t = 1)]
+    pub bs: u32,
+    /// A base station of a mesh scene at `x,y,z` (repeatable: ids 1, 2, ...),
+    /// instead of those of its setup.
+    #[arg(long = "bs-position", value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub bs_position: Vec<String>,
+    /// Azimuth of the base station array's broadside, in degrees from +x
+    /// counter-clockwise (the ULA lies across it) [default: the setup's, or 0].
+    #[arg(long, value_name = "DEG", allow_hyphen_values = true)]
+    pub bs_azimuth_deg: Option<f64>,
+    /// Setup of a mesh scene (TOML: base stations, users, ground objects)
+    /// [default: NAME.aoba.toml beside NAME.xml, or aoba's own for a
+    /// sionna-rt scene].
+    #[arg(long, value_name = "FILE")]
+    pub setup: Option<PathBuf>,
+}
+
+impl ScenarioArgs {
+    /// The options, with every `--bs-position` parsed (an error names the value).
+    pub fn options(&self) -> Result<ScenarioOptions> {
+        let bs_positions = self
+            .bs_position
+            .iter()
+            .map(|s| Ok(parse_position(s, "--bs-position")?.to_array()))
+            .collect::<Result<_>>()?;
+        Ok(ScenarioOptions {
+            scenario: self.scenario.clone(),
+            bs: self.bs,
+            bs_positions,
+            bs_azimuth_deg: self.bs_azimuth_deg,
+            setup: self.setup.clone(),
+        })
+    }
+
+    /// The resolved scenario.
+    pub fn site(&self) -> Result<Site> {
+        Site::load(&self.options()?)
+    }
+}
+
+/// Arguments shared by every command that builds a data-set generator.
+#[derive(Args, Clone)]
+pub struct SourceArgs {
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Take channels from a DeepMIMO v4 scenario folder (nearest grid user) instead of the ray tracer.
+    #[arg(long)]
+    pub deepmimo: Option<PathBuf>,
+    /// Paths kept per position.
+    #[arg(long, default_value_t = 5)]
+    pub max_paths: usize,
+    /// Highest reflection order of the ray tracer.
+    #[arg(long, default_value_t = 3)]
+    pub max_order: usize,
+}
+
+impl SourceArgs {
+    /// Build the path source and where its users are (saying on stderr how
+    /// large a mesh scene's user area is).
+    pub fn build(&self) -> Result<Setting> {
+        self.build_with(Motion::paper())
+    }
+
+    /// What these flags choose, not yet built.
+    pub fn choice(&self) -> Result<SourceChoice> {
+        Ok(SourceChoice {
+            scenario: self.scenario.options()?,
+            deepmimo: self.deepmimo.clone(),
+            max_paths: self.max_paths,
+            max_order: self.max_order,
+        })
+    }
+
+    /// [`SourceArgs::build`] with users moving as `motion` says (routes on
+    /// a box scene run on its streets).
+    pub fn build_with(&self, motion: Motion) -> Result<Setting> {
+        let (site, setting) = self.choice()?.build_site()?;
+        let setting = moved(&site, setting, motion)?;
+        if setting.users.area().is_some() {
+            eprintln!("{}", describe_users(&setting.users));
+        }
+        Ok(setting)
+    }
+}
+
+/// The motion flags.
+#[derive(Args, Clone, Debug)]
+pub struct MotionArgs {
+    /// How users move: `straight` (the paper's lines) or `routes` (straight
+    /// segments and turns through the streets, braking, stopping, cruising
+    /// at the set's speed; pedestrians when every speed is at most 3 m/s).
+    #[arg(long, default_value = "straight")]
+    pub mobility: String,
+    /// Moving blockers (cars and a fifth buses) per trajectory, attenuating
+    /// the paths they cross by TR 38.901 blockage model B (0: none).
+    #[arg(long, default_value_t = 0)]
+    pub blockers: usize,
+    /// Blockers start within this distance of the user (m).
+    #[arg(long, default_value_t = 60.0)]
+    pub blocker_radius: f64,
+}
+
+impl MotionArgs {
+    /// The motion these flags ask for.
+    pub fn motion(&self) -> Result<Motion> {
+        Motion::named(&self.mobility, self.blockers, self.blocker_radius)
+            .context("--mobility / --blockers / --blocker-radius")
+    }
+}
+
+/// ODE-LSTM design on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum PresetArg {
+    /// The authors' model (FACTS §4).
+    Paper,
+    /// Physics input, position-keeping CNN, pilot skip, bump head.
+    Refined,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Paper => Preset::Paper,
+            PresetArg::Refined => Preset::Refined,
+        }
+    }
+}
+
+/// Input encoding on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum EncodingArg {
+    /// Real and imaginary parts (the authors').
+    ReIm,
+    /// Phase-free: magnitude, dB below the strongest pilot, beam position.
+    Power,
+    /// Phase-free plus the fractional power peak and its drift per stage.
+    Physics,
+}
+
+impl From<EncodingArg> for PilotEncoding {
+    fn from(e: EncodingArg) -> Self {
+        match e {
+            EncodingArg::ReIm => PilotEncoding::ReIm,
+            EncodingArg::Power => PilotEncoding::Power,
+            EncodingArg::Physics => PilotEncoding::Physics,
+        }
+    }
+}
+
+/// The ODE-LSTM design options shared by `aoba train` and `aoba reproduce`.
+#[derive(Args, Clone)]
+pub struct DesignArgs {
+    /// ODE-LSTM design: `refined` (default) or the authors' `paper` model.
+    #[arg(long, value_enum, default_value = "refined")]
+    pub preset: PresetArg,
+    /// Override the preset's input encoding (ablation).
+    #[arg(long, value_enum)]
+    pub encoding: Option<EncodingArg>,
+    /// Override whether the extractor keeps the beam position (ablation).
+    #[arg(long)]
+    pub keep_position: Option<bool>,
+    /// Override whether the last pilot's input skips to the logits (ablation).
+    #[arg(long)]
+    pub pilot_skip: Option<bool>,
+    /// Override whether the bump head adds its physical prior (ablation; needs
+    /// `--encoding physics`).
+    #[arg(long)]
+    pub bump_head: Option<bool>,
+    /// Override whether the learned logits are anchored to the prior at the pilot
+    /// instant (ablation; needs the bump head).
+    #[arg(long)]
+    pub anchored: Option<bool>,
+}
+
+impl DesignArgs {
+    /// The refinements these options select.
+    pub fn refinements(&self) -> Refinements {
+        let mut r = Refinements::of(self.preset.into());
+        if let Some(e) = self.encoding {
+            r.encoding = e.into();
+        }
+        if let Some(k) = self.keep_position {
+            r.keep_position = k;
+        }
+        if let Some(s) = self.pilot_skip {
+            r.pilot_skip = s;
+        }
+        if let Some(b) = self.bump_head {
+            r.bump_head = b;
+        }
+        match self.anchored {
+            Some(a) => r.anchored = a,
+            // The anchor gates the learned part against the bump: without the bump, off.
+            None if !r.bump_head => r.anchored = false,
+            None => {}
+        }
+        r
+    }
+}
+
+/// Candidate strategy on the command line.
+#[derive(Clone, Copy, ValueEnum)]
+pub enum Strategy {
+    /// c-5 .. c+5.
+    Even,
+    /// J0 = 2 beams behind, 8 ahead.
+    Uneven,
+    /// Steps of 2 ahead.
+    Interleaved,
+}
+
+impl From<Strategy> for CandidateStrategy {
+    fn from(s: Strategy) -> Self {
+        match s {
+            Strategy::Even => CandidateStrategy::Even,
+            Strategy::Uneven => CandidateStrategy::Uneven { j0: 2 },
+            Strategy::Interleaved => CandidateStrategy::Interleaved,
+        }
+    }
+}
+
+/// What runs through the protocol, and on which data set: the options that
+/// `aoba predict` and `aoba evaluate` share.
+#[derive(Args)]
+pub struct MethodArgs {
+    /// Model directory written by `aoba train` (its protocol is the default).
+    #[arg(
+        long,
+        required_unless_present = "baseline",
+        conflicts_with = "baseline"
+    )]
+    pub model: Option<PathBuf>,
+    /// Run a classical baseline instead of a model, under the default protocol
+    /// (uneven candidates, a scan every 4 periods).
+    #[arg(long, value_enum)]
+    pub baseline: Option<BaselineArg>,
+    /// Data set (.npz from `aoba dataset`).
+    #[arg(long)]
+    pub dataset: PathBuf,
+}
+
+/// A baseline of `aoba predict --baseline`.
+#[derive(Clone, Copy, ValueEnum, PartialEq)]
+pub enum BaselineArg {
+    /// Hold the strongest probed beam of the last stage.
+    Hold,
+    /// The EKF angle tracker on the probed beams.
+    Ekf,
+    /// ARIMA on the series of strongest probed beams.
+    Arima,
+    /// The fractional power peak carried along at the measured drift.
+    Drift,
+    /// The truly best probed beam (genie; with genie-centred windows it is the
+    /// ceiling of the tracking design).
+    WindowOracle,
+}
+
+impl From<BaselineArg> for Baseline {
+    fn from(b: BaselineArg) -> Self {
+        match b {
+            BaselineArg::Hold => Self::Hold,
+            BaselineArg::Ekf => Self::Ekf,
+            BaselineArg::Arima => Self::Arima,
+            BaselineArg::Drift => Self::Drift,
+            BaselineArg::WindowOracle => Self::WindowOracle,
+        }
+    }
+}
+
+/// Whether `--device` names the CPU (`cpu` or `flex`, as `aoba_predict::device_named`).
+fn cpu(device: &str) -> bool {
+    matches!(device, "cpu" | "flex")
+}
+
+/// The training engine of `--engine` on `--device`: by default the native engine on the
+/// CPU and burn elsewhere; the native engine runs on the CPU only.
+pub fn engine_for(
+    engine: Option<aoba_predict::TrainEngine>,
+    device: &str,
+) -> anyhow::Result<aoba_predict::TrainEngine> {
+    use aoba_predict::TrainEngine;
+    if engine == Some(TrainEngine::Burn) && !aoba_predict::HAS_BURN {
+        anyhow::bail!("--engine burn: {}", aoba_predict::NoBurn);
+    }
+    match engine {
+        Some(TrainEngine::Native) if !cpu(device) => anyhow::bail!(
+            "--engine native trains on the CPU; --device {device} needs --engine burn"
+        ),
+        Some(e) => Ok(e),
+        None if cpu(device) => Ok(TrainEngine::Native),
+        None => Ok(TrainEngine::Burn),
+    }
+}
