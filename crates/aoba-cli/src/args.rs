@@ -11,7 +11,6 @@ use aoba_channel::parse_position;
 use aoba_experiments::SourceChoice;
 use aoba_experiments::{describe_users, moved, Baseline, Motion, ScenarioOptions, Setting, Site};
 use aoba_predict::bridge::{PilotEncoding, Preset, Refinements};
-use aoba_protocol::CandidateStrategy;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -221,27 +220,6 @@ impl DesignArgs {
             None => {}
         }
         r
-    }
-}
-
-/// Candidate strategy on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum Strategy {
-    /// c-5 .. c+5.
-    Even,
-    /// J0 = 2 beams behind, 8 ahead.
-    Uneven,
-    /// Steps of 2 ahead.
-    Interleaved,
-}
-
-impl From<Strategy> for CandidateStrategy {
-    fn from(s: Strategy) -> Self {
-        match s {
-            Strategy::Even => CandidateStrategy::Even,
-            Strategy::Uneven => CandidateStrategy::Uneven { j0: 2 },
-            Strategy::Interleaved => CandidateStrategy::Interleaved,
-        }
     }
 }
 

@@ -8,20 +8,9 @@ use aoba_channel::CodebookKind;
 use aoba_dataset::write_npz;
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, Summary};
 use aoba_experiments::{DatasetOptions, ProfileChoice, Setting};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-
-/// Speed profile choice on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum Profile {
-    /// Acceleration drawn once, uniform in (0, 0.2 v) (the authors').
-    Authors,
-    /// Constant speed.
-    Constant,
-    /// Acceleration redrawn every 100 ms, normal with std 0.2 v m/s^2.
-    Random,
-}
 
 /// Arguments of `aoba dataset`.
 #[derive(Args)]
@@ -50,9 +39,11 @@ pub struct DatasetArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Speed profile.
-    #[arg(long, value_enum, default_value = "authors")]
-    profile: Profile,
+    /// Speed profile: `authors` (acceleration drawn once, uniform in (0, 0.2 v),
+    /// the authors'), `constant` (constant speed) or `random` (acceleration
+    /// redrawn every 100 ms, normal with std 0.2 v m/s^2).
+    #[arg(long, default_value = "authors")]
+    profile: ProfileChoice,
     /// Snap positions to the user grid (O1's 0.2 m, as the authors did; a
     /// user area's cell centres).
     #[arg(long)]
@@ -66,7 +57,8 @@ pub struct DatasetArgs {
     /// Transmit power (dBm) of the link budget.
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     tx_power_dbm: f64,
-    /// Codebook form.
+    /// Codebook form: `centered` (phase-centred DFT) or `paper`
+    /// (`f_q[m] = e^{j 2 pi m q / Q}`).
     #[arg(long, default_value = "centered")]
     codebook: CodebookKind,
     /// Output file.
@@ -85,11 +77,7 @@ fn spec_of(a: &DatasetArgs) -> DatasetSpec {
         trajectories: a.trajectories,
         periods: a.periods,
         seed: a.seed,
-        profile: match a.profile {
-            Profile::Authors => ProfileChoice::Authors,
-            Profile::Constant => ProfileChoice::Constant,
-            Profile::Random => ProfileChoice::Random,
-        },
+        profile: a.profile,
         snap: a.snap,
         snr_db: a.snr,
         noiseless: a.noiseless,

@@ -4,15 +4,15 @@
 //! 1 dB, beam-power difference, DBA, RS overhead reduction) as JSON and CSV, and
 //! the beam-power-difference CDF as a figure and its CSV.
 
-use crate::args::{MethodArgs, Strategy};
+use crate::args::MethodArgs;
 use crate::common::lock_output;
 use anyhow::{bail, Result};
 use aoba_dataset::read_npz;
 use aoba_dataset::Dataset;
 use aoba_experiments::{evaluate_method, model_method, write_kpi_files, Baseline, KpiFile};
 use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
-use aoba_protocol::{AlignerConfig, CentreRule};
-use clap::{Args, ValueEnum};
+use aoba_protocol::{AlignerConfig, CandidateStrategy, CentreRule};
+use clap::Args;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `aoba evaluate`.
@@ -20,9 +20,11 @@ use std::path::{Path, PathBuf};
 pub struct EvaluateArgs {
     #[command(flatten)]
     method: MethodArgs,
-    /// Candidate strategy when tracking (default: the model's, or uneven).
-    #[arg(long, value_enum)]
-    strategy: Option<Strategy>,
+    /// Candidate strategy when tracking: `even` (c-5 .. c+5), `uneven` (J0 = 2
+    /// beams behind, 8 ahead; the paper's) or `interleaved` (steps of 2 ahead).
+    /// Default: the model's, or uneven.
+    #[arg(long)]
+    strategy: Option<CandidateStrategy>,
     /// Candidate beams S when tracking (default: the model's, or 11).
     #[arg(long)]
     tracking_beams: Option<usize>,
@@ -36,9 +38,14 @@ pub struct EvaluateArgs {
     /// window (0: only the strongest, the paper's window). Default: the model's, or 3.
     #[arg(long)]
     keep_paths_db: Option<f64>,
-    /// Switching rule (default: the model's, or periodic).
-    #[arg(long, value_enum)]
-    switching: Option<SwitchingArg>,
+    /// Switching rule: `track-only` (only the first period scans, then tracking),
+    /// `scan-every-t` (a full scan every period), `periodic` (a full scan every
+    /// --every periods), `adaptive` (scan when the measured gain drops below the
+    /// threshold) or `triggered` (scan on a measured power drop (--drop-db), the
+    /// window edge (--edge) or after --max-track tracking periods).
+    /// Default: the model's, or periodic.
+    #[arg(long)]
+    switching: Option<SwitchingChoice>,
     /// Periodic rule: a full scan every N periods.
     #[arg(long, default_value_t = aoba_protocol::PAPER_SCAN_EVERY)]
     every: usize,
@@ -51,10 +58,10 @@ pub struct EvaluateArgs {
     /// Triggered rule: scan at the latest after this many tracking periods (0: never).
     #[arg(long, default_value_t = 7)]
     max_track: usize,
-    /// What the base station receives per probed beam: complex pilots, or 7-bit
-    /// L1-RSRP reports over [-140, -44] dBm (needs a link-budget data set).
-    #[arg(long, value_enum, default_value = "complex")]
-    report: ReportArg,
+    /// What the base station receives per probed beam: `complex` pilots, or 7-bit
+    /// L1-RSRP reports over [-140, -44] dBm, `rsrp` (needs a link-budget data set).
+    #[arg(long, default_value = "complex")]
+    report: ReportChoice,
     /// Ablation (genie): centre and direction of the candidate windows from the true
     /// best beams, as the authors' code did. The output is labelled genie.
     #[arg(long)]
@@ -65,31 +72,6 @@ pub struct EvaluateArgs {
     /// Output folder: kpis.json, kpis_per_tau.csv, bpd_cdf.csv, bpd_cdf.png/.svg.
     #[arg(long, default_value = "evaluation")]
     out: PathBuf,
-}
-
-/// A switching rule of `aoba evaluate`.
-#[derive(Clone, Copy, ValueEnum, PartialEq, Debug)]
-pub enum SwitchingArg {
-    /// Only the first period scans, then tracking.
-    TrackOnly,
-    /// A full scan every period.
-    ScanEveryT,
-    /// A full scan every --every periods.
-    Periodic,
-    /// Scan when the measured gain drops below the threshold.
-    Adaptive,
-    /// Scan on a measured power drop (--drop-db), the window edge (--edge) or
-    /// after --max-track tracking periods.
-    Triggered,
-}
-
-/// What the base station receives (`aoba evaluate --report`).
-#[derive(Clone, Copy, ValueEnum, PartialEq, Debug)]
-pub enum ReportArg {
-    /// The complex pilot.
-    Complex,
-    /// A quantised L1-RSRP report.
-    Rsrp,
 }
 
 /// Run `aoba evaluate`.
@@ -161,25 +143,16 @@ fn print_summary(f: &KpiFile, out: &Path) {
 /// The protocol options of the command line applied over the method's own.
 fn apply_protocol(a: &EvaluateArgs, set: &Dataset, cfg: &mut AlignerConfig) -> Result<()> {
     ProtocolOptions {
-        strategy: a.strategy.map(Into::into),
+        strategy: a.strategy,
         tracking_beams: a.tracking_beams,
         centre: a.centre,
         keep_paths_db: a.keep_paths_db,
-        switching: a.switching.map(|s| match s {
-            SwitchingArg::TrackOnly => SwitchingChoice::TrackOnly,
-            SwitchingArg::ScanEveryT => SwitchingChoice::ScanEveryT,
-            SwitchingArg::Periodic => SwitchingChoice::Periodic,
-            SwitchingArg::Adaptive => SwitchingChoice::Adaptive,
-            SwitchingArg::Triggered => SwitchingChoice::Triggered,
-        }),
+        switching: a.switching,
         every: a.every,
         drop_db: a.drop_db,
         edge: a.edge,
         max_track: a.max_track,
-        report: match a.report {
-            ReportArg::Complex => ReportChoice::Complex,
-            ReportArg::Rsrp => ReportChoice::Rsrp,
-        },
+        report: a.report,
         genie_candidates: a.genie_candidates,
     }
     .apply(set, &a.method.dataset, cfg)

@@ -4,7 +4,7 @@
 //! continues after a kill), early stopping, and the training curve as CSV and
 //! PNG next to the model.
 
-use crate::args::{engine_for, DesignArgs, MotionArgs, SourceArgs, Strategy};
+use crate::args::{engine_for, DesignArgs, MotionArgs, SourceArgs};
 use crate::common::lock_output;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
@@ -12,6 +12,7 @@ use aoba_experiments::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{train_recipe, ModelKind, ModelRecipe, Preset};
 use aoba_predict::TrainEngine;
 use aoba_predict::{EarlyStopConfig, TrainConfig};
+use aoba_protocol::CandidateStrategy;
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -51,9 +52,10 @@ pub struct TrainArgs {
     model: ModelArg,
     #[command(flatten)]
     design: DesignArgs,
-    /// Candidate strategy (tracking model).
-    #[arg(long, value_enum, default_value = "uneven")]
-    strategy: Strategy,
+    /// Candidate strategy (tracking model): `even` (c-5 .. c+5), `uneven`
+    /// (J0 = 2 beams behind, 8 ahead; the paper's) or `interleaved` (steps of 2 ahead).
+    #[arg(long, default_value = "uneven")]
+    strategy: CandidateStrategy,
     /// Speed(s) in m/s, comma separated: one model per speed is the paper's
     /// protocol; several speeds train one model for all.
     #[arg(long, value_delimiter = ',', default_value = "10")]
@@ -178,7 +180,7 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
         codebook_beams: train.spec.beams,
         ..ModelRecipe::new(a.model.into(), Preset::Paper)
     }
-    .with_strategy(a.strategy.into());
+    .with_strategy(a.strategy);
     eprintln!("training {}", recipe.describe());
     let t0 = std::time::Instant::now();
     let mut log = TrainBar::new(a.epochs);
