@@ -10,7 +10,8 @@ use anyhow::{Context, Result};
 use aoba_channel::parse_position;
 use aoba_experiments::SourceChoice;
 use aoba_experiments::{describe_users, moved, Baseline, Motion, ScenarioOptions, Setting, Site};
-use aoba_predict::bridge::{PilotEncoding, Preset, Refinements};
+use aoba_predict::bench::BenchModel;
+use aoba_predict::bridge::{ModelKind, PilotEncoding, Preset, Refinements};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 
@@ -130,6 +131,45 @@ impl MotionArgs {
     pub fn motion(&self) -> Result<Motion> {
         Motion::named(&self.mobility, self.blockers, self.blocker_radius)
             .context("--mobility / --blockers / --blocker-radius")
+    }
+}
+
+/// A learned model by name: one set of names for `aoba train --model` and
+/// `aoba bench train|infer --model`.
+#[derive(Clone, Copy, ValueEnum, PartialEq, Debug)]
+pub enum ModelArg {
+    /// ODE-LSTM on the S tracking beams.
+    Track,
+    /// ODE-LSTM on all Q beams.
+    Scan,
+    /// One-step LSTM on all Q beams (alias: `lstm-scan`, its former name in
+    /// `aoba bench`).
+    #[value(alias = "lstm-scan")]
+    Lstm,
+    /// One-step LSTM on the S tracking beams (the same-overhead baseline).
+    LstmTrack,
+}
+
+impl ModelArg {
+    /// The kind `aoba train` builds.
+    pub fn kind(self) -> ModelKind {
+        match self {
+            Self::Track => ModelKind::Track,
+            Self::Scan => ModelKind::Scan,
+            Self::Lstm => ModelKind::Lstm,
+            Self::LstmTrack => ModelKind::LstmTrack,
+        }
+    }
+
+    /// The benchmark presets of `aoba bench train|infer --model`: this one, or all.
+    pub fn bench_models(m: Option<Self>) -> Vec<BenchModel> {
+        match m {
+            None => BenchModel::ALL.to_vec(),
+            Some(Self::Track) => vec![BenchModel::OdeTrack],
+            Some(Self::Scan) => vec![BenchModel::OdeScan],
+            Some(Self::Lstm) => vec![BenchModel::LstmScan],
+            Some(Self::LstmTrack) => vec![BenchModel::LstmTrack],
+        }
     }
 }
 

@@ -3,11 +3,11 @@
 //! dataset` data-set generation, `aoba bench train` training samples per
 //! second and `aoba bench infer` single-user prediction latency.
 
-use crate::args::{ScenarioArgs, SourceArgs};
+use crate::args::{ModelArg, ScenarioArgs, SourceArgs};
 use anyhow::{bail, Result};
 use aoba_dataset::{DatasetKind, DatasetSpec};
 use aoba_experiments::{dataset_generation_time, trace_throughput};
-use aoba_predict::bench::{infer_latency, train_speed, train_speed_native, BenchModel, Engine};
+use aoba_predict::bench::{infer_latency, train_speed, train_speed_native, Engine};
 use aoba_predict::Device;
 use clap::{Args, Subcommand, ValueEnum};
 
@@ -59,9 +59,9 @@ enum BenchWhat {
     },
     /// Training samples per second (forward, loss, backward, Adam step).
     Train {
-        /// Model preset (all four when omitted).
+        /// Model (all four when omitted; the names of `aoba train --model`).
         #[arg(long, value_enum)]
-        model: Option<Preset>,
+        model: Option<ModelArg>,
         /// Batch size.
         #[arg(long, default_value_t = 32)]
         batch: usize,
@@ -74,9 +74,9 @@ enum BenchWhat {
     },
     /// Latency of one user's prediction at the instants of a period.
     Infer {
-        /// Model preset (all four when omitted).
+        /// Model (all four when omitted; the names of `aoba train --model`).
         #[arg(long, value_enum)]
-        model: Option<Preset>,
+        model: Option<ModelArg>,
         /// Inference engine (`both`: each one this build has; burn needs `--features burn`).
         #[arg(long, value_enum, default_value = "both")]
         engine: EngineArg,
@@ -87,31 +87,6 @@ enum BenchWhat {
         #[arg(long, default_value_t = 50)]
         runs: usize,
     },
-}
-
-/// Model presets of `aoba bench train|infer`.
-#[derive(Clone, Copy, ValueEnum)]
-enum Preset {
-    /// ODE-LSTM on the S = 11 tracking beams.
-    Track,
-    /// ODE-LSTM on all Q = 64 beams.
-    Scan,
-    /// One-step LSTM on S = 11 beams.
-    LstmTrack,
-    /// One-step LSTM on Q = 64 beams.
-    LstmScan,
-}
-
-impl Preset {
-    fn models(p: Option<Preset>) -> Vec<BenchModel> {
-        match p {
-            None => BenchModel::ALL.to_vec(),
-            Some(Preset::Track) => vec![BenchModel::OdeTrack],
-            Some(Preset::Scan) => vec![BenchModel::OdeScan],
-            Some(Preset::LstmTrack) => vec![BenchModel::LstmTrack],
-            Some(Preset::LstmScan) => vec![BenchModel::LstmScan],
-        }
-    }
 }
 
 /// Engines of `aoba bench train|infer`.
@@ -162,7 +137,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
                 "aoba bench train: batch {batch}, 10 pilots x 9 queries, median of {steps} steps, {} threads",
                 rayon::current_num_threads()
             );
-            for m in Preset::models(model) {
+            for m in ModelArg::bench_models(model) {
                 let mut runs = Vec::new();
                 if matches!(engine, EngineArg::Burn)
                     || (matches!(engine, EngineArg::Both) && aoba_predict::HAS_BURN)
@@ -200,7 +175,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
             println!(
                 "aoba bench infer: one user, 10 pilots, {instants} instants, median of {runs} calls"
             );
-            for m in Preset::models(model) {
+            for m in ModelArg::bench_models(model) {
                 for &e in &engines {
                     let l = infer_latency(m, e, instants, runs)?;
                     let tag = match e {

@@ -4,41 +4,17 @@
 //! continues after a kill), early stopping, and the training curve as CSV and
 //! PNG next to the model.
 
-use crate::args::{engine_for, DesignArgs, MotionArgs, SourceArgs};
+use crate::args::{engine_for, DesignArgs, ModelArg, MotionArgs, SourceArgs};
 use crate::common::lock_output;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_experiments::{training_sets, write_curve, TrainingSets};
-use aoba_predict::bridge::{train_recipe, ModelKind, ModelRecipe, Preset};
+use aoba_predict::bridge::{train_recipe, ModelRecipe, Preset};
 use aoba_predict::TrainEngine;
 use aoba_predict::{EarlyStopConfig, TrainConfig};
 use aoba_protocol::CandidateStrategy;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use std::path::PathBuf;
-
-/// Which model.
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum ModelArg {
-    /// ODE-LSTM on the S tracking beams.
-    Track,
-    /// ODE-LSTM on all Q beams.
-    Scan,
-    /// One-step LSTM on all Q beams.
-    Lstm,
-    /// One-step LSTM on the S tracking beams (the same-overhead baseline).
-    LstmTrack,
-}
-
-impl From<ModelArg> for ModelKind {
-    fn from(m: ModelArg) -> Self {
-        match m {
-            ModelArg::Track => ModelKind::Track,
-            ModelArg::Scan => ModelKind::Scan,
-            ModelArg::Lstm => ModelKind::Lstm,
-            ModelArg::LstmTrack => ModelKind::LstmTrack,
-        }
-    }
-}
 
 /// Arguments of `aoba train`.
 #[derive(Args)]
@@ -47,7 +23,7 @@ pub struct TrainArgs {
     source: SourceArgs,
     #[command(flatten)]
     motion: MotionArgs,
-    /// Model to train.
+    /// Model to train (the names of `aoba bench train|infer`).
     #[arg(long, value_enum, default_value = "track")]
     model: ModelArg,
     #[command(flatten)]
@@ -178,7 +154,7 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
         refinements: a.design.refinements(),
         tracking_beams: 11,
         codebook_beams: train.spec.beams,
-        ..ModelRecipe::new(a.model.into(), Preset::Paper)
+        ..ModelRecipe::new(a.model.kind(), Preset::Paper)
     }
     .with_strategy(a.strategy);
     eprintln!("training {}", recipe.describe());
