@@ -55,12 +55,7 @@ pub struct ReproduceArgs {
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let device = aoba_predict::device_named(&a.device)?;
     let engine = engine_for(a.engine, &a.device)?;
-    let mut cfg = if a.full {
-        ReproduceConfig::full()
-    } else {
-        ReproduceConfig::quick()
-    };
-    cfg.seed = a.seed;
+    let (cfg, plan) = configs(&a, engine);
     // OUT/models/data-KEY/DESIGN/MODEL/ is the deepest folder written.
     let _lock = lock_output(&a.out, 4)?;
     let setting = a.source.build_with(a.motion.motion()?)?;
@@ -74,18 +69,6 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     let out = if a.no_models {
         reproduce(&setting, &NoModels, &cfg, &a.out, &log)?
     } else {
-        let mut plan = if a.full {
-            TrainPlan::full(a.seed)
-        } else {
-            TrainPlan::quick(a.seed)
-        }
-        .with_recipe(a.recipe);
-        plan.refinements = a.design.refinements();
-        plan.engine = engine;
-        if let Some(e) = a.epochs {
-            plan.epochs = e;
-            plan.scan_epochs = e;
-        }
         let models = train_models(&setting, &plan, &a.out.join("models"), device, &log)?;
         reproduce(&setting, &models, &cfg, &a.out, &log)?
     };
@@ -96,4 +79,24 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     ));
     println!("{}", out.report.display());
     Ok(())
+}
+
+/// The experiments and the training plan (with `--recipe`, the design flags,
+/// `engine` and `--epochs`), both at the scale of `--quick` / `--full` (decided
+/// here once) and from the one `--seed`.
+fn configs(a: &ReproduceArgs, engine: TrainEngine) -> (ReproduceConfig, TrainPlan) {
+    let seed = a.seed;
+    let (cfg, plan) = if a.full {
+        (ReproduceConfig::full(), TrainPlan::full(seed))
+    } else {
+        (ReproduceConfig::quick(), TrainPlan::quick(seed))
+    };
+    let mut plan = plan.with_recipe(a.recipe);
+    plan.refinements = a.design.refinements();
+    plan.engine = engine;
+    if let Some(e) = a.epochs {
+        plan.epochs = e;
+        plan.scan_epochs = e;
+    }
+    (ReproduceConfig { seed, ..cfg }, plan)
 }
