@@ -80,13 +80,10 @@ pub struct SourceArgs {
     pub max_order: usize,
 }
 
+/// The one path from the source flags to what a command needs: [`SourceArgs::choice`]
+/// (the flags, not yet built: `aoba benchmark` builds it once per suite), and
+/// [`SourceArgs::setting`] (the choice built, with its users moving as asked).
 impl SourceArgs {
-    /// Build the path source and where its users are (saying on stderr how
-    /// large a mesh scene's user area is).
-    pub fn build(&self) -> Result<Setting> {
-        self.build_with(Motion::paper())
-    }
-
     /// What these flags choose, not yet built.
     pub fn choice(&self) -> Result<SourceChoice> {
         Ok(SourceChoice {
@@ -97,9 +94,10 @@ impl SourceArgs {
         })
     }
 
-    /// [`SourceArgs::build`] with users moving as `motion` says (routes on
-    /// a box scene run on its streets).
-    pub fn build_with(&self, motion: Motion) -> Result<Setting> {
+    /// The path source and where its users are, moving as `motion` says (routes
+    /// on a box scene run on its streets; `Motion::paper()`: the paper's lines),
+    /// saying on stderr how large a user area is.
+    pub fn setting(&self, motion: Motion) -> Result<Setting> {
         let (site, setting) = self.choice()?.build_site()?;
         let setting = moved(&site, setting, motion)?;
         if setting.users.area().is_some() {

@@ -6,7 +6,7 @@
 use crate::args::{ModelArg, ScenarioArgs, SourceArgs};
 use anyhow::{bail, Result};
 use aoba_dataset::{DatasetKind, DatasetSpec};
-use aoba_experiments::{dataset_generation_time, trace_throughput};
+use aoba_experiments::{dataset_generation_time, trace_throughput, Motion};
 use aoba_predict::bench::{infer_latency, train_speed, train_speed_native, Engine};
 use aoba_predict::Device;
 use clap::{Args, Subcommand, ValueEnum};
@@ -240,7 +240,7 @@ fn bench_trace(
 }
 
 fn bench_dataset(source: &SourceArgs, n: usize, speed: f64, repeats: usize) -> Result<()> {
-    let setting = source.build()?;
+    let setting = source.setting(Motion::paper())?;
     println!(
         "aoba bench dataset: {n} trajectories at {speed} m/s, {} threads, {}",
         rayon::current_num_threads(),

@@ -97,7 +97,7 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     motion.apply(&mut spec);
     // Settings first: building the source (the tracer) takes a while.
     spec.validate()?;
-    let Setting { source, users, .. } = a.source.build_with(motion)?;
+    let Setting { source, users, .. } = a.source.setting(motion)?;
     let n = spec.trajectories;
     let gen = DatasetGenerator::new(spec, source.clone(), users)?;
     let bar = ProgressBar::new(n as u64);

@@ -58,7 +58,7 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     let (cfg, plan) = configs(&a, engine);
     // OUT/models/data-KEY/DESIGN/MODEL/ is the deepest folder written.
     let _lock = lock_output(&a.out, 4)?;
-    let setting = a.source.build_with(a.motion.motion()?)?;
+    let setting = a.source.setting(a.motion.motion()?)?;
     let t0 = std::time::Instant::now();
     let log = |s: &str| eprintln!("[{:>6.1} s] {s}", t0.elapsed().as_secs_f64());
     log(&format!(

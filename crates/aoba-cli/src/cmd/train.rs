@@ -129,7 +129,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
 
 /// Train into the locked `a.out`.
 fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
-    let setting = a.source.build_with(a.motion.motion()?)?;
+    let setting = a.source.setting(a.motion.motion()?)?;
     eprintln!(
         "generating {} training and {} validation trajectories ...",
         a.trajectories, a.val_trajectories
