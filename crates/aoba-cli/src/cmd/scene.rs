@@ -7,8 +7,9 @@ use crate::common::parse_at_site;
 use anyhow::{bail, Context, Result};
 use aoba_channel::{MeshScene, Path, Scene, TraceConfig};
 use aoba_dataset::limits::check_trajectory;
+use aoba_dataset::Users;
 use aoba_experiments::{describe_users, example_trajectories, render, Overlay};
-use aoba_experiments::{render_mesh, MeshFill, MeshOverlay, Site, SiteScene};
+use aoba_experiments::{render_mesh, MeshFill, MeshOverlay, MeshSetup, Site, SiteScene};
 use clap::{Args, ValueEnum};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -67,20 +68,54 @@ pub struct SceneArgs {
     toml: bool,
 }
 
-/// Run `aoba scene`.
+/// Run `aoba scene`: the scene as TOML, or its picture and summary.
 pub fn run(a: SceneArgs) -> Result<()> {
     let site = a.scenario.site()?;
     if a.toml {
-        let SiteScene::Box(scene) = &site.scene else {
-            bail!(
-                "--toml: scenario `{}` is a mesh scene; only box scenes are written as TOML",
-                site.scenario
-            );
-        };
-        print!("{}", scene.to_toml_string());
-        return Ok(());
+        return print_toml(&site);
     }
     let bs = site.base_station(a.scenario.bs)?.id;
+    check_options(&a)?;
+    let cfg = TraceConfig {
+        max_order: a.max_order,
+        max_paths: 1000,
+        ..TraceConfig::default()
+    };
+    let paths = paths_to(&a, &site, bs, &cfg)?;
+    let picture = Picture::of(&a, &site);
+    match &site.scene {
+        SiteScene::Box(scene) => {
+            draw_box(&a, scene, bs, &paths, &picture)?;
+            print_box(scene);
+        }
+        SiteScene::Mesh(scene) => {
+            let users = draw_mesh(&a, &site, scene, bs, cfg, &paths, &picture)?;
+            print_mesh(&site, scene, &users);
+        }
+    }
+    print_paths(&paths);
+    println!(
+        "wrote {} and {}",
+        picture.png.display(),
+        picture.svg.display()
+    );
+    Ok(())
+}
+
+/// `--toml`: print a box scene as TOML (a mesh scene is an error).
+fn print_toml(site: &Site) -> Result<()> {
+    let SiteScene::Box(scene) = &site.scene else {
+        bail!(
+            "--toml: scenario `{}` is a mesh scene; only box scenes are written as TOML",
+            site.scenario
+        );
+    };
+    print!("{}", scene.to_toml_string());
+    Ok(())
+}
+
+/// Check `--rows`, `--trajectories`, `--speed` and `--duration` before anything is traced.
+fn check_options(a: &SceneArgs) -> Result<()> {
     if a.rows[0] == 0 || a.rows[0] > a.rows[1] {
         bail!(
             "--rows {} {}: need 1 <= FIRST <= LAST",
@@ -98,45 +133,52 @@ pub fn run(a: SceneArgs) -> Result<()> {
         check_trajectory(a.speed, a.duration)
             .map_err(|e| anyhow::anyhow!("--speed / --duration: {e}"))?;
     }
-    let cfg = TraceConfig {
-        max_order: a.max_order,
-        max_paths: 1000,
-        ..TraceConfig::default()
-    };
-    let paths = match &a.paths_to {
-        Some(s) => {
-            let p = parse_at_site("--paths-to", s, &site)?;
-            site.tracer(bs, cfg.clone())?.trace(p)?
-        }
-        None => Vec::new(),
-    };
-    let prefix = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("scene-{}", site.name())));
-    let png = prefix.with_extension("png");
-    let svg = prefix.with_extension("svg");
-    match &site.scene {
-        SiteScene::Box(scene) => box_scene(&a, scene, bs, &paths, &png, &svg)?,
-        SiteScene::Mesh(scene) => mesh_scene(&a, &site, scene, bs, cfg, &paths, &png, &svg)?,
-    }
-    print_paths(&paths);
-    println!("wrote {} and {}", png.display(), svg.display());
     Ok(())
 }
 
-/// Draw and summarise a mesh scene with its base stations and user area.
-#[allow(clippy::too_many_arguments)]
-fn mesh_scene(
+/// The paths from base station `bs` to `--paths-to` (none without it).
+fn paths_to(a: &SceneArgs, site: &Site, bs: u32, cfg: &TraceConfig) -> Result<Vec<Path>> {
+    match &a.paths_to {
+        Some(s) => {
+            let p = parse_at_site("--paths-to", s, site)?;
+            Ok(site.tracer(bs, cfg.clone())?.trace(p)?)
+        }
+        None => Ok(Vec::new()),
+    }
+}
+
+/// The picture's files (PREFIX.png and PREFIX.svg) and width.
+struct Picture {
+    png: PathBuf,
+    svg: PathBuf,
+    width: u32,
+}
+
+impl Picture {
+    /// From `--out` (default `scene-NAME`) and `--width`.
+    fn of(a: &SceneArgs, site: &Site) -> Self {
+        let prefix = a
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from(format!("scene-{}", site.name())));
+        Self {
+            png: prefix.with_extension("png"),
+            svg: prefix.with_extension("svg"),
+            width: a.width,
+        }
+    }
+}
+
+/// Draw a mesh scene with its base stations and user area; its users.
+fn draw_mesh(
     a: &SceneArgs,
     site: &Site,
     scene: &Arc<MeshScene>,
     bs: u32,
     cfg: TraceConfig,
     paths: &[Path],
-    png: &std::path::Path,
-    svg: &std::path::Path,
-) -> Result<()> {
+    picture: &Picture,
+) -> Result<Users> {
     let source = site.source(bs, cfg)?;
     let users = site.users(bs, &*source)?;
     let trajectories = if a.trajectories > 0 {
@@ -149,11 +191,10 @@ fn mesh_scene(
         .iter()
         .map(|b| (b.id, b.position))
         .collect();
-    let setup = site.setup.as_ref().expect("a mesh site has a setup");
     let ov = MeshOverlay {
         base_stations: &stations,
         highlight_bs: Some(bs),
-        ground: &setup.ground,
+        ground: &mesh_setup(site).ground,
         area: users.area(),
         trajectories: &trajectories,
         paths,
@@ -162,7 +203,17 @@ fn mesh_scene(
             FillArg::Material => MeshFill::Material,
         },
     };
-    render_mesh(scene, &ov, png, svg, a.width)?;
+    render_mesh(scene, &ov, &picture.png, &picture.svg, picture.width)?;
+    Ok(users)
+}
+
+/// The setup of a mesh site.
+fn mesh_setup(site: &Site) -> &MeshSetup {
+    site.setup.as_ref().expect("a mesh site has a setup")
+}
+
+/// Summarise a mesh scene: its triangles, setup, base stations and users.
+fn print_mesh(site: &Site, scene: &MeshScene, users: &Users) {
     let bb = scene.bounds();
     println!(
         "scene `{}` ({}): {} triangles, {} objects, {} materials ({})",
@@ -185,7 +236,7 @@ fn mesh_scene(
     println!(
         "  setup: {}; ground objects {:?}",
         site.setup_origin.as_deref().unwrap_or("defaults"),
-        setup.ground
+        mesh_setup(site).ground
     );
     for b in &site.base_stations {
         let p = b.position;
@@ -194,18 +245,16 @@ fn mesh_scene(
             b.id, p.x, p.y, p.z, b.azimuth_deg
         );
     }
-    println!("  {}", describe_users(&users));
-    Ok(())
+    println!("  {}", describe_users(users));
 }
 
-/// Draw and summarise a box scene (its buildings and user grid).
-fn box_scene(
+/// Draw a box scene (its buildings, user grid and active rows).
+fn draw_box(
     a: &SceneArgs,
     scene: &Arc<Scene>,
     bs: u32,
     paths: &[Path],
-    png: &std::path::Path,
-    svg: &std::path::Path,
+    picture: &Picture,
 ) -> Result<()> {
     let mut trajectories = Vec::new();
     if a.trajectories > 0 {
@@ -231,8 +280,12 @@ fn box_scene(
             .as_ref()
             .map(|g| (a.rows[0].min(g.rows), a.rows[1].min(g.rows))),
     };
-    render(scene, &ov, png, svg, a.width)?;
+    render(scene, &ov, &picture.png, &picture.svg, picture.width)?;
+    Ok(())
+}
 
+/// Summarise a box scene: its ground, buildings, base stations and user grid.
+fn print_box(scene: &Scene) {
     println!("scene `{}`: {}", scene.name, scene.description);
     let g = &scene.ground;
     println!(
@@ -264,7 +317,6 @@ fn box_scene(
             ug.name, ug.rows, ug.columns, ug.spacing, xr[0], xr[1], yr[0], yr[1], ug.height
         );
     }
-    Ok(())
 }
 
 /// Print the traced paths of `--paths-to`.
