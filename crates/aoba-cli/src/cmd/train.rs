@@ -10,9 +10,9 @@ use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_experiments::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{train_recipe, ModelRecipe, Preset};
-use aoba_predict::TrainEngine;
 use aoba_predict::{EarlyStopConfig, TrainConfig};
-use aoba_protocol::CandidateStrategy;
+use aoba_predict::{TrainEngine, WEIGHTS_FILE};
+use aoba_protocol::{CandidateStrategy, PAPER_TRACKING_BEAMS};
 use clap::Args;
 use std::path::PathBuf;
 
@@ -80,6 +80,10 @@ pub struct TrainArgs {
     engine: Option<TrainEngine>,
 }
 
+/// The checkpoint file of a model directory, as aoba-predict writes it.
+// TODO(main): CHECKPOINT_FILE (use aoba_predict::CHECKPOINT_FILE once main has it).
+const CHECKPOINT_FILE: &str = "checkpoint.bin";
+
 /// The settings that need no data, checked before any is made.
 fn check_settings(a: &TrainArgs) -> Result<()> {
     engine_for(a.engine, &a.device)?;
@@ -92,18 +96,18 @@ fn check_settings(a: &TrainArgs) -> Result<()> {
     if a.batch == 0 {
         bail!("--batch 0: the batch size must be at least 1");
     }
-    let ckpt = a.out.join("checkpoint.bin");
+    let ckpt = a.out.join(CHECKPOINT_FILE);
     if a.resume {
         if !ckpt.exists() {
             bail!(
-                "--resume: {} holds no checkpoint.bin to continue (nothing was changed); \
+                "--resume: {} holds no {CHECKPOINT_FILE} to continue (nothing was changed); \
                  train without --resume into a new --out to start afresh",
                 a.out.display()
             );
         }
         aoba_predict::check_checkpoint_file(&ckpt)
             .context("--resume: the checkpoint cannot be used")?;
-    } else if ckpt.exists() || a.out.join("weights.bpk").exists() {
+    } else if ckpt.exists() || a.out.join(WEIGHTS_FILE).exists() {
         bail!(
             "{} already holds a model or checkpoint: pass --resume to continue it, or choose another --out (nothing was overwritten)",
             a.out.display()
@@ -152,7 +156,7 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
     };
     let recipe = ModelRecipe {
         refinements: a.design.refinements(),
-        tracking_beams: 11,
+        tracking_beams: PAPER_TRACKING_BEAMS,
         codebook_beams: train.spec.beams,
         ..ModelRecipe::new(a.model.kind(), Preset::Paper)
     }
