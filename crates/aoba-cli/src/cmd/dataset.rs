@@ -1,75 +1,16 @@
 //! `aoba dataset`: generate a train / val / test / long set with a progress
 //! bar, write it as `.npz` (atomically) and print its summary.
 
+use crate::args::{MotionArgs, SourceArgs};
 use crate::common::remove_stale_beside;
-use crate::motion_args::MotionArgs;
-use crate::scenario_args::ScenarioArgs;
 use anyhow::{bail, Result};
 use aoba_channel::CodebookKind;
 use aoba_dataset::write_npz;
 use aoba_dataset::{DatasetGenerator, DatasetKind, DatasetSpec, Summary};
-use aoba_experiments::{
-    describe_users, moved, DatasetOptions, Motion, ProfileChoice, Setting, SourceChoice,
-};
-use clap::{Args, ValueEnum};
+use aoba_experiments::{DatasetOptions, ProfileChoice, Setting};
+use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-
-/// Speed profile choice on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum Profile {
-    /// Acceleration drawn once, uniform in (0, 0.2 v) (the authors').
-    Authors,
-    /// Constant speed.
-    Constant,
-    /// Acceleration redrawn every 100 ms, normal with std 0.2 v m/s^2.
-    Random,
-}
-
-/// Arguments shared by every command that builds a data-set generator.
-#[derive(Args, Clone)]
-pub struct SourceArgs {
-    #[command(flatten)]
-    pub scenario: ScenarioArgs,
-    /// Take channels from a DeepMIMO v4 scenario folder (nearest grid user) instead of the ray tracer.
-    #[arg(long)]
-    pub deepmimo: Option<PathBuf>,
-    /// Paths kept per position.
-    #[arg(long, default_value_t = 5)]
-    pub max_paths: usize,
-    /// Highest reflection order of the ray tracer.
-    #[arg(long, default_value_t = 3)]
-    pub max_order: usize,
-}
-
-impl SourceArgs {
-    /// Build the path source and where its users are (saying on stderr how
-    /// large a mesh scene's user area is).
-    pub fn build(&self) -> Result<Setting> {
-        self.build_with(Motion::paper())
-    }
-
-    /// What these flags choose, not yet built.
-    pub fn choice(&self) -> Result<SourceChoice> {
-        Ok(SourceChoice {
-            scenario: self.scenario.options()?,
-            deepmimo: self.deepmimo.clone(),
-            max_paths: self.max_paths,
-            max_order: self.max_order,
-        })
-    }
-
-    /// [`SourceArgs::build`] with users moving as `motion` says (routes on
-    /// a box scene run on its streets).
-    pub fn build_with(&self, motion: Motion) -> Result<Setting> {
-        let (site, setting) = self.choice()?.build_site()?;
-        let setting = moved(&site, setting, motion)?;
-        if setting.users.area().is_some() {
-            eprintln!("{}", describe_users(&setting.users));
-        }
-        Ok(setting)
-    }
-}
 
 /// Arguments of `aoba dataset`.
 #[derive(Args)]
@@ -98,9 +39,11 @@ pub struct DatasetArgs {
     /// Seed of every random draw.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Speed profile.
-    #[arg(long, value_enum, default_value = "authors")]
-    profile: Profile,
+    /// Speed profile: `authors` (acceleration drawn once, uniform in (0, 0.2 v),
+    /// the authors'), `constant` (constant speed) or `random` (acceleration
+    /// redrawn every 100 ms, normal with std 0.2 v m/s^2).
+    #[arg(long, default_value = "authors")]
+    profile: ProfileChoice,
     /// Snap positions to the user grid (O1's 0.2 m, as the authors did; a
     /// user area's cell centres).
     #[arg(long)]
@@ -114,7 +57,8 @@ pub struct DatasetArgs {
     /// Transmit power (dBm) of the link budget.
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     tx_power_dbm: f64,
-    /// Codebook form.
+    /// Codebook form: `centered` (phase-centred DFT) or `paper`
+    /// (`f_q[m] = e^{j 2 pi m q / Q}`).
     #[arg(long, default_value = "centered")]
     codebook: CodebookKind,
     /// Output file.
@@ -133,11 +77,7 @@ fn spec_of(a: &DatasetArgs) -> DatasetSpec {
         trajectories: a.trajectories,
         periods: a.periods,
         seed: a.seed,
-        profile: match a.profile {
-            Profile::Authors => ProfileChoice::Authors,
-            Profile::Constant => ProfileChoice::Constant,
-            Profile::Random => ProfileChoice::Random,
-        },
+        profile: a.profile,
         snap: a.snap,
         snr_db: a.snr,
         noiseless: a.noiseless,
@@ -157,7 +97,7 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     motion.apply(&mut spec);
     // Settings first: building the source (the tracer) takes a while.
     spec.validate()?;
-    let Setting { source, users, .. } = a.source.build_with(motion)?;
+    let Setting { source, users, .. } = a.source.setting(motion)?;
     let n = spec.trajectories;
     let gen = DatasetGenerator::new(spec, source.clone(), users)?;
     let bar = ProgressBar::new(n as u64);

@@ -1,10 +1,8 @@
 //! `aoba reproduce`: the paper's experiments in one command (quick by
 //! default, `--full` for the paper's scale), written into `--out DIR`.
 
-use crate::cmd::dataset::SourceArgs;
-use crate::cmd::train::DesignArgs;
+use crate::args::{engine_for, DesignArgs, MotionArgs, SourceArgs};
 use crate::common::lock_output;
-use crate::motion_args::MotionArgs;
 use anyhow::Result;
 use aoba_experiments::{reproduce, train_models, NoModels, Recipe, ReproduceConfig, TrainPlan};
 use aoba_predict::TrainEngine;
@@ -56,16 +54,11 @@ pub struct ReproduceArgs {
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
     let device = aoba_predict::device_named(&a.device)?;
-    let engine = super::engine_for(a.engine, &a.device)?;
-    let mut cfg = if a.full {
-        ReproduceConfig::full()
-    } else {
-        ReproduceConfig::quick()
-    };
-    cfg.seed = a.seed;
+    let engine = engine_for(a.engine, &a.device)?;
+    let (cfg, plan) = configs(&a, engine);
     // OUT/models/data-KEY/DESIGN/MODEL/ is the deepest folder written.
     let _lock = lock_output(&a.out, 4)?;
-    let setting = a.source.build_with(a.motion.motion()?)?;
+    let setting = a.source.setting(a.motion.motion()?)?;
     let t0 = std::time::Instant::now();
     let log = |s: &str| eprintln!("[{:>6.1} s] {s}", t0.elapsed().as_secs_f64());
     log(&format!(
@@ -76,18 +69,6 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     let out = if a.no_models {
         reproduce(&setting, &NoModels, &cfg, &a.out, &log)?
     } else {
-        let mut plan = if a.full {
-            TrainPlan::full(a.seed)
-        } else {
-            TrainPlan::quick(a.seed)
-        }
-        .with_recipe(a.recipe);
-        plan.refinements = a.design.refinements();
-        plan.engine = engine;
-        if let Some(e) = a.epochs {
-            plan.epochs = e;
-            plan.scan_epochs = e;
-        }
         let models = train_models(&setting, &plan, &a.out.join("models"), device, &log)?;
         reproduce(&setting, &models, &cfg, &a.out, &log)?
     };
@@ -98,4 +79,28 @@ pub fn run(a: ReproduceArgs) -> Result<()> {
     ));
     println!("{}", out.report.display());
     Ok(())
+}
+
+/// The experiments at the scale of `--quick` / `--full` (decided here once) with
+/// `--seed`, and the training plan derived from them ([`TrainPlan::for_run`]: the
+/// same speeds, seed and S) with `--recipe`, the design flags, `engine` and
+/// `--epochs`.
+fn configs(a: &ReproduceArgs, engine: TrainEngine) -> (ReproduceConfig, TrainPlan) {
+    let scale = if a.full {
+        ReproduceConfig::full()
+    } else {
+        ReproduceConfig::quick()
+    };
+    let cfg = ReproduceConfig {
+        seed: a.seed,
+        ..scale
+    };
+    let mut plan = TrainPlan::for_run(&cfg).with_recipe(a.recipe);
+    plan.refinements = a.design.refinements();
+    plan.engine = engine;
+    if let Some(e) = a.epochs {
+        plan.epochs = e;
+        plan.scan_epochs = e;
+    }
+    (cfg, plan)
 }

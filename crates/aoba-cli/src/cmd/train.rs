@@ -4,155 +4,17 @@
 //! continues after a kill), early stopping, and the training curve as CSV and
 //! PNG next to the model.
 
-use crate::cmd::dataset::SourceArgs;
+use crate::args::{engine_for, DesignArgs, ModelArg, MotionArgs, SourceArgs};
 use crate::common::lock_output;
-use crate::motion_args::MotionArgs;
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_experiments::{training_sets, write_curve, TrainingSets};
-use aoba_predict::bridge::{
-    train_recipe, ModelKind, ModelRecipe, PilotEncoding, Preset, Refinements, TrainJob,
-};
-use aoba_predict::TrainEngine;
+use aoba_predict::bridge::{train_recipe, ModelRecipe, Preset, TrainJob};
 use aoba_predict::{EarlyStopConfig, TrainConfig};
-use aoba_protocol::CandidateStrategy;
-use clap::{Args, ValueEnum};
+use aoba_predict::{TrainEngine, CHECKPOINT_FILE, WEIGHTS_FILE};
+use aoba_protocol::{CandidateStrategy, PAPER_TRACKING_BEAMS};
+use clap::Args;
 use std::path::PathBuf;
-
-/// Which model.
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum ModelArg {
-    /// ODE-LSTM on the S tracking beams.
-    Track,
-    /// ODE-LSTM on all Q beams.
-    Scan,
-    /// One-step LSTM on all Q beams.
-    Lstm,
-    /// One-step LSTM on the S tracking beams (the same-overhead baseline).
-    LstmTrack,
-}
-
-impl From<ModelArg> for ModelKind {
-    fn from(m: ModelArg) -> Self {
-        match m {
-            ModelArg::Track => ModelKind::Track,
-            ModelArg::Scan => ModelKind::Scan,
-            ModelArg::Lstm => ModelKind::Lstm,
-            ModelArg::LstmTrack => ModelKind::LstmTrack,
-        }
-    }
-}
-
-/// ODE-LSTM design on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum PresetArg {
-    /// The authors' model (FACTS §4).
-    Paper,
-    /// Physics input, position-keeping CNN, pilot skip, bump head.
-    Refined,
-}
-
-impl From<PresetArg> for Preset {
-    fn from(p: PresetArg) -> Self {
-        match p {
-            PresetArg::Paper => Preset::Paper,
-            PresetArg::Refined => Preset::Refined,
-        }
-    }
-}
-
-/// Input encoding on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum EncodingArg {
-    /// Real and imaginary parts (the authors').
-    ReIm,
-    /// Phase-free: magnitude, dB below the strongest pilot, beam position.
-    Power,
-    /// Phase-free plus the fractional power peak and its drift per stage.
-    Physics,
-}
-
-impl From<EncodingArg> for PilotEncoding {
-    fn from(e: EncodingArg) -> Self {
-        match e {
-            EncodingArg::ReIm => PilotEncoding::ReIm,
-            EncodingArg::Power => PilotEncoding::Power,
-            EncodingArg::Physics => PilotEncoding::Physics,
-        }
-    }
-}
-
-/// The ODE-LSTM design options shared by `aoba train` and `aoba reproduce`.
-#[derive(Args, Clone)]
-pub struct DesignArgs {
-    /// ODE-LSTM design: `refined` (default) or the authors' `paper` model.
-    #[arg(long, value_enum, default_value = "refined")]
-    pub preset: PresetArg,
-    /// Override the preset's input encoding (ablation).
-    #[arg(long, value_enum)]
-    pub encoding: Option<EncodingArg>,
-    /// Override whether the extractor keeps the beam position (ablation).
-    #[arg(long)]
-    pub keep_position: Option<bool>,
-    /// Override whether the last pilot's input skips to the logits (ablation).
-    #[arg(long)]
-    pub pilot_skip: Option<bool>,
-    /// Override whether the bump head adds its physical prior (ablation; needs
-    /// `--encoding physics`).
-    #[arg(long)]
-    pub bump_head: Option<bool>,
-    /// Override whether the learned logits are anchored to the prior at the pilot
-    /// instant (ablation; needs the bump head).
-    #[arg(long)]
-    pub anchored: Option<bool>,
-}
-
-impl DesignArgs {
-    /// The refinements these options select.
-    pub fn refinements(&self) -> Refinements {
-        let mut r = Refinements::of(self.preset.into());
-        if let Some(e) = self.encoding {
-            r.encoding = e.into();
-        }
-        if let Some(k) = self.keep_position {
-            r.keep_position = k;
-        }
-        if let Some(s) = self.pilot_skip {
-            r.pilot_skip = s;
-        }
-        if let Some(b) = self.bump_head {
-            r.bump_head = b;
-        }
-        match self.anchored {
-            Some(a) => r.anchored = a,
-            // The anchor gates the learned part against the bump: without the bump, off.
-            None if !r.bump_head => r.anchored = false,
-            None => {}
-        }
-        r
-    }
-}
-
-/// Candidate strategy on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum Strategy {
-    /// c-5 .. c+5.
-    Even,
-    /// J0 = 2 beams behind, 8 ahead.
-    Uneven,
-    /// Steps of 2 ahead.
-    Interleaved,
-}
-
-impl From<Strategy> for CandidateStrategy {
-    fn from(s: Strategy) -> Self {
-        match s {
-            Strategy::Even => CandidateStrategy::Even,
-            Strategy::Uneven => CandidateStrategy::Uneven { j0: 2 },
-            Strategy::Interleaved => CandidateStrategy::Interleaved,
-        }
-    }
-}
 
 /// Arguments of `aoba train`.
 #[derive(Args)]
@@ -161,14 +23,15 @@ pub struct TrainArgs {
     source: SourceArgs,
     #[command(flatten)]
     motion: MotionArgs,
-    /// Model to train.
+    /// Model to train (the names of `aoba bench train|infer`).
     #[arg(long, value_enum, default_value = "track")]
     model: ModelArg,
     #[command(flatten)]
     design: DesignArgs,
-    /// Candidate strategy (tracking model).
-    #[arg(long, value_enum, default_value = "uneven")]
-    strategy: Strategy,
+    /// Candidate strategy (tracking model): `even` (c-5 .. c+5), `uneven`
+    /// (J0 = 2 beams behind, 8 ahead; the paper's) or `interleaved` (steps of 2 ahead).
+    #[arg(long, default_value = "uneven")]
+    strategy: CandidateStrategy,
     /// Speed(s) in m/s, comma separated: one model per speed is the paper's
     /// protocol; several speeds train one model for all.
     #[arg(long, value_delimiter = ',', default_value = "10")]
@@ -219,7 +82,7 @@ pub struct TrainArgs {
 
 /// The settings that need no data, checked before any is made.
 fn check_settings(a: &TrainArgs) -> Result<()> {
-    super::engine_for(a.engine, &a.device)?;
+    engine_for(a.engine, &a.device)?;
     if !(a.lr.is_finite() && a.lr > 0.0 && a.lr <= 1.0) {
         bail!(
             "--lr {}: the learning rate must be finite and in (0, 1]",
@@ -229,18 +92,18 @@ fn check_settings(a: &TrainArgs) -> Result<()> {
     if a.batch == 0 {
         bail!("--batch 0: the batch size must be at least 1");
     }
-    let ckpt = a.out.join("checkpoint.bin");
+    let ckpt = a.out.join(CHECKPOINT_FILE);
     if a.resume {
         if !ckpt.exists() {
             bail!(
-                "--resume: {} holds no checkpoint.bin to continue (nothing was changed); \
+                "--resume: {} holds no {CHECKPOINT_FILE} to continue (nothing was changed); \
                  train without --resume into a new --out to start afresh",
                 a.out.display()
             );
         }
         aoba_predict::check_checkpoint_file(&ckpt)
             .context("--resume: the checkpoint cannot be used")?;
-    } else if ckpt.exists() || a.out.join("weights.bpk").exists() {
+    } else if ckpt.exists() || a.out.join(WEIGHTS_FILE).exists() {
         bail!(
             "{} already holds a model or checkpoint: pass --resume to continue it, or choose another --out (nothing was overwritten)",
             a.out.display()
@@ -266,7 +129,7 @@ pub fn run(a: TrainArgs) -> Result<()> {
 
 /// Train into the locked `a.out`.
 fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
-    let setting = a.source.build_with(a.motion.motion()?)?;
+    let setting = a.source.setting(a.motion.motion()?)?;
     eprintln!(
         "generating {} training and {} validation trajectories ...",
         a.trajectories, a.val_trajectories
@@ -284,16 +147,16 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
         lr: a.lr,
         seed: a.seed,
         early_stop: (a.early_stop > 0).then(|| EarlyStopConfig::new(a.early_stop)),
-        engine: super::engine_for(a.engine, &a.device)?,
+        engine: engine_for(a.engine, &a.device)?,
         ..TrainConfig::default()
     };
     let recipe = ModelRecipe {
         refinements: a.design.refinements(),
-        tracking_beams: 11,
+        tracking_beams: PAPER_TRACKING_BEAMS,
         codebook_beams: train.spec.beams,
-        ..ModelRecipe::new(a.model.into(), Preset::Paper)
+        ..ModelRecipe::new(a.model.kind(), Preset::Paper)
     }
-    .with_strategy(a.strategy.into());
+    .with_strategy(a.strategy);
     eprintln!("training {}", recipe.describe());
     let t0 = std::time::Instant::now();
     let mut log = TrainBar::new(a.epochs);
