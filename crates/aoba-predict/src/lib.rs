@@ -45,6 +45,7 @@ mod prediction;
 mod rng;
 mod spec;
 mod train;
+mod trainer;
 
 // What a model is, and the model as plain arrays.
 pub use engine::network::Network;
@@ -63,9 +64,9 @@ pub use device::Device;
 pub use train::{
     check_checkpoint_file, evaluate_network, BatchProgress, CheckpointError, EarlyStopConfig,
     EarlyStopState, EpochStats, EvalStats, GradClip, OnEpoch, PlateauConfig, PlateauState,
-    TrainConfig, TrainEngine, TrainError, TrainObserver, TrainState, Trainable, Trainer,
-    CHECKPOINT_FILE,
+    TrainConfig, TrainEngine, TrainError, TrainObserver, TrainState, CHECKPOINT_FILE,
 };
+pub use trainer::{Trainable, Trainer};
 // The native engine's view of a configuration.
 pub use engine::{init_native, NetConfig};
 

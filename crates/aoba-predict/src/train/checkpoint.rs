@@ -18,23 +18,23 @@ const MAGIC: &[u8; 8] = b"AOBACKP3";
 /// Older layouts, without a checksum; refused.
 const OLD_MAGICS: [&[u8; 8]; 2] = [b"AOBACKP1", b"AOBACKP2"];
 /// Number of parts of a checkpoint.
-pub(super) const PARTS: usize = 4;
+pub(crate) const PARTS: usize = 4;
 
 /// The first part of a checkpoint: what the run was and where it stands.
 #[derive(Serialize, Deserialize)]
-pub(super) struct CheckpointMeta {
-    pub(super) kind: String,
-    pub(super) model_config: serde_json::Value,
-    pub(super) train_config: TrainConfig,
-    pub(super) state: TrainState,
+pub(crate) struct CheckpointMeta {
+    pub(crate) kind: String,
+    pub(crate) model_config: serde_json::Value,
+    pub(crate) train_config: TrainConfig,
+    pub(crate) state: TrainState,
     /// The caller's description of what else shaped the run (data, protocol, batch
     /// size); a resumed run must give the same.
     #[serde(default)]
-    pub(super) context: serde_json::Value,
+    pub(crate) context: serde_json::Value,
 }
 
 /// The checkpoint file of `parts`.
-pub(super) fn encode(parts: [&[u8]; PARTS]) -> Vec<u8> {
+pub(crate) fn encode(parts: [&[u8]; PARTS]) -> Vec<u8> {
     let len: usize = parts.iter().map(|p| 8 + p.len()).sum();
     let mut out = Vec::with_capacity(MAGIC.len() + len + 4);
     out.extend_from_slice(MAGIC);
@@ -63,7 +63,7 @@ fn truncated(path: &Path, expected: u64, found: usize) -> CheckpointError {
 }
 
 /// Reads the checkpoint file at `path` whole.
-pub(super) fn read(path: &Path) -> Result<Vec<u8>, CheckpointError> {
+pub(crate) fn read(path: &Path) -> Result<Vec<u8>, CheckpointError> {
     std::fs::read(path).map_err(|cause| CheckpointError::Io {
         path: path.to_path_buf(),
         cause,
@@ -71,7 +71,7 @@ pub(super) fn read(path: &Path) -> Result<Vec<u8>, CheckpointError> {
 }
 
 /// The parts of the checkpoint `bytes` read from `path`, checked whole.
-pub(super) fn decode(path: &Path, bytes: &[u8]) -> Result<Vec<Vec<u8>>, CheckpointError> {
+pub(crate) fn decode(path: &Path, bytes: &[u8]) -> Result<Vec<Vec<u8>>, CheckpointError> {
     match bytes.get(..MAGIC.len()) {
         Some(m) if m == MAGIC => {}
         Some(m) if OLD_MAGICS.iter().any(|o| m == *o) => {

@@ -2,10 +2,12 @@
 //! gradient clipping, per-epoch validation, non-finite-loss detection and atomic
 //! checkpoints that let an interrupted run resume and reproduce the uninterrupted one.
 //!
-//! The pieces live apart: the hyper-parameters (`config`), the schedule and early
-//! stopping (`schedule`), what a run reports (`observe`), one pass of a source (`pass`),
-//! the run state (`state`), the checkpoint file (`checkpoint`), the errors (`errors`) and the trainer that ties
-//! them together (`trainer`).
+//! This module holds the pieces both engines share: the hyper-parameters (`config`),
+//! the schedule and early stopping (`schedule`), what a run reports (`observe`), one
+//! pass of a source (`pass`), the run state (`state`), the checkpoint file
+//! (`checkpoint`) and the errors (`errors`). The trainer that ties them together over
+//! either engine is [`crate::Trainer`] (`src/trainer.rs`, beside this module, so that
+//! the burn engine in `burn_ref/` can use these pieces without an import circle).
 //!
 //! # Reproducibility
 //! Every random draw is seeded from [`TrainConfig::seed`]: the initial weights
@@ -19,7 +21,7 @@
 //! After every epoch the trainer writes one file (temporary file + rename, so a kill never
 //! leaves a torn checkpoint) holding the weights, the Adam state, the epoch counter, the
 //! scheduler state, the RNG state and the history. A run killed mid-epoch loses only that
-//! epoch: [`Trainer::resume_or_new`] reloads the file and continues from the next epoch.
+//! epoch: [`crate::Trainer::resume_or_new`] reloads the file and continues from the next epoch.
 //!
 //! # Early stopping
 //! With [`TrainConfig::early_stop`] set, the run ends once the validation loss (the
@@ -28,7 +30,7 @@
 //! weights are part of the checkpoint, so a resumed run stops and restores identically.
 //!
 //! # Progress
-//! [`Trainer::fit`] reports every training batch (running loss and accuracy, batches done
+//! [`crate::Trainer::fit`] reports every training batch (running loss and accuracy, batches done
 //! and, when the source knows it, batches per pass) and every epoch to a
 //! [`TrainObserver`], e.g. a progress bar.
 //!
@@ -37,14 +39,13 @@
 //! rescales a tensor whose L2 norm exceeds the threshold; [`GradClip::Value`] clamps every
 //! component); there is no global-norm clipping. The authors used none.
 
-mod checkpoint;
-mod config;
-mod errors;
-mod observe;
+pub(crate) mod checkpoint;
+pub(crate) mod config;
+pub(crate) mod errors;
+pub(crate) mod observe;
 pub(crate) mod pass;
-mod schedule;
-mod state;
-mod trainer;
+pub(crate) mod schedule;
+pub(crate) mod state;
 
 pub use checkpoint::{check_checkpoint_file, CHECKPOINT_FILE};
 pub use config::{GradClip, TrainConfig, TrainEngine};
@@ -53,4 +54,3 @@ pub use observe::{BatchProgress, EpochStats, EvalStats, OnEpoch, TrainObserver};
 pub use pass::evaluate_network;
 pub use schedule::{EarlyStopConfig, EarlyStopState, PlateauConfig, PlateauState};
 pub use state::TrainState;
-pub use trainer::{Trainable, Trainer};

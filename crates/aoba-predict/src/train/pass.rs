@@ -45,7 +45,7 @@ impl Tally {
         self.samples += samples;
     }
 
-    pub(super) fn stats(&self) -> EvalStats {
+    pub(crate) fn stats(&self) -> EvalStats {
         EvalStats {
             loss: self.loss_sum / self.samples.max(1) as f64,
             accuracy: self.correct as f64 / self.total.max(1) as f64,
@@ -63,7 +63,7 @@ impl Tally {
 
 /// The batch's arrays as the native engine reads them, once its channels and beams are
 /// checked against the model's (burn's model asserts them; the engine indexes by them).
-pub(super) fn checked_view<'a>(
+pub(crate) fn checked_view<'a>(
     net: &NetState,
     batch: &'a HostBatch,
     epoch: usize,
@@ -87,7 +87,7 @@ pub(super) fn checked_view<'a>(
 }
 
 /// [`evaluate`] on the native engine (running statistics, no dropout).
-pub(super) fn evaluate_net(
+pub(crate) fn evaluate_net(
     net: &NetState,
     source: &mut dyn BatchSource,
     epoch: usize,

@@ -2,19 +2,19 @@
 //! [`Trainer::fit`] on the native engine or (with the `burn` cargo feature) on burn's
 //! autodiff.
 
-use super::checkpoint::{self, CheckpointMeta};
-use super::config::{TrainConfig, TrainEngine};
-use super::errors::{CheckpointError, TrainError};
-use super::observe::{BatchProgress, EpochStats, EvalStats, TrainObserver};
-use super::pass::{checked_view, evaluate_net, next_checked, Tally};
-use super::schedule::{EarlyStopState, PlateauState};
-use super::state::TrainState;
 use crate::batch::BatchSource;
 use crate::device::Device;
 use crate::engine::files::{config_diff, diff_values, write_atomic, FieldDiff, ModelFileError};
 use crate::engine::network::Network;
 use crate::engine::{Adam, Mode, NetState};
 use crate::rng::{derive_seed, SeedRng};
+use crate::train::checkpoint::{self, CheckpointMeta};
+use crate::train::config::{TrainConfig, TrainEngine};
+use crate::train::errors::{CheckpointError, TrainError};
+use crate::train::observe::{BatchProgress, EpochStats, EvalStats, TrainObserver};
+use crate::train::pass::{checked_view, evaluate_net, next_checked, Tally};
+use crate::train::schedule::{EarlyStopState, PlateauState};
+use crate::train::state::TrainState;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -167,7 +167,7 @@ impl<C: Trainable> Trainer<C> {
     /// The plateau schedule and early stopping follow the validation loss, or the
     /// training loss when no validation source is given. A finished run does nothing.
     ///
-    /// [`OnEpoch`]: super::OnEpoch
+    /// [`OnEpoch`]: crate::train::OnEpoch
     pub fn fit(
         &mut self,
         train: &mut dyn BatchSource,
