@@ -9,7 +9,7 @@
 //!   ([`Network`]), its forward and analytic backward passes and Adam
 //!   ([`Trainer`] with [`TrainEngine::Native`], the default), single-user inference
 //!   ([`NativeModel`]) and model folders in burn's burnpack format ([`save_network`],
-//!   [`load_network`]). `train/` is the training loop over either engine: epochs,
+//!   [`load_network`]). `trainer.rs` and `train/` train on either engine: epochs,
 //!   schedules, early stopping, checkpoints.
 //! - **The protocol bridge** ([`bridge`]): what the protocol shows a model (views,
 //!   pilot encodings), training samples from data sets, recipes, model folders and the
