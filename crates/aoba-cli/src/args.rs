@@ -171,54 +171,19 @@ impl ModelArg {
     }
 }
 
-/// ODE-LSTM design on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum PresetArg {
-    /// The authors' model (FACTS §4).
-    Paper,
-    /// Physics input, position-keeping CNN, pilot skip, bump head.
-    Refined,
-}
-
-impl From<PresetArg> for Preset {
-    fn from(p: PresetArg) -> Self {
-        match p {
-            PresetArg::Paper => Preset::Paper,
-            PresetArg::Refined => Preset::Refined,
-        }
-    }
-}
-
-/// Input encoding on the command line.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum EncodingArg {
-    /// Real and imaginary parts (the authors').
-    ReIm,
-    /// Phase-free: magnitude, dB below the strongest pilot, beam position.
-    Power,
-    /// Phase-free plus the fractional power peak and its drift per stage.
-    Physics,
-}
-
-impl From<EncodingArg> for PilotEncoding {
-    fn from(e: EncodingArg) -> Self {
-        match e {
-            EncodingArg::ReIm => PilotEncoding::ReIm,
-            EncodingArg::Power => PilotEncoding::Power,
-            EncodingArg::Physics => PilotEncoding::Physics,
-        }
-    }
-}
-
 /// The ODE-LSTM design options shared by `aoba train` and `aoba reproduce`.
 #[derive(Args, Clone)]
 pub struct DesignArgs {
-    /// ODE-LSTM design: `refined` (default) or the authors' `paper` model.
-    #[arg(long, value_enum, default_value = "refined")]
-    pub preset: PresetArg,
-    /// Override the preset's input encoding (ablation).
-    #[arg(long, value_enum)]
-    pub encoding: Option<EncodingArg>,
+    /// ODE-LSTM design: `refined` (default; physics input, position-keeping CNN,
+    /// pilot skip, bump head) or the authors' `paper` model (FACTS §4).
+    #[arg(long, default_value = "refined")]
+    pub preset: Preset,
+    /// Override the preset's input encoding (ablation): `re-im` (real and imaginary
+    /// parts, the authors'), `power` (phase-free: magnitude, dB below the strongest
+    /// pilot, beam position) or `physics` (phase-free plus the fractional power peak
+    /// and its drift per stage).
+    #[arg(long)]
+    pub encoding: Option<PilotEncoding>,
     /// Override whether the extractor keeps the beam position (ablation).
     #[arg(long)]
     pub keep_position: Option<bool>,
@@ -238,9 +203,9 @@ pub struct DesignArgs {
 impl DesignArgs {
     /// The refinements these options select.
     pub fn refinements(&self) -> Refinements {
-        let mut r = Refinements::of(self.preset.into());
+        let mut r = Refinements::of(self.preset);
         if let Some(e) = self.encoding {
-            r.encoding = e.into();
+            r.encoding = e;
         }
         if let Some(k) = self.keep_position {
             r.keep_position = k;
@@ -273,40 +238,17 @@ pub struct MethodArgs {
     )]
     pub model: Option<PathBuf>,
     /// Run a classical baseline instead of a model, under the default protocol
-    /// (uneven candidates, a scan every 4 periods).
-    #[arg(long, value_enum)]
-    pub baseline: Option<BaselineArg>,
+    /// (uneven candidates, a scan every 4 periods): `hold` (the strongest probed
+    /// beam of the last stage), `ekf` (the EKF angle tracker on the probed beams),
+    /// `arima` (ARIMA on the series of strongest probed beams), `drift` (the
+    /// fractional power peak carried along at the measured drift) or
+    /// `window-oracle` (genie: the truly best probed beam; with genie-centred
+    /// windows the ceiling of the tracking design).
+    #[arg(long)]
+    pub baseline: Option<Baseline>,
     /// Data set (.npz from `aoba dataset`).
     #[arg(long)]
     pub dataset: PathBuf,
-}
-
-/// A baseline of `aoba predict --baseline`.
-#[derive(Clone, Copy, ValueEnum, PartialEq)]
-pub enum BaselineArg {
-    /// Hold the strongest probed beam of the last stage.
-    Hold,
-    /// The EKF angle tracker on the probed beams.
-    Ekf,
-    /// ARIMA on the series of strongest probed beams.
-    Arima,
-    /// The fractional power peak carried along at the measured drift.
-    Drift,
-    /// The truly best probed beam (genie; with genie-centred windows it is the
-    /// ceiling of the tracking design).
-    WindowOracle,
-}
-
-impl From<BaselineArg> for Baseline {
-    fn from(b: BaselineArg) -> Self {
-        match b {
-            BaselineArg::Hold => Self::Hold,
-            BaselineArg::Ekf => Self::Ekf,
-            BaselineArg::Arima => Self::Arima,
-            BaselineArg::Drift => Self::Drift,
-            BaselineArg::WindowOracle => Self::WindowOracle,
-        }
-    }
 }
 
 /// Whether `--device` names the CPU (`cpu` or `flex`, as `aoba_predict::device_named`).

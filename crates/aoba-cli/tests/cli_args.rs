@@ -44,6 +44,23 @@ fn a_bad_value_names_the_flag_and_the_value() {
         &["--model", "gru"],
     );
     rejected(&["bench", "infer", "--model", "gru"], &["--model", "gru"]);
+    rejected(
+        &["evaluate", "--baseline", "psychic", "--dataset", "x.npz"],
+        &["--baseline", "psychic", "window-oracle"],
+    );
+    rejected(
+        &["train", "--out", "x", "--preset", "fancy"],
+        &["--preset", "fancy", "refined"],
+    );
+    rejected(
+        &["train", "--out", "x", "--encoding", "polar"],
+        &["--encoding", "polar", "re-im"],
+    );
+    rejected(
+        &["trace", "--at", "0,0,1.5", "--format", "xml"],
+        &["--format", "xml", "csv"],
+    );
+    rejected(&["scene", "--fill", "plaid"], &["--fill", "plaid", "material"]);
 }
 
 #[test]

@@ -26,6 +26,25 @@ pub enum Baseline {
     WindowOracle,
 }
 
+impl std::str::FromStr for Baseline {
+    type Err = String;
+
+    /// `hold`, `ekf`, `arima`, `drift` or `window-oracle` (also spelled
+    /// `window_oracle`, as in Python).
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "hold" => Ok(Self::Hold),
+            "ekf" => Ok(Self::Ekf),
+            "arima" => Ok(Self::Arima),
+            "drift" => Ok(Self::Drift),
+            "window-oracle" | "window_oracle" => Ok(Self::WindowOracle),
+            other => Err(format!(
+                "baseline `{other}`: expected hold, ekf, arima, drift or window-oracle"
+            )),
+        }
+    }
+}
+
 impl Baseline {
     /// The protocol the baseline runs under unless told otherwise: the
     /// default one, with genie-centred windows for the window oracle.

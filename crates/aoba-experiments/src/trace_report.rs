@@ -28,6 +28,19 @@ pub enum TraceFormat {
     Csv,
 }
 
+impl std::str::FromStr for TraceFormat {
+    type Err = String;
+
+    /// `json` or `csv`.
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "json" => Ok(Self::Json),
+            "csv" => Ok(Self::Csv),
+            other => Err(format!("format `{other}`: expected json or csv")),
+        }
+    }
+}
+
 /// What a trace is made with: the tracer, and the array (with its azimuth)
 /// and codebook of the beam gains and best beam of each position.
 pub struct TraceSetup<'a> {

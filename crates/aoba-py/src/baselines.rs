@@ -27,17 +27,17 @@ enum Kind {
 pub fn baseline(name: &str) -> PyResult<Baseline> {
     use aoba_experiments::Baseline as B;
     let kind = match name {
-        "hold" => Kind::Named(B::Hold),
-        "ekf" => Kind::Named(B::Ekf),
-        "arima" => Kind::Named(B::Arima),
-        "drift" => Kind::Named(B::Drift),
-        "window_oracle" => Kind::Named(B::WindowOracle),
         "oracle" => Kind::Oracle,
-        other => {
-            return Err(value_error(format!(
-                "baseline `{other}`: expected hold, ekf, arima, drift, oracle or window_oracle"
-            )))
+        "window-oracle" => {
+            return Err(value_error(
+                "baseline `window-oracle`: in Python it is spelled window_oracle",
+            ))
         }
+        named => Kind::Named(named.parse::<B>().map_err(|_| {
+            value_error(format!(
+                "baseline `{named}`: expected hold, ekf, arima, drift, oracle or window_oracle"
+            ))
+        })?),
     };
     Ok(Baseline {
         name: name.to_string(),

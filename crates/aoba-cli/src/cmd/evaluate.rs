@@ -90,7 +90,6 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
             m
         }
         (None, Some(b)) => {
-            let b = Baseline::from(b);
             let mut aligner = b.default_aligner();
             apply_protocol(&a, &set, &mut aligner)?;
             b.method(&set.spec, aligner)?

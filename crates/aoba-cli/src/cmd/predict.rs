@@ -63,7 +63,6 @@ pub fn run(a: PredictArgs) -> Result<()> {
             (runner, aligner)
         }
         (None, Some(b)) => {
-            let b = Baseline::from(b);
             let m = b.method(&set.spec, b.default_aligner())?;
             (Runner::Baseline((m.factory)()), m.aligner)
         }

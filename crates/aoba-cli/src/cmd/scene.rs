@@ -10,18 +10,9 @@ use aoba_dataset::limits::check_trajectory;
 use aoba_dataset::Users;
 use aoba_experiments::{describe_users, example_trajectories, render, Overlay};
 use aoba_experiments::{render_mesh, MeshFill, MeshOverlay, MeshSetup, Site, SiteScene};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use std::path::PathBuf;
 use std::sync::Arc;
-
-/// How `aoba scene` colours a mesh scene's triangles.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum FillArg {
-    /// By height above the ground.
-    Height,
-    /// By radio material.
-    Material,
-}
 
 /// Most example trajectories `aoba scene` draws.
 const MAX_TRAJECTORIES: usize = 10_000;
@@ -41,9 +32,10 @@ pub struct SceneArgs {
     /// tracing that finds the user area's covered cells).
     #[arg(long, default_value_t = 3)]
     max_order: usize,
-    /// How a mesh scene's triangles are coloured.
-    #[arg(long, value_enum, default_value = "height")]
-    fill: FillArg,
+    /// How a mesh scene's triangles are coloured: by `height` above the ground or
+    /// by radio `material`.
+    #[arg(long, default_value = "height")]
+    fill: MeshFill,
     /// Mark user-grid rows FIRST..LAST as the active region (box scenes).
     #[arg(long, num_args = 2, value_names = ["FIRST", "LAST"], default_values_t = [100, 900])]
     rows: Vec<u32>,
@@ -198,10 +190,7 @@ fn draw_mesh(
         area: users.area(),
         trajectories: &trajectories,
         paths,
-        fill: match a.fill {
-            FillArg::Height => MeshFill::Height,
-            FillArg::Material => MeshFill::Material,
-        },
+        fill: a.fill,
     };
     render_mesh(scene, &ov, &picture.png, &picture.svg, picture.width)?;
     Ok(users)

@@ -10,18 +10,8 @@ use crate::common::{parse_at_site, read_positions_site, write_streamed};
 use anyhow::{bail, Result};
 use aoba_channel::{Codebook, CodebookKind, TraceConfig, Ula, Vec3};
 use aoba_experiments::{write_trace, TraceFormat, TraceSetup};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use std::path::PathBuf;
-
-/// Output format.
-#[derive(Clone, Copy, ValueEnum)]
-pub enum Format {
-    /// One JSON document (see the README for the schema).
-    Json,
-    /// One CSV row per path; a position with no path gets one row whose
-    /// path fields (and best_beam) are empty.
-    Csv,
-}
 
 /// Arguments of `aoba trace`.
 #[derive(Args)]
@@ -34,9 +24,11 @@ pub struct TraceArgs {
     /// A single position `x,y,z` (repeatable).
     #[arg(long, allow_hyphen_values = true)]
     at: Vec<String>,
-    /// Output format.
-    #[arg(long, value_enum, default_value = "json")]
-    format: Format,
+    /// Output format: `json` (one document, see the README for the schema) or `csv`
+    /// (one row per path; a position with no path gets one row whose path fields and
+    /// best_beam are empty).
+    #[arg(long, default_value = "json")]
+    format: TraceFormat,
     /// Codebook: `centered` (phase-centred DFT) or `paper` (`f_q[m] = e^{j 2 pi m q / Q}`).
     #[arg(long, default_value = "centered")]
     codebook: CodebookKind,
@@ -108,10 +100,7 @@ pub fn run(a: TraceArgs) -> Result<()> {
             generator["setup"] = o.clone().into();
         }
     }
-    let format = match a.format {
-        Format::Json => TraceFormat::Json,
-        Format::Csv => TraceFormat::Csv,
-    };
+    let format = a.format;
     let setup = TraceSetup {
         tracer: &tracer,
         ula: &ula,
@@ -129,8 +118,8 @@ pub fn run(a: TraceArgs) -> Result<()> {
             pts.len(),
             bs.id,
             match a.format {
-                Format::Csv => " (each has one CSV row with empty path fields)",
-                Format::Json => " (their `paths` are empty)",
+                TraceFormat::Csv => " (each has one CSV row with empty path fields)",
+                TraceFormat::Json => " (their `paths` are empty)",
             }
         );
     }

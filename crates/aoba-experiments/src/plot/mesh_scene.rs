@@ -26,6 +26,19 @@ pub enum MeshFill {
     Material,
 }
 
+impl std::str::FromStr for MeshFill {
+    type Err = String;
+
+    /// `height` or `material`.
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "height" => Ok(Self::Height),
+            "material" => Ok(Self::Material),
+            other => Err(format!("fill `{other}`: expected height or material")),
+        }
+    }
+}
+
 /// What to draw on a mesh scene.
 #[derive(Default)]
 pub struct MeshOverlay<'a> {

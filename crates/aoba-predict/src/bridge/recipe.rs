@@ -76,6 +76,19 @@ impl fmt::Display for Preset {
     }
 }
 
+impl std::str::FromStr for Preset {
+    type Err = String;
+
+    /// `paper` or `refined`.
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "paper" => Ok(Self::Paper),
+            "refined" => Ok(Self::Refined),
+            other => Err(format!("preset `{other}`: expected paper or refined")),
+        }
+    }
+}
+
 /// The changes of the refined design, each of which can be switched on alone
 /// (the ablation of the predictor-quality study).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

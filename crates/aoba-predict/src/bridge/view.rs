@@ -34,6 +34,22 @@ pub enum PilotEncoding {
     Physics,
 }
 
+impl std::str::FromStr for PilotEncoding {
+    type Err = String;
+
+    /// `re-im`, `power` or `physics`.
+    fn from_str(name: &str) -> Result<Self, String> {
+        match name {
+            "re-im" => Ok(Self::ReIm),
+            "power" => Ok(Self::Power),
+            "physics" => Ok(Self::Physics),
+            other => Err(format!(
+                "encoding `{other}`: expected re-im, power or physics"
+            )),
+        }
+    }
+}
+
 impl PilotEncoding {
     /// Input channels of this encoding.
     pub fn channels(&self) -> usize {
