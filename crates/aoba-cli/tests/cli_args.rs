@@ -60,7 +60,10 @@ fn a_bad_value_names_the_flag_and_the_value() {
         &["trace", "--at", "0,0,1.5", "--format", "xml"],
         &["--format", "xml", "csv"],
     );
-    rejected(&["scene", "--fill", "plaid"], &["--fill", "plaid", "material"]);
+    rejected(
+        &["scene", "--fill", "plaid"],
+        &["--fill", "plaid", "material"],
+    );
 }
 
 #[test]

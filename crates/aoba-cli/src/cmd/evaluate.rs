@@ -9,7 +9,7 @@ use crate::common::lock_output;
 use anyhow::{bail, Result};
 use aoba_dataset::read_npz;
 use aoba_dataset::Dataset;
-use aoba_experiments::{evaluate_method, model_method, write_kpi_files, Baseline, KpiFile};
+use aoba_experiments::{evaluate_method, model_method, write_kpi_files, KpiFile};
 use aoba_experiments::{ProtocolOptions, ReportChoice, SwitchingChoice};
 use aoba_protocol::{AlignerConfig, CandidateStrategy, CentreRule};
 use clap::Args;

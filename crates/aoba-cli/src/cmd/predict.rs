@@ -8,7 +8,7 @@ use crate::common::remove_stale_beside;
 use anyhow::{bail, Result};
 use aoba_channel::outdir::write_atomic;
 use aoba_dataset::read_npz;
-use aoba_experiments::{load_fitting_model, predict, Baseline, Runner};
+use aoba_experiments::{load_fitting_model, predict, Runner};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::UserPredictor;
 use aoba_protocol::{AlignerConfig, SwitchingRule};
