@@ -64,6 +64,16 @@ def test_protocol_keywords_are_checked(test_npz):
         aoba.run(test_npz, hold, trajectories=[99])
     with pytest.raises(TypeError, match="predict"):
         aoba.evaluate(test_npz, object())
+    # evaluate and run share one set of protocol keywords; a misspelt one is
+    # refused with the list, a value of the wrong type names its keyword.
+    with pytest.raises(TypeError, match="'trackng_beams'.*tracking_beams, centre"):
+        aoba.evaluate(test_npz, hold, trackng_beams=5)
+    with pytest.raises(TypeError, match="run\\(\\) got an unexpected keyword argument 'evry'"):
+        aoba.run(test_npz, hold, evry=2)
+    with pytest.raises(TypeError, match="tracking_beams"):
+        aoba.evaluate(test_npz, hold, tracking_beams="many")
+    with pytest.raises(ValueError, match="window_oracle"):
+        aoba.baselines.baseline("window-oracle")
 
 
 def test_a_predictor_that_raises_or_answers_badly(test_npz):
