@@ -96,7 +96,7 @@ pub use plot::{
     render, render_mesh, Chart, MeshFill, MeshOverlay, Overlay, Series, MAX_HEIGHT, WIDTH_RANGE,
 };
 pub use predictions::{predict, PredictionRow, Predictions, Runner, PREDICTIONS_HEADER};
-pub use protocol_options::{strategy_named, ProtocolOptions, ReportChoice, SwitchingChoice};
+pub use protocol_options::{ProtocolOptions, ReportChoice, SwitchingChoice};
 pub use reproduce::{
     reproduce, test_set, test_set_path, triggered_rules, LearnedModels, NoModels, ReproduceConfig,
     ReproduceOutput, ResultRow, Scale,

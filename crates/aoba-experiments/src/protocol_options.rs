@@ -45,12 +45,6 @@ impl std::str::FromStr for SwitchingChoice {
     }
 }
 
-/// A candidate strategy by name: `even`, `uneven` (J0 = 2, the paper's) or
-/// `interleaved`.
-pub fn strategy_named(name: &str) -> Result<CandidateStrategy, String> {
-    name.parse()
-}
-
 /// What the base station receives per probed beam.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ReportChoice {
@@ -189,12 +183,12 @@ mod tests {
     fn names_parse_and_unknown_names_are_named() {
         assert_eq!("triggered".parse(), Ok(SwitchingChoice::Triggered));
         assert_eq!("rsrp".parse(), Ok(ReportChoice::Rsrp));
-        assert_eq!(
-            strategy_named("uneven"),
-            Ok(CandidateStrategy::Uneven { j0: 2 })
-        );
+        assert_eq!("uneven".parse(), Ok(CandidateStrategy::Uneven { j0: 2 }));
         let e = "sometimes".parse::<SwitchingChoice>().unwrap_err();
         assert!(e.contains("`sometimes`") && e.contains("periodic"), "{e}");
-        assert!(strategy_named("odd").unwrap_err().contains("`odd`"));
+        assert!("odd"
+            .parse::<CandidateStrategy>()
+            .unwrap_err()
+            .contains("`odd`"));
     }
 }
