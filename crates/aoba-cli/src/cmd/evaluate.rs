@@ -47,16 +47,16 @@ pub struct EvaluateArgs {
     #[arg(long)]
     switching: Option<SwitchingChoice>,
     /// Periodic rule: a full scan every N periods.
-    #[arg(long, default_value_t = aoba_protocol::PAPER_SCAN_EVERY)]
+    #[arg(long, default_value_t = ProtocolOptions::default().every)]
     every: usize,
     /// Triggered rule: scan after a measured power drop of this many dB.
-    #[arg(long, default_value_t = 6.0)]
+    #[arg(long, default_value_t = ProtocolOptions::default().drop_db)]
     drop_db: f64,
     /// Triggered rule: also scan when the strongest pilot sits on the window's edge.
-    #[arg(long, default_value_t = true, action = clap::ArgAction::Set)]
+    #[arg(long, default_value_t = ProtocolOptions::default().edge, action = clap::ArgAction::Set)]
     edge: bool,
     /// Triggered rule: scan at the latest after this many tracking periods (0: never).
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, default_value_t = ProtocolOptions::default().max_track)]
     max_track: usize,
     /// What the base station receives per probed beam: `complex` pilots, or 7-bit
     /// L1-RSRP reports over [-140, -44] dBm, `rsrp` (needs a link-budget data set).

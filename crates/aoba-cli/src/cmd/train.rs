@@ -12,7 +12,7 @@ use aoba_experiments::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{train_recipe, ModelRecipe, Preset, TrainJob};
 use aoba_predict::{EarlyStopConfig, TrainConfig};
 use aoba_predict::{TrainEngine, CHECKPOINT_FILE, WEIGHTS_FILE};
-use aoba_protocol::{CandidateStrategy, PAPER_TRACKING_BEAMS};
+use aoba_protocol::CandidateStrategy;
 use clap::Args;
 use std::path::PathBuf;
 
@@ -152,7 +152,6 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
     };
     let recipe = ModelRecipe {
         refinements: a.design.refinements(),
-        tracking_beams: PAPER_TRACKING_BEAMS,
         codebook_beams: train.spec.beams,
         ..ModelRecipe::new(a.model.kind(), Preset::Paper)
     }
