@@ -28,20 +28,33 @@ use pyo3::types::{PyDict, PyList};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The protocol keywords `evaluate` and `run` take (`**protocol`), each
-/// laid over [`ProtocolOptions::default`] (the defaults of `aoba evaluate`).
-const PROTOCOL_KEYWORDS: [&str; 11] = [
-    "strategy",
-    "tracking_beams",
-    "centre",
-    "keep_paths_db",
-    "switching",
-    "every",
-    "drop_db",
-    "edge",
-    "max_track",
-    "report",
-    "genie_candidates",
+/// Lays one keyword's value over the options.
+type SetKeyword = fn(&mut ProtocolOptions, &Bound<'_, PyAny>) -> PyResult<()>;
+
+/// The protocol keywords `evaluate` and `run` take (`**protocol`), each laid
+/// over [`ProtocolOptions::default`] (the defaults of `aoba evaluate`).
+const PROTOCOL_KEYWORDS: [(&str, SetKeyword); 11] = [
+    ("strategy", |o, v| named_value(v).map(|x| o.strategy = x)),
+    ("tracking_beams", |o, v| {
+        v.extract().map(|x| o.tracking_beams = x)
+    }),
+    ("centre", |o, v| named_value(v).map(|x| o.centre = x)),
+    ("keep_paths_db", |o, v| {
+        v.extract().map(|x| o.keep_paths_db = x)
+    }),
+    ("switching", |o, v| named_value(v).map(|x| o.switching = x)),
+    ("every", |o, v| v.extract().map(|x| o.every = x)),
+    ("drop_db", |o, v| v.extract().map(|x| o.drop_db = x)),
+    ("edge", |o, v| v.extract().map(|x| o.edge = x)),
+    ("max_track", |o, v| v.extract().map(|x| o.max_track = x)),
+    ("report", |o, v| {
+        let name = named_value(v)?.ok_or_else(|| value_error("expected a name, not None"))?;
+        o.report = name;
+        Ok(())
+    }),
+    ("genie_candidates", |o, v| {
+        v.extract().map(|x| o.genie_candidates = x)
+    }),
 ];
 
 /// The protocol options of the keywords `protocol` of `function`: an unknown
@@ -54,37 +67,21 @@ fn options(function: &str, protocol: Option<&Bound<'_, PyDict>>) -> PyResult<Pro
     };
     for (key, value) in protocol.iter() {
         let key: String = key.extract()?;
-        let named = |e: PyErr| {
+        let Some((_, set)) = PROTOCOL_KEYWORDS.iter().find(|(name, _)| *name == key) else {
+            let names: Vec<&str> = PROTOCOL_KEYWORDS.iter().map(|(name, _)| *name).collect();
+            return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                "{function}() got an unexpected keyword argument '{key}' (its protocol \
+                 keywords: {})",
+                names.join(", ")
+            )));
+        };
+        set(&mut o, &value).map_err(|e| {
             let py = value.py();
             PyErr::from_type(
                 e.get_type(py),
                 format!("{function}(): {key}: {}", e.value(py)),
             )
-        };
-        match key.as_str() {
-            "strategy" => o.strategy = named_value(&value).map_err(named)?,
-            "tracking_beams" => o.tracking_beams = value.extract().map_err(named)?,
-            "centre" => o.centre = named_value(&value).map_err(named)?,
-            "keep_paths_db" => o.keep_paths_db = value.extract().map_err(named)?,
-            "switching" => o.switching = named_value(&value).map_err(named)?,
-            "every" => o.every = value.extract().map_err(named)?,
-            "drop_db" => o.drop_db = value.extract().map_err(named)?,
-            "edge" => o.edge = value.extract().map_err(named)?,
-            "max_track" => o.max_track = value.extract().map_err(named)?,
-            "report" => {
-                o.report = named_value(&value)
-                    .map_err(named)?
-                    .ok_or_else(|| named(value_error("expected a name, not None")))?
-            }
-            "genie_candidates" => o.genie_candidates = value.extract().map_err(named)?,
-            other => {
-                return Err(pyo3::exceptions::PyTypeError::new_err(format!(
-                    "{function}() got an unexpected keyword argument '{other}' (its \
-                     protocol keywords: {})",
-                    PROTOCOL_KEYWORDS.join(", ")
-                )))
-            }
-        }
+        })?;
     }
     Ok(o)
 }
