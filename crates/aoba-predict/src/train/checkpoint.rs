@@ -2,7 +2,7 @@
 //! length-prefixed parts (metadata, weights, optimizer state, best weights), then the
 //! CRC-32 of everything before it — and its metadata. A flipped byte is
 //! [`CheckpointError::Checksum`], a short or overlong file [`CheckpointError::Truncated`],
-//! both naming the file. The trainer ([`super::Trainer`]) fills and reads the parts.
+//! both naming the file. The trainer ([`crate::Trainer`]) fills and reads the parts.
 
 use super::config::TrainConfig;
 use super::errors::CheckpointError;

@@ -50,7 +50,7 @@ pub struct BatchProgress {
     pub lr: f64,
 }
 
-/// Receives training progress from [`Trainer::fit`](super::Trainer::fit). Both methods
+/// Receives training progress from [`Trainer::fit`](crate::Trainer::fit). Both methods
 /// default to doing nothing; `()` is the observer that watches nothing.
 pub trait TrainObserver {
     /// After every training batch.
