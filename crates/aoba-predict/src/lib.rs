@@ -48,7 +48,7 @@ mod train;
 mod trainer;
 
 // What a model is, and the model as plain arrays.
-pub use engine::network::Network;
+pub use engine::network::{NamedTensor, Network};
 pub use spec::{
     ExtractorConfig, LstmBaselineConfig, ModelSpec, OdeLstmConfig, OdeSolver, Pooling,
     INITIAL_LOG_TAU0,

@@ -11,6 +11,17 @@ use crate::engine::{init_native, NativeModel, NetConfig, NetState};
 use crate::error::{ConfigError, NativeError};
 use std::path::Path;
 
+/// One tensor of a [`Network`]'s weights ([`Network::tensors`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedTensor {
+    /// burn's name, e.g. `extractor.convs.0.weight`, `lstm.gates.bias`.
+    pub name: String,
+    /// Its shape.
+    pub shape: Vec<usize>,
+    /// Its values, row-major (`shape`'s product of them).
+    pub values: Vec<f32>,
+}
+
 /// A model of configuration `C` (an [`crate::OdeLstmConfig`] or a
 /// [`crate::LstmBaselineConfig`]) as plain arrays.
 #[derive(Clone, Debug, PartialEq)]
@@ -70,6 +81,27 @@ impl<C: NetConfig> Network<C> {
         })
     }
 
+    /// Every tensor of the weights (parameters and BatchNorm running statistics) as
+    /// `weights.bpk` holds it, in the file's order: burn's name (the path in the module
+    /// tree), shape and values, read from the network as it is (nothing folded).
+    ///
+    /// burn's layouts: a Linear's `weight` is `[inputs, outputs]` (PyTorch's transposed);
+    /// a convolution's `[out, in, 1, kernel]` (PyTorch's `Conv2d`); a BatchNorm has
+    /// `gamma`, `beta`, `running_mean`, `running_var` (the variance biased); the LSTM
+    /// cell is one fused Linear `lstm.gates` over `[features + hidden]` to `4 hidden`,
+    /// gates in PyTorch's order i, f, g, o, with the one bias.
+    pub fn tensors(&self) -> Vec<NamedTensor> {
+        self.state
+            .burnpack_tensors()
+            .into_iter()
+            .map(|(name, shape, values, _)| NamedTensor {
+                name,
+                shape,
+                values,
+            })
+            .collect()
+    }
+
     /// The network of `config` holding `state`.
     pub(crate) fn from_state(config: C, state: NetState) -> Self {
         Self { config, state }
@@ -108,4 +140,57 @@ fn network_from<C: NetConfig>(
         }
         other => other,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{LstmBaselineConfig, OdeLstmConfig};
+
+    fn total<C: NetConfig>(n: &Network<C>) -> usize {
+        let running: usize = n
+            .state
+            .running
+            .iter()
+            .map(|r| r.mean.len() + r.var.len())
+            .sum();
+        n.state.params.data.len() + running
+    }
+
+    #[test]
+    fn tensors_hold_every_value_once_under_burn_names() {
+        let net = Network::init(&OdeLstmConfig::tracking_refined(), 3).unwrap();
+        let t = net.tensors();
+        for x in &t {
+            assert_eq!(
+                x.shape.iter().product::<usize>(),
+                x.values.len(),
+                "{}",
+                x.name
+            );
+        }
+        assert_eq!(t.iter().map(|x| x.values.len()).sum::<usize>(), total(&net));
+        let names: std::collections::BTreeSet<_> = t.iter().map(|x| x.name.as_str()).collect();
+        assert_eq!(names.len(), t.len());
+        let gates = t.iter().find(|x| x.name == "lstm.gates.weight").unwrap();
+        assert_eq!(gates.shape, vec![64 + 64, 4 * 64]);
+        let first = t
+            .iter()
+            .find(|x| x.name == "extractor.convs.0.weight")
+            .unwrap();
+        assert_eq!(first.shape, vec![32, 5, 1, 3]);
+        for name in ["skip.weight", "bump.log_kappa", "anchor", "ode.inner.bias"] {
+            assert!(names.contains(name), "{name}");
+        }
+        let kappa = t.iter().find(|x| x.name == "bump.log_kappa").unwrap();
+        assert_eq!(kappa.values, vec![crate::spec::bump::INITIAL_LOG_KAPPA]);
+        let lstm = Network::init(&LstmBaselineConfig::tracking(), 3).unwrap();
+        let t = lstm.tensors();
+        assert_eq!(
+            t.iter().map(|x| x.values.len()).sum::<usize>(),
+            total(&lstm)
+        );
+        assert!(t.iter().all(|x| !x.name.starts_with("ode.")));
+        assert_eq!(t[0].name, "extractor.input_norm.gamma");
+    }
 }

@@ -162,7 +162,6 @@ impl NetState {
     }
 
     /// Each tensor of the file in the order written: name, shape, values, parameter id.
-    #[cfg(test)]
     pub(crate) fn burnpack_tensors(&self) -> Vec<(String, Vec<usize>, Vec<f32>, u64)> {
         entries(&self.net)
             .into_iter()
