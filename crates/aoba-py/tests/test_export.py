@@ -20,28 +20,42 @@ sys.path.insert(0, str(ROOT / "examples" / "python"))
 TAUS = np.linspace(0.01, 0.99, 99)
 
 
+def train(cli, tmp_path_factory, name, *args):
+    out = tmp_path_factory.mktemp("models") / name
+    cli("train", *args, "--trajectories", "16", "--val-trajectories", "8", "--batch", "8",
+        "--lr", "1e-3", "--epochs", "1", "--out", out)
+    return out
+
+
 @pytest.fixture(scope="module")
 def paper_model(cli, tmp_path_factory):
     """The authors' tracking ODE-LSTM (re/im input, mean pooling)."""
-    out = tmp_path_factory.mktemp("models") / "track-paper"
-    cli("train", "--model", "track", "--preset", "paper", "--trajectories", "16",
-        "--val-trajectories", "8", "--batch", "8", "--lr", "1e-3", "--epochs", "1", "--out", out)
-    return out
+    return train(cli, tmp_path_factory, "track-paper", "--model", "track", "--preset", "paper")
+
+
+@pytest.fixture(scope="module")
+def scan_model(cli, tmp_path_factory):
+    """The refined ODE-LSTM on all 64 beams (stride 2, flattened)."""
+    return train(cli, tmp_path_factory, "scan", "--model", "scan")
 
 
 @pytest.fixture(scope="module")
 def lstm_model(cli, tmp_path_factory):
     """The one-step LSTM on the tracking beams."""
-    out = tmp_path_factory.mktemp("models") / "lstm-track"
-    cli("train", "--model", "lstm-track", "--trajectories", "16", "--val-trajectories", "8",
-        "--batch", "8", "--lr", "1e-3", "--epochs", "1", "--out", out)
-    return out
+    return train(cli, tmp_path_factory, "lstm-track", "--model", "lstm-track")
+
+
+@pytest.fixture(scope="module")
+def lstm_scan_model(cli, tmp_path_factory):
+    """The one-step LSTM on all 64 beams."""
+    return train(cli, tmp_path_factory, "lstm-scan", "--model", "lstm")
 
 
 @pytest.fixture(scope="module")
 def views(test_npz):
-    """Windows and query instants of real periods: what a predictor is shown
-    on two trajectories of the test set."""
+    """Windows and query instants of real periods, by their number of beams:
+    what a predictor is shown on two trajectories of the test set when
+    tracking (11 beams) and when scanning every period (64)."""
     class Collect:
         def __init__(self):
             self.seen = []
@@ -50,10 +64,13 @@ def views(test_npz):
             self.seen.append((view.pilots.copy(), view.window_beams.copy(), view.taus.copy()))
             return np.full(len(view.taus), view.beams[0])
 
-    c = Collect()
-    aoba.run(test_npz, c, trajectories=[0, 3])
-    assert len(c.seen) >= 10
-    return c.seen
+    out = {}
+    for beams, switching in ((11, "periodic"), (64, "scan-every-t")):
+        c = Collect()
+        aoba.run(test_npz, c, trajectories=[0, 3], switching=switching)
+        assert len(c.seen) >= 10 and all(v[0].shape[2] == beams for v in c.seen)
+        out[beams] = c.seen
+    return out
 
 
 def physics(pilots, window_beams, codebook=64):
@@ -86,7 +103,7 @@ def random_window(model, p, rng):
     if model.channels == 5:
         x[0] = np.abs(x[0])
         x[1] = rng.uniform(0, 1, size=x[1].shape)
-        x[2] = (np.arange(model.beams) + rng.integers(0, 50)) / 63.0
+        x[2] = (np.arange(model.beams) + rng.integers(0, 64 - model.beams + 1)) / 63.0
         x[3] = x[2][:, [5]] + rng.normal(scale=0.01, size=(p, 1))
         x[4] = rng.normal(scale=0.1, size=(p, 1))
     return x
@@ -123,15 +140,15 @@ def test_state_dict_has_pytorch_names_shapes_and_the_trained_values(tiny_model):
     assert not np.array_equal(model.state_dict()["head.bias"], sd["head.bias"])
 
 
-def test_config_is_the_config_object_of_config_json(tiny_model, lstm_model):
-    for d in (tiny_model, lstm_model):
+def test_config_is_the_config_object_of_config_json(tiny_model, lstm_scan_model):
+    for d in (tiny_model, lstm_scan_model):
         model = aoba.load_model(d)
         stored = json.loads((pathlib.Path(d) / "config.json").read_text())
         assert model.config() == stored["config"]
         assert model.kind == stored["kind"]
 
 
-@pytest.mark.parametrize("which", ["tiny_model", "paper_model", "lstm_model"])
+@pytest.mark.parametrize("which", ["tiny_model", "paper_model", "scan_model", "lstm_model", "lstm_scan_model"])
 def test_pytorch_reimplementation_matches_the_native_engine(which, request, views):
     torch = pytest.importorskip("torch")
     import aoba_torch
@@ -140,7 +157,7 @@ def test_pytorch_reimplementation_matches_the_native_engine(which, request, view
     net = aoba_torch.from_model(model)
     assert not net.training
     # Real periods (the first of a trajectory has one pilot, later ones up to 10).
-    for view in views:
+    for view in views[model.beams]:
         x = window_of(model, view)
         taus = view[2]
         want = model(x, taus)
