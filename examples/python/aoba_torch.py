@@ -12,9 +12,15 @@ float32 rounding): pilots ``[C, P, beams]`` (or a batch ``[B, C, P, beams]``),
 taus ``[K]`` (or ``[B, K]``) increasing fractions of the period after the last
 pilot; beam probabilities ``[K, beams]`` (``[B, K, beams]``). The module tree
 (and so the ``state_dict`` names) is the one ``aoba.Model.state_dict()``
-documents, so ``net.load_state_dict`` takes its tensors as they are, and the
-network can be fine-tuned or trained further in PyTorch (``net.train()``:
-BatchNorm on batch statistics, dropout before the head).
+documents, so ``net.load_state_dict`` takes its tensors as they are.
+
+To train in PyTorch as aoba trains: ``net.logits(pilots, taus)`` gives the
+logits ``[B, P, K, beams]`` of every period of windows ``[B, C, P, beams]``
+with each period's query offsets ``[B, P, K]`` (periods are independent: each
+period's ODE starts from the LSTM state after its pilot), for a cross entropy
+against the best candidate beam at each query; ``net.train()`` turns on
+dropout before the head and BatchNorm on batch statistics (burn keeps the
+running variance of the biased batch variance, PyTorch of the unbiased one).
 """
 
 import torch
@@ -92,14 +98,25 @@ class Bump(nn.Module):
 
 
 def _sequence(extractor, lstm, pilots):
-    """The LSTM's hidden state after the window: pilots ``[B, C, P, beams]``."""
+    """The LSTM's hidden state after each pilot, ``[B, P, hidden]``, of
+    windows ``[B, C, P, beams]`` (from the zero state)."""
     b, c, p, n = pilots.shape
     feats = extractor(pilots.permute(0, 2, 1, 3).reshape(b * p, c, n)).reshape(b, p, -1)
     h = pilots.new_zeros(b, lstm.hidden_size)
     cell = pilots.new_zeros(b, lstm.hidden_size)
+    states = []
     for i in range(p):
         h, cell = lstm(feats[:, i], (h, cell))
-    return h
+        states.append(h)
+    return torch.stack(states, dim=1)
+
+
+def _per_period(pilots, taus):
+    """Every period of windows ``[B, C, P, beams]`` as a row, in the order of
+    ``_sequence(...).reshape(B * P, -1)``: its pilot ``[B * P, C, beams]`` and
+    its query offsets ``[B * P, K]`` (of ``taus`` ``[B, P, K]``)."""
+    b, c, p, n = pilots.shape
+    return pilots.permute(0, 2, 1, 3).reshape(b * p, c, n), taus.reshape(b * p, -1)
 
 
 def _batched(pilots, taus):
@@ -153,8 +170,21 @@ class OdeLstm(nn.Module):
 
     def forward(self, pilots, taus):
         single, pilots, taus = _batched(pilots, taus)
-        last = pilots[:, :, -1, :]  # [B, C, beams], the raw input
-        s = _sequence(self.extractor, self.lstm, pilots)
+        s = _sequence(self.extractor, self.lstm, pilots)[:, -1]
+        probs = torch.softmax(self.queries(s, pilots[:, :, -1, :], taus), dim=-1)
+        return probs[0] if single else probs
+
+    def logits(self, pilots, taus):
+        """Logits ``[B, P, K, beams]`` of every period of windows ``pilots``
+        ``[B, C, P, beams]`` at its query offsets ``taus`` ``[B, P, K]``."""
+        b, _, p, n = pilots.shape
+        s = _sequence(self.extractor, self.lstm, pilots).reshape(b * p, -1)
+        last, t = _per_period(pilots, taus.to(pilots.dtype))
+        return self.queries(s, last, t).reshape(b, p, -1, n)
+
+    def queries(self, s, last, taus):
+        """Logits ``[N, K, beams]`` at offsets ``taus`` ``[N, K]`` after a pilot
+        ``last`` ``[N, C, beams]`` (the raw input) whose LSTM state is ``s``."""
         prior = self.skip(last.flatten(1)) if self.skip is not None else 0.0
         at_pilot = self.bump.shift(s) if self.bump is not None else None
         prev = torch.zeros_like(taus[:, 0:1])
@@ -175,9 +205,8 @@ class OdeLstm(nn.Module):
                 centre = last[:, PEAK_CHANNEL, 0:1] + t * velocity + (b.shift(s) - at_pilot)
                 d = last[:, POSITION_CHANNEL, :] - centre
                 logits = logits - torch.exp(b.log_alpha) * torch.log(1.0 + torch.exp(b.log_kappa) * d * d)
-            out.append(torch.softmax(logits, dim=-1))
-        probs = torch.stack(out, dim=1)
-        return probs[0] if single else probs
+            out.append(logits)
+        return torch.stack(out, dim=1)
 
 
 class LstmBaseline(nn.Module):
@@ -197,10 +226,17 @@ class LstmBaseline(nn.Module):
 
     def forward(self, pilots, taus):
         single, pilots, taus = _batched(pilots, taus)
-        s = _sequence(self.extractor, self.lstm, pilots)
+        s = _sequence(self.extractor, self.lstm, pilots)[:, -1]
         probs = torch.softmax(self.head(self.dropout(s)), dim=-1)
         probs = probs.unsqueeze(1).expand(-1, taus.shape[1], -1)
         return probs[0] if single else probs
+
+    def logits(self, pilots, taus):
+        """Logits ``[B, P, K, beams]`` of every period of windows ``pilots``
+        ``[B, C, P, beams]`` (each held over its ``K`` queries, ``taus``
+        ``[B, P, K]``)."""
+        s = _sequence(self.extractor, self.lstm, pilots)
+        return self.head(self.dropout(s)).unsqueeze(2).expand(-1, -1, taus.shape[-1], -1)
 
 
 def build(kind, config):

@@ -135,7 +135,8 @@ impl Model {
     ///
     /// - `extractor.input_norm.*` and `extractor.norms.{i}.*` (`BatchNorm2d`):
     ///   `weight`, `bias` (burn's `gamma`, `beta`), `running_mean`,
-    ///   `running_var` `[channels]` (no `num_batches_tracked`: PyTorch fills it in).
+    ///   `running_var` `[channels]` (burn's running variance is of the biased
+    ///   batch variance; no `num_batches_tracked`: PyTorch fills it in).
     /// - `extractor.convs.{i}.weight` `[out, in, 1, kernel]`, `.bias` `[out]`:
     ///   `Conv2d` with kernel `(1, kernel)`, stride `(1, stride)`, padding
     ///   `(0, padding)` over pilots `[N, channels, 1, beams]` (as burn's).
@@ -149,6 +150,9 @@ impl Model {
     ///   `lstm.gates` (`weight` `[features + hidden, 4 hidden]`, one bias) split.
     /// - Scalars `[1]`: `bump.log_kappa`, `bump.log_alpha`, `bump.gamma` and
     ///   `anchor` (ln tau0 of the anchor gate), as burn names them.
+    ///
+    /// `examples/python/aoba_torch.py` is a PyTorch module of both kinds with
+    /// these names (and the forward pass: what each tensor does).
     fn state_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
         for t in &self.tensors {

@@ -184,6 +184,27 @@ def test_pytorch_reimplementation_matches_the_native_engine(which, request, view
     assert np.abs(got - model(xs[0], TAUS)).max() > 1e-3
 
 
+@pytest.mark.parametrize("which", ["tiny_model", "lstm_model"])
+def test_logits_of_every_period_are_the_predictions_after_its_pilot(which, request):
+    """What aoba trains on: period p's logits are what the native engine
+    predicts from the window that ends at pilot p."""
+    torch = pytest.importorskip("torch")
+    import aoba_torch
+
+    model = aoba.load_model(request.getfixturevalue(which))
+    net = aoba_torch.from_model(model)
+    rng = np.random.default_rng(11)
+    x = random_window(model, 6, rng)
+    taus = np.sort(rng.uniform(0.01, 0.99, size=(6, 9)), axis=1)  # other offsets per period
+    with torch.no_grad():
+        logits = net.logits(torch.from_numpy(x[None]), torch.from_numpy(taus[None]))
+    assert logits.shape == (1, 6, 9, model.beams)
+    probs = torch.softmax(logits, dim=-1)[0].numpy()
+    for p in range(6):
+        want = model(x[:, : p + 1], taus[p])
+        np.testing.assert_allclose(probs[p], want, rtol=0, atol=1e-5)
+
+
 def read_safetensors(path):
     raw = pathlib.Path(path).read_bytes()
     (n,) = struct.unpack("<Q", raw[:8])
