@@ -6,6 +6,7 @@ random windows; `Model.save_safetensors` writes the same tensors."""
 
 import json
 import pathlib
+import shutil
 import struct
 import sys
 
@@ -49,6 +50,27 @@ def lstm_model(cli, tmp_path_factory):
 def lstm_scan_model(cli, tmp_path_factory):
     """The one-step LSTM on all 64 beams."""
     return train(cli, tmp_path_factory, "lstm-scan", "--model", "lstm")
+
+
+def with_solver(tiny_model, tmp_path_factory, solver):
+    """The tiny model's weights with another solver and 2 sub-steps (only
+    config.json says which; its weights' checksum still holds)."""
+    out = tmp_path_factory.mktemp("models") / f"track-{solver}"
+    shutil.copytree(tiny_model, out)
+    cfg = json.loads((out / "config.json").read_text())
+    cfg["config"].update(solver=solver, sub_steps=2)
+    (out / "config.json").write_text(json.dumps(cfg))
+    return out
+
+
+@pytest.fixture(scope="module")
+def heun_model(tiny_model, tmp_path_factory):
+    return with_solver(tiny_model, tmp_path_factory, "heun")
+
+
+@pytest.fixture(scope="module")
+def rk4_model(tiny_model, tmp_path_factory):
+    return with_solver(tiny_model, tmp_path_factory, "rk4")
 
 
 @pytest.fixture(scope="module")
@@ -148,7 +170,10 @@ def test_config_is_the_config_object_of_config_json(tiny_model, lstm_scan_model)
         assert model.kind == stored["kind"]
 
 
-@pytest.mark.parametrize("which", ["tiny_model", "paper_model", "scan_model", "lstm_model", "lstm_scan_model"])
+@pytest.mark.parametrize(
+    "which",
+    ["tiny_model", "paper_model", "scan_model", "lstm_model", "lstm_scan_model", "heun_model", "rk4_model"],
+)
 def test_pytorch_reimplementation_matches_the_native_engine(which, request, views):
     torch = pytest.importorskip("torch")
     import aoba_torch
@@ -156,6 +181,8 @@ def test_pytorch_reimplementation_matches_the_native_engine(which, request, view
     model = aoba.load_model(request.getfixturevalue(which))
     net = aoba_torch.from_model(model)
     assert not net.training
+    if which in ("heun_model", "rk4_model"):
+        assert net.solver == model.config()["solver"] == which[:-6] and net.sub_steps == 2
     # Real periods (the first of a trajectory has one pilot, later ones up to 10).
     for view in views[model.beams]:
         x = window_of(model, view)
