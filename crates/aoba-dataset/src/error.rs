@@ -61,6 +61,24 @@ pub enum DatasetError {
         /// The arg-max of the stored gains.
         best: usize,
     },
+    /// Members of a set that disagree with each other or with its spec (a
+    /// file edited apart: no generator makes such a set).
+    #[error(
+        "{members} disagree at trajectory {trajectory}, period {period}, instant {instant}: \
+         {detail}; the file was edited or damaged: write the set again with `aoba dataset`"
+    )]
+    Inconsistent {
+        /// The members (and spec fields) that disagree, as named in the file.
+        members: String,
+        /// Trajectory index.
+        trajectory: usize,
+        /// Period index.
+        period: usize,
+        /// Instant within the period (0 = the pilot).
+        instant: usize,
+        /// What each says.
+        detail: String,
+    },
 }
 
 /// Result alias.

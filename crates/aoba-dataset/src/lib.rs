@@ -15,6 +15,7 @@
 
 mod area;
 mod blockers;
+mod consistency;
 mod error;
 mod generate;
 pub mod limits;

@@ -24,7 +24,7 @@ use aoba_channel::outdir::write_atomic_with;
 use aoba_channel::NpzFile;
 use ndarray::{ArrayD, IxDyn};
 use ndarray_npy::{NpzWriter, ReadableElement};
-use std::fs::File;
+use std::io::{Seek, SeekFrom, Write};
 use std::path::Path;
 
 /// One array of a data set's `.npz` file, in its numpy dtype.
@@ -63,12 +63,17 @@ pub fn write_npz(d: &Dataset, path: &Path, compress: bool) -> Result<()> {
     write_atomic_with(path, |file| write_members(d, file, path, compress))
 }
 
-/// Write every array of `d` to `file` (the temporary file of `path`).
-fn write_members(d: &Dataset, file: &mut File, path: &Path, compress: bool) -> Result<()> {
+/// Write every array of `d` into `out` (the temporary file of `path`). The zip
+/// writer is finished explicitly and its error returned; after the first failed
+/// write [`Quiet`] swallows what follows, so the writer dropped on that error path
+/// has nothing left to fail on (it used to print `ZipWriter drop failed: Io(..)`
+/// before the real error).
+fn write_members<W: Write + Seek>(d: &Dataset, out: W, path: &Path, compress: bool) -> Result<()> {
+    let out = Quiet::new(out);
     let mut w = if compress {
-        NpzWriter::new_compressed(file)
+        NpzWriter::new_compressed(out)
     } else {
-        NpzWriter::new(file)
+        NpzWriter::new(out)
     };
     for_each_npz_array(d, |name, a| {
         let written = match &a {
@@ -78,14 +83,100 @@ fn write_members(d: &Dataset, file: &mut File, path: &Path, compress: bool) -> R
             NpzArray::U8(a) => w.add_array(name, a),
             NpzArray::Bool(a) => w.add_array(name, a),
         };
-        written.map_err(|e| DatasetError::file(path, format!("writing `{name}`: {e}")))
+        written.map_err(|e| DatasetError::file(path, format!("writing `{name}`: {}", npz_cause(e))))
     })
     .map_err(|e| match e {
         DatasetError::Shape { .. } => DatasetError::file(path, e),
         other => other,
     })?;
-    w.finish().map_err(|e| DatasetError::file(path, e))?;
+    w.finish().map_err(|e| {
+        DatasetError::file(path, format!("finishing the archive: {}", npz_cause(e)))
+    })?;
     Ok(())
+}
+
+/// The cause of an npz write error in the user's words: the I/O error itself
+/// (`No space left on device (os error 28)`) rather than its debug form.
+fn npz_cause(e: ndarray_npy::WriteNpzError) -> String {
+    let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(&e);
+    while let Some(c) = cause {
+        if let Some(io) = c.downcast_ref::<std::io::Error>() {
+            return io.to_string();
+        }
+        cause = c.source();
+    }
+    e.to_string()
+}
+
+/// A writer that passes everything to `inner` until the first error, then
+/// accepts and discards the rest (tracking the position so seeks agree): the
+/// first error is the one reported, and a zip writer dropped after it
+/// finishes into nothing instead of printing a second error of its own.
+struct Quiet<W> {
+    inner: W,
+    failed: bool,
+    pos: u64,
+    len: u64,
+}
+
+impl<W> Quiet<W> {
+    fn new(inner: W) -> Self {
+        Self {
+            inner,
+            failed: false,
+            pos: 0,
+            len: 0,
+        }
+    }
+    fn fail<T>(&mut self, e: std::io::Error) -> std::io::Result<T> {
+        self.failed = true;
+        Err(e)
+    }
+}
+
+impl<W: Write> Write for Quiet<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = if self.failed {
+            buf.len()
+        } else {
+            match self.inner.write(buf) {
+                Ok(n) => n,
+                Err(e) => return self.fail(e),
+            }
+        };
+        self.pos += n as u64;
+        self.len = self.len.max(self.pos);
+        Ok(n)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        if self.failed {
+            return Ok(());
+        }
+        match self.inner.flush() {
+            Ok(()) => Ok(()),
+            Err(e) => self.fail(e),
+        }
+    }
+}
+
+impl<W: Seek> Seek for Quiet<W> {
+    fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+        if !self.failed {
+            match self.inner.seek(to) {
+                Ok(p) => self.pos = p,
+                Err(e) => return self.fail(e),
+            }
+        } else {
+            let base = match to {
+                SeekFrom::Start(n) => Some(n),
+                SeekFrom::Current(d) => self.pos.checked_add_signed(d),
+                SeekFrom::End(d) => self.len.checked_add_signed(d),
+            };
+            self.pos = base.unwrap_or(0);
+        }
+        self.len = self.len.max(self.pos);
+        Ok(self.pos)
+    }
 }
 
 /// Every array of `d`'s `.npz` file, named as there and in file order (the
@@ -193,6 +284,19 @@ fn read<T: ReadableElement>(
     shape: &[usize],
 ) -> Result<Vec<T>> {
     let a: ArrayD<T> = r.read(name)?;
+    let per_beam = matches!(name, "beam_gains" | "pilots_re" | "pilots_im");
+    if per_beam && a.ndim() == shape.len() && a.shape().last() != shape.last() {
+        return Err(DatasetError::file(
+            path,
+            format!(
+                "spec_json.spec.beams is {}, but `{name}` holds {} beams per instant (shape {:?}): \
+                 the spec does not describe these arrays",
+                shape.last().unwrap_or(&0),
+                a.shape().last().unwrap_or(&0),
+                a.shape()
+            ),
+        ));
+    }
     if a.shape() != shape {
         return Err(DatasetError::file(
             path,
@@ -225,7 +329,10 @@ fn into_vec<T>(a: ArrayD<T>) -> Vec<T> {
 /// checked against the file before it is read ([`NpzFile`]), and the spec
 /// is validated, so a corrupt file is an error naming the file and member; so are
 /// the values ([`Dataset::check_values`]: finite numbers, labels that agree with
-/// the gains, at least one trajectory).
+/// the gains, at least one trajectory) and their agreement with each other and
+/// the spec ([`Dataset::check_consistency`]: times against the period, query
+/// instants against the spec, gains against the paths, noise against the noise
+/// model).
 pub fn read_npz(path: &Path) -> Result<Dataset> {
     let mut r = NpzFile::open(path)?;
     let meta_bytes: ArrayD<u8> = r
@@ -303,13 +410,125 @@ pub fn read_npz(path: &Path) -> Result<Dataset> {
         samples,
     };
     d.check_values().map_err(|e| DatasetError::file(path, e))?;
+    d.check_consistency()
+        .map_err(|e| DatasetError::file(path, e))?;
     Ok(d)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::into_vec;
+    use super::{into_vec, write_members};
+    use crate::sample::{Dataset, TrajectorySample};
+    use crate::spec::{DatasetKind, DatasetSpec};
     use ndarray::{s, Array2, ShapeBuilder};
+    use std::io::{Seek, SeekFrom, Write};
+    use std::path::Path;
+
+    /// A one-trajectory set of 1 period x 10 instants x 2 beams (values unchecked).
+    fn tiny() -> Dataset {
+        let mut spec = DatasetSpec::new(DatasetKind::Val, 10.0, 1);
+        (spec.trajectories, spec.periods, spec.beams, spec.elements) = (1, 1, 2, 2);
+        let (i, q) = (spec.instants_per_period(), spec.beams);
+        let sample = TrajectorySample {
+            index: 0,
+            speed_mps: 10.0,
+            accel_mps2: 0.0,
+            heading_rad: 0.0,
+            periods: 1,
+            instants: i,
+            beams: q,
+            times_s: vec![0.0; i],
+            tau: vec![0.0; i],
+            positions: vec![[0.0; 3]; i],
+            beam_gains: vec![1.0; i * q],
+            best_beam: vec![0; i],
+            num_paths: vec![1; i],
+            los: vec![true; i],
+            los_blocked: vec![false; i],
+            pilots_re: vec![0.0; q],
+            pilots_im: vec![0.0; q],
+            noise_variance: vec![0.0],
+        };
+        Dataset {
+            spec,
+            source: "test".into(),
+            samples: vec![sample],
+        }
+    }
+
+    /// A disk that fills after `room` bytes, counting what reaches it after that.
+    struct Full {
+        room: usize,
+        written: usize,
+        pos: u64,
+        calls_after_full: usize,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.written + buf.len() > self.room {
+                self.calls_after_full += 1;
+                return Err(std::io::Error::new(
+                    std::io::ErrorKind::StorageFull,
+                    "the test disk is full",
+                ));
+            }
+            self.written += buf.len();
+            self.pos += buf.len() as u64;
+            Ok(buf.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Seek for Full {
+        fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
+            if self.written >= self.room {
+                self.calls_after_full += 1;
+            }
+            if let SeekFrom::Start(n) = to {
+                self.pos = n;
+            }
+            Ok(self.pos)
+        }
+    }
+
+    #[test]
+    fn a_full_disk_is_one_error_and_the_dropped_zip_writer_touches_nothing_after_it() {
+        // Regression: `ZipWriter drop failed: Io(..)` was printed before the real
+        // error, by the zip writer dropped on the error path finishing into the
+        // full file again.
+        for room in [0, 100, 2000] {
+            let mut disk = Full {
+                room,
+                written: 0,
+                pos: 0,
+                calls_after_full: 0,
+            };
+            let e = write_members(&tiny(), &mut disk, Path::new("x.npz"), false)
+                .unwrap_err()
+                .to_string();
+            assert!(e.starts_with("x.npz: writing `"), "{room}: {e}");
+            assert!(e.ends_with(": the test disk is full"), "{room}: {e}");
+            assert_eq!(disk.calls_after_full, 1, "{room}: {e}");
+        }
+    }
+
+    #[test]
+    fn writing_into_dev_full_names_the_file_and_the_full_disk() {
+        let Ok(file) = std::fs::OpenOptions::new().write(true).open("/dev/full") else {
+            return; // Not on this platform.
+        };
+        let e = write_members(&tiny(), file, Path::new("set.npz"), true)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("set.npz: ") && e.contains("No space left on device"),
+            "{e}"
+        );
+        assert!(!e.contains("Io(") && !e.contains("npy file"), "{e}");
+    }
 
     #[test]
     fn into_vec_gives_row_major_order_for_every_layout() {

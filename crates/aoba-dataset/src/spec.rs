@@ -11,7 +11,7 @@ use crate::limits::{
     MAX_TRAJECTORIES, PERIOD, SPEED,
 };
 use crate::mobility::MobilityConfig;
-use aoba_channel::{CodebookKind, NoiseModel};
+use aoba_channel::{CodebookKind, NoiseModel, MAX_BEAMS, MAX_ELEMENTS, MAX_WEIGHTS};
 use serde::{Deserialize, Serialize};
 
 /// The four kinds of the paper's protocol.
@@ -196,8 +196,31 @@ impl DatasetSpec {
                 }
             }
         }
-        check_count("beams", self.beams, 1, u16::MAX as usize)?;
-        check_count("elements", self.elements, 1, u16::MAX as usize)?;
+        check_count("beams", self.beams, 1, MAX_BEAMS)?;
+        check_count("elements", self.elements, 1, MAX_ELEMENTS)?;
+        // A DFT codebook of Q beams spans an M-element array's space only when
+        // Q >= M (then sum_q |f_q^H h|^2 = Q/M |h|^2): with fewer beams than
+        // elements, directions between beams go unseen, and a file whose
+        // `elements` was raised over unchanged gains made every codebook model
+        // (the EKF's) cost Q x M per step for nothing.
+        if self.elements > self.beams {
+            return Err(DatasetError::config(
+                "elements",
+                self.elements,
+                format!(
+                    "a DFT codebook of {} beams covers an array of at most {} elements \
+                     (beams >= elements); set beams to at least elements",
+                    self.beams, self.beams
+                ),
+            ));
+        }
+        if self.beams * self.elements > MAX_WEIGHTS {
+            return Err(DatasetError::config(
+                "beams x elements",
+                format!("{} x {}", self.beams, self.elements),
+                format!("a codebook holds at most {MAX_WEIGHTS} weights"),
+            ));
+        }
         check(
             "spacing_wavelengths",
             self.spacing_wavelengths,

@@ -34,6 +34,15 @@ pub enum LockError {
         /// The lock file.
         lock: PathBuf,
     },
+    /// The folder exists (or was created) but this process cannot create files
+    /// in it.
+    #[error("{dir}: cannot write in this folder ({error}); choose another output folder or make it writable")]
+    NotWritable {
+        /// The folder the user gave.
+        dir: PathBuf,
+        /// The cause (shown in the message, not chained).
+        error: std::io::Error,
+    },
     /// The folder or the lock file could not be created.
     #[error("{path}: {error}")]
     Io {
@@ -73,8 +82,9 @@ impl OutputLock {
     /// # Errors
     /// [`LockError::Held`] when a running process holds it (the PID in
     /// [`LOCK_FILE`] names a live process, this one included),
-    /// [`LockError::Unreadable`] when the lock file holds no PID, and
-    /// [`LockError::Io`] when the folder cannot be written.
+    /// [`LockError::Unreadable`] when the lock file holds no PID,
+    /// [`LockError::NotWritable`] when no file can be created in the folder, and
+    /// [`LockError::Io`] when the folder or the lock cannot be made.
     pub fn acquire(dir: &Path) -> Result<Self, LockError> {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let path = dir.join(LOCK_FILE);
@@ -84,7 +94,11 @@ impl OutputLock {
         // to the lock name: the lock appears whole or not at all, and linking
         // fails if it exists.
         let mine = temp_path(&path);
-        std::fs::write(&mine, format!("{pid}\n")).map_err(io(&mine))?;
+        // Named by the folder the user gave: the private file is an internal name.
+        std::fs::write(&mine, format!("{pid}\n")).map_err(|error| LockError::NotWritable {
+            dir: dir.to_path_buf(),
+            error,
+        })?;
         let result = Self::link(dir, &path, &mine, pid);
         let _ = std::fs::remove_file(&mine);
         result
@@ -161,5 +175,29 @@ impl Drop for OutputLock {
         if matches!(read_pid(&self.path), Ok(Some(p)) if p == self.pid) {
             let _ = std::fs::remove_file(&self.path);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_folder_that_takes_no_file_is_named_as_given() {
+        // Regression: the error named the internal `..aoba.lock.PID.tmp` file.
+        // `/proc/1` exists and takes no new file, even for root.
+        let dir = Path::new("/proc/1");
+        if !dir.is_dir() {
+            return; // No /proc here.
+        }
+        let e = OutputLock::acquire(dir).unwrap_err();
+        assert!(matches!(e, LockError::NotWritable { .. }), "{e}");
+        let msg = e.to_string();
+        assert!(
+            msg.starts_with("/proc/1: cannot write in this folder (")
+                && msg.ends_with("); choose another output folder or make it writable"),
+            "{msg}"
+        );
+        assert!(!msg.contains(".tmp"), "{msg}");
     }
 }
