@@ -8,7 +8,7 @@ use crate::methods::Method;
 use crate::output::write_csv;
 use crate::plot::{line_chart, Chart, Series};
 use anyhow::{Context, Result};
-use aoba_channel::outdir::write_atomic;
+use aoba_channel::outdir::{write_atomic, OutputFolder};
 use aoba_dataset::Dataset;
 use aoba_protocol::{AlignerConfig, Environment, Metrics, SampleEnvironment};
 use serde::Serialize;
@@ -33,8 +33,13 @@ pub struct KpiFile {
     pub top1_accuracy: f64,
     /// Training overhead (1 = full scan every T).
     pub overhead: f64,
-    /// Spectral efficiency (bit/s/Hz).
-    pub spectral_efficiency: f64,
+    /// Mean spectral efficiency (bit/s/Hz); `null` for a noiseless set, whose
+    /// SNR is infinite so that `log2(1 + SNR)` has no value (then
+    /// `spectral_efficiency_note` says so).
+    pub spectral_efficiency: Option<f64>,
+    /// Why `spectral_efficiency` is `null`; absent when it has a value.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub spectral_efficiency_note: Option<String>,
     /// The industry KPIs.
     #[serde(flatten)]
     pub kpis: KpiSummary,
@@ -68,15 +73,36 @@ pub fn evaluate_method(
         normalized_gain: metrics.mean_gain(),
         top1_accuracy: metrics.accuracy(),
         overhead: metrics.overhead(),
-        spectral_efficiency: metrics.spectral_efficiency(),
+        spectral_efficiency: metrics.defined_spectral_efficiency(),
+        spectral_efficiency_note: metrics.defined_spectral_efficiency().is_none().then(|| {
+            format!(
+                "no value: {} of {} instants have noiseless pilots (an infinite SNR); \
+                 evaluate a set with noise (a link budget or --snr) for it",
+                metrics.se_noiseless, metrics.total
+            )
+        }),
         kpis: KpiSummary::of(&metrics),
     };
     Ok(Evaluation { file, metrics })
 }
 
 /// Write `kpis.json`, `kpis_per_tau.csv` (the query instants of the first
-/// trajectory of `set`), `bpd_cdf.csv` and `bpd_cdf.png`/`.svg` into `out`.
+/// trajectory of `set`), `bpd_cdf.csv` and `bpd_cdf.png`/`.svg` into `out` as a
+/// whole ([`OutputFolder`]): staged, then moved in with the manifest
+/// [`MANIFEST_FILE`](aoba_channel::outdir::MANIFEST_FILE) written last, so a
+/// run stopped before that leaves an older run's files as they were (and one
+/// stopped while moving them in leaves `out` without a manifest, marked
+/// incomplete), and files of an older run that this one does not write go.
 pub fn write_kpi_files(out: &Path, e: &Evaluation, set: &Dataset) -> Result<()> {
+    let folder = OutputFolder::stage(out)?;
+    stage_kpi_files(folder.staging(), e, set)?;
+    folder.commit()?;
+    Ok(())
+}
+
+/// Write the files of [`write_kpi_files`] straight into the folder `out` (the
+/// staging folder of an [`OutputFolder`]).
+fn stage_kpi_files(out: &Path, e: &Evaluation, set: &Dataset) -> Result<()> {
     write_atomic(
         &out.join("kpis.json"),
         serde_json::to_string_pretty(&e.file)?.as_bytes(),

@@ -77,7 +77,11 @@ impl Genie for SampleGenie<'_> {
         let var = self.0.noise_variance[n];
         if var > 0.0 {
             (1.0 + g / var).log2()
+        } else if g == 0.0 {
+            // No signal on the beam (no path): no rate, noise or not.
+            0.0
         } else {
+            // Noiseless pilots: an infinite SNR (see `Metrics::defined_spectral_efficiency`).
             f64::INFINITY
         }
     }

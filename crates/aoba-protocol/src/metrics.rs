@@ -67,8 +67,11 @@ pub struct Metrics {
     pub correct: usize,
     /// All predictions.
     pub total: usize,
-    /// Sum of spectral efficiencies.
+    /// Sum of the finite spectral efficiencies.
     pub se_sum: f64,
+    /// Instants whose spectral efficiency has no value: noiseless pilots, so an
+    /// infinite SNR (kept out of `se_sum`, which stays finite).
+    pub se_noiseless: usize,
     /// Beams probed.
     pub probed: usize,
     /// Q x periods.
@@ -103,7 +106,12 @@ impl Metrics {
                 self.count_per_instant[k] += 1;
                 self.correct += usize::from(genie.best_beam(n, Some(k)) == b);
                 self.total += 1;
-                self.se_sum += genie.spectral_efficiency(n, k, b);
+                let se = genie.spectral_efficiency(n, k, b);
+                if se.is_finite() {
+                    self.se_sum += se;
+                } else {
+                    self.se_noiseless += 1;
+                }
                 let best = genie.best_beam(n, Some(k));
                 let ranked = p.ranked.get(k).map_or(&[][..], Vec::as_slice);
                 let gain = genie.normalized_gain(n, k, b);
@@ -149,6 +157,7 @@ impl Metrics {
         self.correct += o.correct;
         self.total += o.total;
         self.se_sum += o.se_sum;
+        self.se_noiseless += o.se_noiseless;
         self.probed += o.probed;
         self.full_scan_beams += o.full_scan_beams;
         self.runs += o.runs;
@@ -175,9 +184,18 @@ impl Metrics {
     pub fn overhead(&self) -> f64 {
         self.probed as f64 / self.full_scan_beams.max(1) as f64
     }
-    /// Mean spectral efficiency (bit/s/Hz).
+    /// Mean spectral efficiency (bit/s/Hz); `f64::INFINITY` when some instant's
+    /// pilots were noiseless (infinite SNR): see
+    /// [`Metrics::defined_spectral_efficiency`] for files.
     pub fn spectral_efficiency(&self) -> f64 {
-        self.se_sum / self.total.max(1) as f64
+        self.defined_spectral_efficiency().unwrap_or(f64::INFINITY)
+    }
+    /// Mean spectral efficiency (bit/s/Hz), or `None` when it has no value:
+    /// some instant's pilots were noiseless, so its SNR, and `log2(1 + SNR)`,
+    /// is infinite (a noiseless set). What files write (`null` there, with a
+    /// note saying why), never an infinity serialised as `null` unexplained.
+    pub fn defined_spectral_efficiency(&self) -> Option<f64> {
+        (self.se_noiseless == 0).then(|| self.se_sum / self.total.max(1) as f64)
     }
     /// The KPI counts over all instants.
     pub fn kpis(&self) -> InstantKpis {

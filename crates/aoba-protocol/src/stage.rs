@@ -102,6 +102,7 @@ pub trait Genie {
     /// Normalised gain of `beam` at query instant `k` of period `n`.
     fn normalized_gain(&self, n: usize, k: usize, beam: usize) -> f64;
     /// Spectral efficiency `log2(1 + SNR)` (bit/s/Hz) of data sent on `beam`
-    /// at query instant `k` of period `n`.
+    /// at query instant `k` of period `n`: `f64::INFINITY` where the pilots are
+    /// noiseless and the beam has signal (an infinite SNR), 0 without signal.
     fn spectral_efficiency(&self, n: usize, k: usize, beam: usize) -> f64;
 }
