@@ -456,18 +456,22 @@ mod tests {
         }
     }
 
-    /// A disk that fills after `room` bytes, counting what reaches it after that.
+    /// A disk that fills after `room` bytes, counting the calls that reach it after
+    /// its first failed write.
     struct Full {
         room: usize,
         written: usize,
         pos: u64,
+        /// A write failed: the disk is full.
+        full: bool,
         calls_after_full: usize,
     }
 
     impl Write for Full {
         fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-            if self.written + buf.len() > self.room {
-                self.calls_after_full += 1;
+            if self.full || self.written + buf.len() > self.room {
+                self.calls_after_full += usize::from(self.full);
+                self.full = true;
                 return Err(std::io::Error::new(
                     std::io::ErrorKind::StorageFull,
                     "the test disk is full",
@@ -484,9 +488,7 @@ mod tests {
 
     impl Seek for Full {
         fn seek(&mut self, to: SeekFrom) -> std::io::Result<u64> {
-            if self.written >= self.room {
-                self.calls_after_full += 1;
-            }
+            self.calls_after_full += usize::from(self.full);
             if let SeekFrom::Start(n) = to {
                 self.pos = n;
             }
@@ -504,6 +506,7 @@ mod tests {
                 room,
                 written: 0,
                 pos: 0,
+                full: false,
                 calls_after_full: 0,
             };
             let e = write_members(&tiny(), &mut disk, Path::new("x.npz"), false)
@@ -511,7 +514,8 @@ mod tests {
                 .to_string();
             assert!(e.starts_with("x.npz: writing `"), "{room}: {e}");
             assert!(e.ends_with(": the test disk is full"), "{room}: {e}");
-            assert_eq!(disk.calls_after_full, 1, "{room}: {e}");
+            assert!(disk.full, "{room}: {e}");
+            assert_eq!(disk.calls_after_full, 0, "{room}: {e}");
         }
     }
 
