@@ -18,6 +18,7 @@ mod evaluate;
 mod model;
 mod numpy_in;
 mod predictor;
+mod samples;
 mod scene;
 
 use pyo3::prelude::*;
@@ -35,6 +36,8 @@ fn _aoba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(baselines::baseline, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate::run, m)?)?;
+    m.add_function(wrap_pyfunction!(samples::samples, m)?)?;
+    m.add_function(wrap_pyfunction!(samples::_trainer_samples, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

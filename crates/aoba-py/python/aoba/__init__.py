@@ -11,7 +11,9 @@ ODE-LSTM models, all in Rust, called from Python with numpy arrays::
     print(aoba.evaluate(test, MyPredictor())["normalized_gain"])
 
 A predictor of your own is any object with ``predict(view)`` (see
-:class:`Predictor`), called once per period of every trajectory.
+:class:`Predictor`), called once per period of every trajectory;
+``aoba.samples(aoba.dataset("train", ...))`` gives the windows, labels and
+gains the Rust trainer trains its models on, to train it with.
 """
 
 from typing import Any, Protocol, runtime_checkable
@@ -29,6 +31,7 @@ from ._aoba import (
     load_model,
     run,
 )
+from ._samples import Samples, samples
 
 
 @runtime_checkable
@@ -63,6 +66,7 @@ __all__ = [
     "Dataset",
     "Model",
     "Predictor",
+    "Samples",
     "Scene",
     "View",
     "__version__",
@@ -71,4 +75,5 @@ __all__ = [
     "evaluate",
     "load_model",
     "run",
+    "samples",
 ]

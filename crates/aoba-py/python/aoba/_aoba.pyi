@@ -199,3 +199,28 @@ def run(
 ) -> Dict[str, np.ndarray]:
     """One row per period and query instant, the columns of ``aoba predict --out``."""
     ...
+
+def samples(
+    dataset: Union[Dataset, PathLike],
+    *,
+    kind: str = "track",
+    strategy: Optional[str] = None,
+    tracking_beams: Optional[int] = None,
+    centre: Optional[str] = None,
+    keep_paths_db: Optional[float] = None,
+    every: int = 4,
+    seed: int = 1,
+    encoding: str = "re-im",
+) -> Dict[str, Any]:
+    """The arrays of ``aoba.Samples`` (``aoba.samples`` wraps them)."""
+    ...
+
+def _trainer_samples(
+    dataset: Union[Dataset, PathLike],
+    *,
+    kind: str = "track",
+    seed: int = 1,
+    batch_size: int = 3,
+) -> Dict[str, npt.NDArray[Any]]:
+    """The trainer's batches (``pilots``, ``taus``, ``labels``) of ``aoba train``'s recipe, unshuffled (tests)."""
+    ...
