@@ -12,7 +12,7 @@ use aoba_predict::bridge::{
     TRAINING_SCAN_EVERY, WINDOW,
 };
 use aoba_predict::{BatchSource, SeedRng};
-use aoba_protocol::{AlignerConfig, SwitchingRule};
+use aoba_protocol::{AlignerConfig, SwitchingRule, KEEP_PATHS_MAX_DB};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -78,6 +78,19 @@ fn setup(set: &Dataset, path: &Path, k: &Keywords<'_>) -> PyResult<(PilotView, A
             )));
         }
         r.tracking_beams = s;
+    }
+    if k.every == 0 {
+        return Err(value_error(
+            "samples(): every 0: a periodic rule scans every N >= 1 periods",
+        ));
+    }
+    if let Some(db) = k.keep_paths_db {
+        if !(db.is_finite() && (0.0..=KEEP_PATHS_MAX_DB).contains(&db)) {
+            return Err(value_error(format!(
+                "samples(): keep_paths_db {db}: must be in 0..={KEEP_PATHS_MAX_DB} dB (0: the \
+                 paper's window)"
+            )));
+        }
     }
     let (view, mut aligner) = (r.view(), r.aligner());
     let options = ProtocolOptions {

@@ -133,11 +133,16 @@ def test_bad_keywords_name_themselves(test_npz):
         aoba.samples(test_npz, tracking_beams=0)
     with pytest.raises(ValueError, match="strategy"):
         aoba.samples(test_npz, strategy="wide")
-    with pytest.raises(ValueError, match="every 0"):
+    with pytest.raises(ValueError, match=r"samples\(\): every 0: a periodic rule scans every N >= 1"):
         aoba.samples(test_npz, every=0)
+    with pytest.raises(ValueError, match=r"keep_paths_db 99: must be in 0..=60 dB"):
+        aoba.samples(test_npz, keep_paths_db=99)
+    with pytest.raises(ValueError, match="centre `middle`: expected measured, lead or predicted"):
+        aoba.samples(test_npz, centre="middle")
     with pytest.raises(ValueError, match="encoding `x`"):
         aoba.samples(test_npz, encoding="x")
-    s = aoba.samples(test_npz, tracking_beams=7, strategy="even", encoding="power")
-    assert s.pilots.shape[1:] == (3, 10, 7)
+    s = aoba.samples(test_npz, tracking_beams=7, strategy="even", encoding="power", every=2)
+    assert s.pilots.shape[1:] == (3, 10, 7) and s.every == 2
+    assert aoba.samples(test_npz).every == 4, "aoba train's scan every 4 periods"
     with pytest.raises(IndexError, match="there are 6 samples"):
         s.view(6, 0)

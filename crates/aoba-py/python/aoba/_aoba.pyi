@@ -208,7 +208,7 @@ def samples(
     tracking_beams: Optional[int] = None,
     centre: Optional[str] = None,
     keep_paths_db: Optional[float] = None,
-    every: int = 4,
+    every: int = ...,
     seed: int = 1,
     encoding: str = "re-im",
 ) -> Dict[str, Any]:

@@ -87,34 +87,31 @@ def samples(
     tracking_beams: Optional[int] = None,
     centre: Optional[str] = None,
     keep_paths_db: Optional[float] = None,
-    every: int = 4,
-    seed: int = 1,
+    every: Optional[int] = None,
+    seed: Optional[int] = None,
     encoding: str = "re-im",
 ) -> Samples:
     """The training samples of ``dataset`` (an ``aoba.Dataset`` or a
     ``.npz`` path) as the Rust trainer builds them (see :class:`Samples`).
 
-    The defaults are ``aoba train``'s: ``kind="track"`` (the tracking
-    ODE-LSTM's view of ``tracking_beams`` = 11 candidates, ``strategy``
-    ``"uneven"``, a scan every ``every`` = 4 periods) or ``"scan"`` (all
-    beams, a scan every period); ``centre`` and ``keep_paths_db`` as in
-    ``aoba.evaluate``; ``encoding`` ``"re-im"`` (or ``"power"``,
-    ``"physics"``). The pilots are the data set's (its noise drawn when it
-    was made); ``seed`` is the protocol's, as the trainer passes it (``aoba
-    train``'s ``--seed``, default 1, for the training set and ``--seed + 1``
-    for the validation set): it draws only the data-power measurements, which
-    none of these switching rules reads.
+    The defaults (``None``) are ``aoba train``'s: ``kind="track"`` (the
+    tracking ODE-LSTM's view of ``tracking_beams`` = 11 candidates,
+    ``strategy`` ``"uneven"``, a scan every ``every`` = 4 periods) or
+    ``"scan"`` (all beams, a scan every period); ``centre`` and
+    ``keep_paths_db`` as in ``aoba.evaluate``; ``encoding`` ``"re-im"`` (or
+    ``"power"``, ``"physics"``). The pilots are the data set's (its noise
+    drawn when it was made); ``seed`` is the protocol's, as the trainer
+    passes it (``aoba train``'s ``--seed``, default 1, for the training set
+    and ``--seed + 1`` for the validation set): it draws only the data-power
+    measurements, which none of these switching rules reads.
     """
+    given = {"strategy": strategy, "tracking_beams": tracking_beams, "centre": centre,
+             "keep_paths_db": keep_paths_db, "every": every, "seed": seed}
     d = _aoba.samples(
         dataset,
         kind=kind,
-        strategy=strategy,
-        tracking_beams=tracking_beams,
-        centre=centre,
-        keep_paths_db=keep_paths_db,
-        every=every,
-        seed=seed,
         encoding=encoding,
+        **{k: v for k, v in given.items() if v is not None},
     )
     for v in d.values():
         if isinstance(v, np.ndarray):
