@@ -1,7 +1,7 @@
 """Train a small PyTorch beam predictor on ``aoba.samples`` and score it with
 ``aoba.evaluate`` next to the classical baselines and a trained aoba model.
 
-    python3 examples/python/train_pytorch.py            # about 3 minutes on a CPU
+    python3 examples/python/train_pytorch.py            # under 3 minutes on a CPU
     python3 examples/python/train_pytorch.py --quick    # well under a minute (CI)
 
 The model is a GRU over the window of alignment stages: each stage's pilots on
@@ -199,13 +199,13 @@ def main(argv=None):
     ap.add_argument("--model", help="an aoba model folder (aoba train --out) to compare with")
     ap.add_argument("--speed", type=float, default=10.0, help="user speed, m/s")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--epochs", type=int, help="training epochs (default 20, quick 12)")
+    ap.add_argument("--epochs", type=int, help="training epochs (default 30, quick 12)")
     args = ap.parse_args(argv)
     log = lambda m: print(m, file=sys.stderr, flush=True)  # noqa: E731
     t0 = time.time()
     torch.set_num_threads(min(4, os.cpu_count() or 1))
-    n_train, n_val, n_test = (128, 16, 8) if args.quick else (512, 128, 48)
-    epochs = args.epochs or (12 if args.quick else 20)
+    n_train, n_val, n_test = (128, 16, 8) if args.quick else (768, 128, 48)
+    epochs = args.epochs or (12 if args.quick else 30)
     log(f"data sets: {n_train} training, {n_val} validation, {n_test} test trajectories ...")
     train_set = aoba.dataset("train", args.speed, n_train, seed=args.seed)
     val_set = aoba.dataset("val", args.speed, n_val, seed=args.seed + 100)
