@@ -1,17 +1,46 @@
 //! Bounds on every number the channel crate accepts from outside (scene
-//! TOML, positions, tracer settings, DeepMIMO folders) and the helper that
-//! checks one, so an error names the value and the allowed range. A bound
+//! TOML, positions, tracer settings, DeepMIMO folders), the helper that
+//! checks one, so an error names the value and the allowed range, and
+//! [`read_capped`], the one way a file of bounded size is read. A bound
 //! above exists wherever a value drives work or memory.
 
 use std::fmt;
+use std::io::Read;
+use std::path::Path;
 
 /// Largest absolute coordinate of anything in a scene, of a receiver
 /// position or of a DeepMIMO user (m): 1000 km.
 pub const MAX_COORDINATE_M: f64 = 1e6;
 /// How far outside the scene's bounding box a receiver may lie (m).
 pub const MAX_DISTANCE_OUTSIDE_SCENE_M: f64 = 1e4;
-/// Most buildings in a scene (each adds faces to the image tree).
+/// Most buildings in a scene (each adds faces to the image tree). The
+/// tracer's work grows with the buildings to the power of the reflection
+/// order, so a scene traced beyond order 1 is held to
+/// [`max_buildings_for_order`].
 pub const MAX_BUILDINGS: usize = 10_000;
+/// Most buildings a scene may have to be traced up to each reflection
+/// order 0..=6 (the tracer's highest). The box tracer's image tree grows
+/// about as buildings^order; measured on a grid of buildings in a debug
+/// build, each bound takes about a second or less at its order (order 2:
+/// 3,000 buildings took 0.7 s, 10,000 over two minutes in a denser layout;
+/// order 3: 500 took 1 s, 3,000 took 38 s and 3.2 GB; order 6: 30, the O1
+/// preset, took 1.2 s, 100 took 16 s).
+pub const MAX_BUILDINGS_BY_ORDER: [usize; 7] =
+    [MAX_BUILDINGS, MAX_BUILDINGS, 2_000, 500, 100, 60, 30];
+/// Most bytes of a scene TOML file: 512 bytes for each building the limits
+/// allow, 128 for each base station, 256 for each material, and 64 KiB
+/// (a building takes about 100 bytes; the O1 preset, 5 KiB, holds 30). A file of
+/// far more buildings than [`MAX_BUILDINGS`] is refused by its size before it
+/// is parsed: parsing takes about 4 KiB of memory per building, and the
+/// smallest building entry is about 45 bytes, so this bounds the parse to
+/// well under 1 GB.
+pub const MAX_SCENE_TOML_BYTES: u64 = (MAX_BUILDINGS as u64) * 512
+    + (MAX_BASE_STATIONS as u64) * 128
+    + (MAX_MATERIALS as u64) * 256
+    + (64 << 10);
+/// Most bytes of a positions CSV file: 256 MiB (a position is about 30
+/// bytes, so some 9 million positions).
+pub const MAX_POSITIONS_FILE_BYTES: u64 = 256 << 20;
 /// Most base stations in a scene.
 pub const MAX_BASE_STATIONS: usize = 10_000;
 /// Most materials a scene defines.
@@ -121,6 +150,60 @@ pub fn show(v: f64) -> String {
     }
 }
 
+/// Most buildings a scene may have to be traced up to reflection order
+/// `max_order`: [`MAX_BUILDINGS_BY_ORDER`] (its last entry beyond order 6).
+pub fn max_buildings_for_order(max_order: usize) -> usize {
+    let last = MAX_BUILDINGS_BY_ORDER.len() - 1;
+    MAX_BUILDINGS_BY_ORDER[max_order.min(last)]
+}
+
+/// The bytes of the file `path`, refused when it holds more than
+/// `max_bytes`: its length is checked first, and the read stops after
+/// `max_bytes + 1` bytes (a device such as `/dev/zero`, or a file that
+/// grows while it is read, has no length to trust). `what` names the file
+/// in the message (`"scene file"`). A file too long is an error of kind
+/// [`std::io::ErrorKind::FileTooLarge`] whose message says how long it is,
+/// the limit and `what`; other errors are those of opening and reading it.
+pub fn read_capped(path: &Path, max_bytes: u64, what: &str) -> std::io::Result<Vec<u8>> {
+    let file = std::fs::File::open(path)?;
+    let len = file.metadata()?.len();
+    let too_big = |n: u64| {
+        std::io::Error::new(
+            std::io::ErrorKind::FileTooLarge,
+            format!(
+                "{n} bytes or more, more than the limit of {max_bytes} bytes for a {what}: \
+                 is it the right file?"
+            ),
+        )
+    };
+    if len > max_bytes {
+        return Err(too_big(len));
+    }
+    let mut bytes = Vec::new();
+    // The length of a regular file is a hint for the first allocation, no
+    // more (it is at most `max_bytes`); a device's 0 reserves nothing.
+    bytes
+        .try_reserve_exact(len as usize)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::OutOfMemory, e.to_string()))?;
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(too_big(bytes.len() as u64));
+    }
+    Ok(bytes)
+}
+
+/// [`read_capped`], as UTF-8 text (an error of kind
+/// [`std::io::ErrorKind::InvalidData`] when it is not).
+pub fn read_capped_text(path: &Path, max_bytes: u64, what: &str) -> std::io::Result<String> {
+    String::from_utf8(read_capped(path, max_bytes, what)?).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not valid UTF-8 text: {}", e.utf8_error()),
+        )
+    })
+}
+
 /// `Ok` when `lo <= n <= hi`, else a message naming `n` and the range.
 pub fn check_count(n: u64, lo: u64, hi: u64) -> Result<(), String> {
     if (lo..=hi).contains(&n) {
@@ -183,5 +266,45 @@ mod tests {
         );
         assert!(check_count(0, 1, 5).unwrap_err().contains("1..=5"));
         assert!(check_count(5, 1, 5).is_ok());
+    }
+
+    #[test]
+    fn read_capped_refuses_long_files_and_endless_devices() {
+        let dir = std::env::temp_dir().join(format!("aoba-read-capped-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("ten.txt");
+        std::fs::write(&f, b"0123456789").unwrap();
+        assert_eq!(read_capped(&f, 10, "test file").unwrap(), b"0123456789");
+        let e = read_capped(&f, 9, "test file").unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::FileTooLarge);
+        assert!(
+            e.to_string()
+                .contains("10 bytes or more, more than the limit of 9 bytes for a test file"),
+            "{e}"
+        );
+        // Regression: /dev/zero (a length of 0, endless) was read until
+        // memory ran out.
+        let zero = Path::new("/dev/zero");
+        if zero.exists() {
+            let e = read_capped(zero, 1000, "test file").unwrap_err();
+            assert_eq!(e.kind(), std::io::ErrorKind::FileTooLarge, "{e}");
+            assert!(e.to_string().contains("1001 bytes or more"), "{e}");
+        }
+        std::fs::write(&f, [0xff, 0xfe]).unwrap();
+        let e = read_capped_text(&f, 10, "test file").unwrap_err();
+        assert_eq!(e.kind(), std::io::ErrorKind::InvalidData);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn building_limit_falls_with_the_order() {
+        assert_eq!(max_buildings_for_order(1), MAX_BUILDINGS);
+        assert!(max_buildings_for_order(2) < MAX_BUILDINGS);
+        for order in 2..=6 {
+            assert!(max_buildings_for_order(order) < max_buildings_for_order(order - 1));
+        }
+        // The O1 preset (30 buildings) is traced up to order 6.
+        assert_eq!(max_buildings_for_order(6), 30);
+        assert_eq!(max_buildings_for_order(60), 30);
     }
 }

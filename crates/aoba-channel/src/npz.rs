@@ -2,8 +2,12 @@
 //! them: before anything is allocated for a member, the sizes its zip entry
 //! and its npy header claim are checked against the bytes the file really
 //! holds, so a corrupt or hostile file is an error naming the file and the
-//! member, never an abort on a huge allocation. Used by the DeepMIMO import
-//! and by the data-set reader.
+//! member, never an abort on a huge allocation. A member's npy header is
+//! read first; the member is then read to exactly the length its shape and
+//! dtype promise (at most [`MAX_MEMBER_BYTES`]) and refused when its stream
+//! is longer, so a deflate stream inflating far beyond what it claims is cut
+//! off after that length. Used by the DeepMIMO import and by the data-set
+//! reader.
 
 use crate::error::{ChannelError, Result};
 use ndarray::ArrayD;
@@ -19,6 +23,8 @@ const MAX_EXPANSION: u64 = 1100;
 const MAX_HEADER_BYTES: usize = 10_000;
 /// Deepest bracket nesting accepted in an npy header.
 const MAX_HEADER_DEPTH: usize = 16;
+/// Most bytes of one `.npz` member (its npy header and data): 16 GiB.
+pub const MAX_MEMBER_BYTES: u64 = 16 << 30;
 
 /// An open `.npz` file.
 pub struct NpzFile {
@@ -102,21 +108,164 @@ impl NpzFile {
                 "corrupt zip entry: claims {size} bytes from {packed} compressed bytes in a file of {file_len} bytes"
             )));
         }
-        // Read no more than the entry claims; the buffer grows with the
-        // bytes that really arrive, not with the claim.
-        let mut bytes = Vec::new();
-        entry
-            .take(size.saturating_add(1))
-            .read_to_end(&mut bytes)
-            .map_err(|e| fail(format!("corrupt zip entry: {e}")))?;
-        if bytes.len() as u64 != size {
+        let read_err = |e: std::io::Error| match e.kind() {
+            std::io::ErrorKind::UnexpectedEof => {
+                fail("the member ends inside its npy header".to_string())
+            }
+            std::io::ErrorKind::OutOfMemory => fail(format!(
+                "the member does not fit in the memory available now ({e}): free memory or \
+                 raise the memory limit"
+            )),
+            _ => fail(format!("corrupt zip entry: {e}")),
+        };
+        // The preamble and header first: they say how long the member is.
+        let mut entry = entry;
+        let mut head = vec![0u8; 10];
+        entry.read_exact(&mut head).map_err(read_err)?;
+        if &head[..6] != b"\x93NUMPY" {
+            return Err(fail("not an npy array (bad magic string)".into()));
+        }
+        let (start, header_len) = match head[6] {
+            1 => (10, u16::from_le_bytes([head[8], head[9]]) as usize),
+            2 | 3 => {
+                head.resize(12, 0);
+                entry.read_exact(&mut head[10..]).map_err(read_err)?;
+                let b = &head[8..12];
+                (12, u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+            }
+            v => return Err(fail(format!("unsupported npy version {v}"))),
+        };
+        if header_len > MAX_HEADER_BYTES {
             return Err(fail(format!(
-                "corrupt zip entry: claims {size} bytes, holds {}",
-                bytes.len()
+                "npy header of {header_len} bytes (at most {MAX_HEADER_BYTES})"
+            )));
+        }
+        head.resize(start + header_len, 0);
+        entry.read_exact(&mut head[start..]).map_err(read_err)?;
+        let promise = promised_data(&head[start..]).map_err(&fail)?;
+        let total = (head.len() as u64).saturating_add(promise.bytes);
+        if total > MAX_MEMBER_BYTES {
+            return Err(fail(format!(
+                "npy header claims shape {:?} ({} elements, {total} bytes), more than the \
+                 limit of {MAX_MEMBER_BYTES} bytes for one array",
+                promise.shape, promise.elements
+            )));
+        }
+        if size != total {
+            return Err(fail(format!(
+                "corrupt zip entry: claims {size} bytes, its npy header's shape and dtype make {total}"
+            )));
+        }
+        // Read no more than the header promises (one byte more shows a
+        // longer stream); the buffer is reserved fallibly, so a member too
+        // big for the memory there is is an error, not an abort.
+        let mut bytes = Vec::new();
+        bytes.try_reserve_exact(total as usize + 1).map_err(|e| {
+            fail(format!(
+                "the member's {total} bytes do not fit in the memory available now ({e}): \
+                     free memory or raise the memory limit"
+            ))
+        })?;
+        bytes.extend_from_slice(&head);
+        entry
+            .take(total - head.len() as u64 + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_err)?;
+        let got = bytes.len() as u64;
+        if got > total {
+            return Err(fail(format!(
+                "corrupt zip entry: its npy header promises {total} bytes, the stream inflates \
+                 to more: refused"
+            )));
+        }
+        if got < total {
+            return Err(fail(format!(
+                "corrupt zip entry: its npy header promises {total} bytes, the stream holds {got}"
             )));
         }
         Ok(bytes)
     }
+}
+
+/// What an npy header promises: its shape, the elements and the data bytes.
+#[derive(Debug, PartialEq)]
+struct Promise {
+    shape: Vec<usize>,
+    elements: u64,
+    bytes: u64,
+}
+
+/// The data an npy header (the dictionary text after the preamble)
+/// promises: the product of its shape, times the size of its dtype.
+fn promised_data(dict: &[u8]) -> std::result::Result<Promise, String> {
+    check_depth(dict)?;
+    let mut framed = b"\x93NUMPY\x01\x00".to_vec();
+    framed.extend((dict.len() as u16).to_le_bytes());
+    framed.extend(dict);
+    let header =
+        Header::from_reader(&mut framed.as_slice()).map_err(|e| format!("npy header: {e}"))?;
+    let item = item_size(&header.type_descriptor.to_string())?;
+    let too_many = || {
+        format!(
+            "npy header claims shape {:?}: too many elements",
+            header.shape
+        )
+    };
+    let mut elements: u64 = 1;
+    for &d in &header.shape {
+        elements = elements.checked_mul(d as u64).ok_or_else(too_many)?;
+    }
+    let bytes = elements.checked_mul(item).ok_or_else(too_many)?;
+    Ok(Promise {
+        shape: header.shape,
+        elements,
+        bytes,
+    })
+}
+
+/// Bytes per element of a simple npy dtype (`'<f8'`, `'|u1'`, `'<c16'`,
+/// `'<U10'`, `'<M8[ns]'`), given as the Python literal of the header;
+/// structured dtypes are refused.
+fn item_size(descr: &str) -> std::result::Result<u64, String> {
+    let quoted = |q: char| descr.len() >= 2 && descr.starts_with(q) && descr.ends_with(q);
+    if !(quoted('\'') || quoted('"')) {
+        return Err(format!(
+            "unsupported npy dtype {descr}: only simple dtypes are read"
+        ));
+    }
+    let d = &descr[1..descr.len() - 1];
+    let body = d.trim_start_matches(['<', '>', '|', '=']);
+    let mut chars = body.chars();
+    let kind = chars
+        .next()
+        .ok_or_else(|| format!("npy dtype `{d}` names no type"))?;
+    let digits: String = chars.take_while(char::is_ascii_digit).collect();
+    let n: u64 = digits
+        .parse()
+        .map_err(|_| format!("npy dtype `{d}` has no size"))?;
+    match kind {
+        'b' | 'i' | 'u' | 'f' | 'c' | 'S' | 'V' | 'M' | 'm' if n > 0 => Ok(n),
+        'U' if n > 0 => n
+            .checked_mul(4)
+            .ok_or_else(|| format!("npy dtype `{d}` is too wide")),
+        _ => Err(format!("unsupported npy dtype `{d}`")),
+    }
+}
+
+/// Refuses an npy header nesting brackets deeper than [`MAX_HEADER_DEPTH`].
+fn check_depth(dict: &[u8]) -> std::result::Result<(), String> {
+    let mut depth = 0usize;
+    for &b in dict {
+        match b {
+            b'(' | b'[' | b'{' => depth += 1,
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        if depth > MAX_HEADER_DEPTH {
+            return Err("npy header nests too deeply".into());
+        }
+    }
+    Ok(())
 }
 
 /// Check an npy member's preamble and header against its length: the
@@ -140,17 +289,7 @@ fn check_npy_header(bytes: &[u8]) -> std::result::Result<(), String> {
             bytes.len()
         ));
     }
-    let mut depth = 0usize;
-    for &b in &bytes[start..start + len] {
-        match b {
-            b'(' | b'[' | b'{' => depth += 1,
-            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
-            _ => {}
-        }
-        if depth > MAX_HEADER_DEPTH {
-            return Err("npy header nests too deeply".into());
-        }
-    }
+    check_depth(&bytes[start..start + len])?;
     let header = Header::from_reader(&mut &bytes[..]).map_err(|e| format!("npy header: {e}"))?;
     let data = (bytes.len() - start - len) as u64;
     let mut elements: u64 = 1;
@@ -205,5 +344,25 @@ mod tests {
             .contains("does not fit"));
         assert!(check_npy_header(b"\x93NUMPY").is_err());
         assert!(check_npy_header(b"garbage-bytes").is_err());
+    }
+
+    #[test]
+    fn item_sizes_of_simple_dtypes() {
+        assert_eq!(item_size("'<f8'"), Ok(8));
+        assert_eq!(item_size("'|u1'"), Ok(1));
+        assert_eq!(item_size("'<c16'"), Ok(16));
+        assert_eq!(item_size("'<U10'"), Ok(40));
+        assert_eq!(item_size("'<M8[ns]'"), Ok(8));
+        assert!(item_size("'<O'").is_err());
+        assert!(item_size("'<f0'").is_err());
+        assert!(item_size("[('a', '<f8')]")
+            .unwrap_err()
+            .contains("only simple dtypes"));
+        let dict = b"{'descr': '<f4', 'fortran_order': False, 'shape': (3, 5), }\n";
+        assert_eq!(promised_data(dict).unwrap().bytes, 60);
+        let dict = b"{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296, 4294967296), }\n";
+        assert!(promised_data(dict)
+            .unwrap_err()
+            .contains("too many elements"));
     }
 }

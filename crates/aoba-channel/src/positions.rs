@@ -6,7 +6,7 @@
 
 use crate::error::{ChannelError, Result};
 use crate::geometry::Vec3;
-use crate::limits::COORDINATE;
+use crate::limits::{COORDINATE, MAX_POSITIONS_FILE_BYTES};
 use crate::scene::Scene;
 use std::path::Path;
 
@@ -84,13 +84,15 @@ fn parse_csv(
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|error| ChannelError::Io {
-        path: path.to_path_buf(),
-        error,
-    })
+    crate::limits::read_capped_text(path, MAX_POSITIONS_FILE_BYTES, "positions file").map_err(
+        |error| ChannelError::Io {
+            path: path.to_path_buf(),
+            error,
+        },
+    )
 }
 
-/// Read a positions CSV file.
+/// Read a positions CSV file (of at most [`MAX_POSITIONS_FILE_BYTES`]).
 pub fn read_positions_csv(path: &Path) -> Result<Vec<Vec3>> {
     parse_positions_csv(&read_text(path)?, &path.display().to_string())
 }

@@ -153,9 +153,15 @@ impl Scene {
         ))
     }
 
-    /// Load and validate a scene TOML file.
+    /// Load and validate a scene TOML file (of at most
+    /// [`crate::limits::MAX_SCENE_TOML_BYTES`]).
     pub fn from_file(path: &Path) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|error| ChannelError::Io {
+        let text = crate::limits::read_capped_text(
+            path,
+            crate::limits::MAX_SCENE_TOML_BYTES,
+            "scene file",
+        )
+        .map_err(|error| ChannelError::Io {
             path: path.to_path_buf(),
             error,
         })?;

@@ -13,7 +13,6 @@ use crate::limits::{
 };
 use crate::mesh::model::{MeshScene, MeshTriangle};
 use rayon::prelude::*;
-use std::io::Read;
 use std::path::Path;
 
 impl MeshScene {
@@ -203,25 +202,19 @@ fn shape_error(s: &ShapePlan, path: &Path, message: String) -> ChannelError {
 }
 
 /// The bytes of `path`, refused beyond `cap` bytes (checked on the size
-/// and again while reading, in case the file grows).
+/// and again while reading, in case the file grows): [`crate::limits::read_capped`].
 fn read_capped(path: &Path, cap: u64) -> Result<Vec<u8>> {
-    let io = |error| ChannelError::Io {
-        path: path.to_path_buf(),
-        error,
-    };
-    let file = std::fs::File::open(path).map_err(io)?;
-    let len = file.metadata().map_err(io)?.len();
-    let too_big = |n: u64| ChannelError::Format {
-        path: path.display().to_string(),
-        message: format!("{n} bytes or more, more than the limit of {cap}"),
-    };
-    if len > cap {
-        return Err(too_big(len));
-    }
-    let mut bytes = Vec::with_capacity(len as usize);
-    file.take(cap + 1).read_to_end(&mut bytes).map_err(io)?;
-    if bytes.len() as u64 > cap {
-        return Err(too_big(bytes.len() as u64));
-    }
-    Ok(bytes)
+    crate::limits::read_capped(path, cap, "scene or mesh file").map_err(|error| {
+        if error.kind() == std::io::ErrorKind::FileTooLarge {
+            ChannelError::Format {
+                path: path.display().to_string(),
+                message: error.to_string(),
+            }
+        } else {
+            ChannelError::Io {
+                path: path.to_path_buf(),
+                error,
+            }
+        }
+    })
 }

@@ -17,6 +17,27 @@ use crate::scene::Scene;
 use num_complex::Complex64;
 use std::sync::Arc;
 
+/// Refuses a scene with more buildings than the tracer handles in seconds at
+/// reflection order `max_order` (its image tree grows as the buildings to the
+/// power of the order).
+fn check_work(scene: &Scene, max_order: usize) -> Result<()> {
+    let most = crate::limits::max_buildings_for_order(max_order);
+    let n = scene.buildings.len();
+    if n <= most {
+        return Ok(());
+    }
+    Err(crate::error::ChannelError::scene(
+        &scene.name,
+        "buildings",
+        format!(
+            "{n} buildings, more than the {most} the tracer takes at reflection order \
+             {max_order} (its work grows as buildings^order; order 1 takes up to {}): \
+             lower the reflection order (--max-order) or trace a smaller part of the scene",
+            crate::limits::MAX_BUILDINGS
+        ),
+    ))
+}
+
 /// Ray tracer bound to one scene and one base station.
 pub struct Tracer {
     scene: Arc<Scene>,
@@ -31,14 +52,19 @@ pub struct Tracer {
 }
 
 impl Tracer {
-    /// Compile the scene for base station `bs_id`.
+    /// Compile the scene for base station `bs_id`. A scene of more buildings
+    /// than [`crate::limits::max_buildings_for_order`] allows at the
+    /// configured reflection order is refused before any work is done.
     pub fn new(scene: Arc<Scene>, bs_id: u32, config: TraceConfig) -> Result<Tracer> {
         config.validate()?;
+        check_work(&scene, config.max_order)?;
         let source = Vec3::from(scene.base_station(bs_id)?.position);
         Ok(Self::from_source(scene, source, config))
     }
 
-    /// Compile the scene for a transmitter at an arbitrary position.
+    /// Compile the scene for a transmitter at an arbitrary position (neither
+    /// the settings nor the work bound are checked: [`Tracer::new`] checks
+    /// both).
     pub fn from_source(scene: Arc<Scene>, source: Vec3, config: TraceConfig) -> Tracer {
         let faces = FaceSet::from_scene(&scene);
         let etas = faces
