@@ -148,6 +148,28 @@ pub enum ConfigError {
     /// Dropout outside `[0, 1)`.
     #[error("dropout must be in [0, 1), got {0}")]
     Dropout(f64),
+    /// A size above its bound (the `MAX_*` constants of the configurations).
+    #[error("`{field}` = {value} is more than the largest accepted, {max}")]
+    TooLarge {
+        /// The setting, e.g. `hidden_size`, `conv_channels[1]`.
+        field: String,
+        /// Its value.
+        value: u64,
+        /// Its bound.
+        max: u64,
+    },
+    /// Sizes within their bounds that together make too big a model.
+    #[error(
+        "the model would hold {values} weights ({} bytes), more than the limit of {max}: \
+         lower hidden_size, ode_hidden_size, conv_channels or pooling.features",
+        .values.saturating_mul(4)
+    )]
+    TooManyWeights {
+        /// The values its weights file would hold.
+        values: u64,
+        /// [`crate::ModelSpec::MAX_STORED_VALUES`].
+        max: u64,
+    },
 }
 
 /// A single-user prediction that cannot be made ([`crate::UserPredictor::predict`]).

@@ -73,7 +73,7 @@ pub use engine::{init_native, NetConfig};
 // Model files.
 pub use engine::files::{
     config_diff, read_model_config, FieldDiff, FileSum, ModelFileError, CONFIG_FILE,
-    MODEL_FORMAT_VERSION, WEIGHTS_FILE,
+    MAX_CONFIG_BYTES, MAX_WEIGHTS_BYTES, MODEL_FORMAT_VERSION, WEIGHTS_FILE,
 };
 pub use engine::network::{load_network, load_network_any, save_network};
 

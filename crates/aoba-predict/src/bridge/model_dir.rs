@@ -113,7 +113,12 @@ impl ProtocolFile {
     /// an error that says how to make one.
     pub fn read(dir: &Path) -> Result<Self, ModelFileError> {
         let path = dir.join(PROTOCOL_FILE);
-        let text = std::fs::read(&path).map_err(|cause| match cause.kind() {
+        let text = aoba_channel::limits::read_capped(
+            &path,
+            crate::engine::files::MAX_CONFIG_BYTES,
+            "protocol description",
+        )
+        .map_err(|cause| match cause.kind() {
             std::io::ErrorKind::NotFound => ModelFileError::Json {
                 path: path.clone(),
                 message: "missing: this model folder has no protocol description; \

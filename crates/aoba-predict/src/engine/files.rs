@@ -10,6 +10,12 @@
 //! [`ModelFileError::Checksum`] naming `weights.bpk` when the weights were damaged.
 //! Folders of format version 1 carry no checksum: they are refused with a message to
 //! retrain ([`ModelFileError::Version`]) rather than trusted unchecked.
+//!
+//! Nothing is allocated before it is checked: `config.json` is read with a cap
+//! ([`MAX_CONFIG_BYTES`]), its sizes are checked against their bounds
+//! ([`ModelSpec::validate`]), and the weights the configuration implies are checked
+//! against the length of `weights.bpk` and the length recorded for it before the file is
+//! read (with a cap, [`MAX_WEIGHTS_BYTES`]) or a network is built.
 
 use crate::spec::ModelSpec;
 use serde::{Deserialize, Serialize};
@@ -21,6 +27,13 @@ use std::path::{Path, PathBuf};
 pub const CONFIG_FILE: &str = "config.json";
 /// File name of the weights inside a model directory.
 pub const WEIGHTS_FILE: &str = "weights.bpk";
+/// Most bytes of a model folder's `config.json` or `protocol.json`: 1 MiB (they are a
+/// few KiB).
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+/// Most bytes of a `weights.bpk`: 4 bytes for each of [`ModelSpec::MAX_STORED_VALUES`],
+/// and 64 MiB for the container's metadata and alignment.
+pub const MAX_WEIGHTS_BYTES: u64 = 4 * crate::spec::MAX_STORED_VALUES + (64 << 20);
+
 /// Version of the model directory layout (2: `config.json` holds the weights' checksum).
 pub const MODEL_FORMAT_VERSION: u32 = 2;
 
@@ -113,6 +126,24 @@ pub enum ModelFileError {
         value: String,
         /// The allowed values.
         allowed: String,
+    },
+    /// `weights.bpk` is smaller than the weights its `config.json` describes.
+    #[error(
+        "{}: {found} bytes, but the model of config.json holds {values} weights, \
+         {least} bytes at least: the two files do not belong together; {remedy}",
+        path.display()
+    )]
+    WeightsTooSmall {
+        /// The weights file.
+        path: PathBuf,
+        /// Its length.
+        found: u64,
+        /// The values the configuration's model holds.
+        values: u64,
+        /// The least length those take (4 bytes each).
+        least: u64,
+        /// What to do about it.
+        remedy: &'static str,
     },
     /// A file is shorter (or longer) than recorded.
     #[error(
@@ -307,7 +338,8 @@ pub(crate) fn write_folder<C: ModelSpec>(
 
 fn read_config_file(dir: &Path) -> Result<(ConfigFile, PathBuf), ModelFileError> {
     let path = dir.join(CONFIG_FILE);
-    let text = std::fs::read(&path).map_err(io_err(&path))?;
+    let text = aoba_channel::limits::read_capped(&path, MAX_CONFIG_BYTES, "model configuration")
+        .map_err(io_err(&path))?;
     let file: ConfigFile = serde_json::from_slice(&text).map_err(|e| ModelFileError::Json {
         path: path.clone(),
         message: e.to_string(),
@@ -375,12 +407,35 @@ pub(crate) fn read_weights<C: ModelSpec>(
         ModelFileError::InvalidConfig(format!("{}: {m}", dir.join(CONFIG_FILE).display()))
     })?;
     let path = dir.join(WEIGHTS_FILE);
-    let bytes = std::fs::read(&path).map_err(io_err(&path))?;
     // Format 2 always records the sum (read_config_file refuses other versions).
     let sum = sum.ok_or_else(|| ModelFileError::Json {
         path: dir.join(CONFIG_FILE),
         message: "no `weights` checksum recorded: retrain the model".into(),
     })?;
+    // The lengths first: what the configuration implies, what was recorded, what is
+    // there; only then is the file read (never more than the limit).
+    let found = std::fs::metadata(&path).map_err(io_err(&path))?.len();
+    let values = config.stored_values();
+    let least = values.saturating_mul(4);
+    if found < least || sum.bytes < least {
+        return Err(ModelFileError::WeightsTooSmall {
+            path,
+            found: found.min(sum.bytes),
+            values,
+            least,
+            remedy: RETRAIN,
+        });
+    }
+    if found != sum.bytes {
+        return Err(ModelFileError::Truncated {
+            path,
+            expected: sum.bytes,
+            found,
+            remedy: RETRAIN,
+        });
+    }
+    let bytes = aoba_channel::limits::read_capped(&path, MAX_WEIGHTS_BYTES, "weights file")
+        .map_err(io_err(&path))?;
     sum.check(&path, &bytes, RETRAIN)?;
     Ok(bytes)
 }

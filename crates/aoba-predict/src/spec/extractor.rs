@@ -1,6 +1,7 @@
 //! Configuration of the feature extractor: input normalisation, the `(1, k)` convolutions
 //! along the beam axis and the pooling (the layers are the burn module `FeatureExtractor`
-//! and the native engine's; see those for what each setting does).
+//! and the native engine's; see those for what each setting does), with the bound of
+//! every size it takes (the `MAX_*` constants of [`ExtractorConfig`]).
 
 use crate::error::ConfigError;
 use serde::{Deserialize, Serialize};
@@ -48,6 +49,25 @@ pub struct ExtractorConfig {
 }
 
 impl ExtractorConfig {
+    /// Most beams a model takes (`num_beams`; the paper's models take 11 and 64).
+    pub const MAX_NUM_BEAMS: usize = 4096;
+    /// Most input channels per beam (`in_channels`; the encodings use 2, 3 or 5).
+    pub const MAX_IN_CHANNELS: usize = 16;
+    /// Most convolution layers (`conv_channels.len()`; the presets have 2 or 3).
+    pub const MAX_CONV_LAYERS: usize = 16;
+    /// Most output channels of one convolution layer (`conv_channels[i]`; the presets
+    /// use up to 256).
+    pub const MAX_CONV_CHANNELS: usize = 4096;
+    /// Largest kernel width, stride and padding (`kernel`, `stride`, `padding`; the
+    /// presets use 3, 1..3 and 1).
+    pub const MAX_KERNEL: usize = 64;
+    /// Most features of flatten pooling (`pooling.features`; the presets use 64, 256).
+    pub const MAX_POOLING_FEATURES: usize = 4096;
+    /// Most values of one pilot's convolution maps, all layers together (channels x
+    /// beam width; the scanning preset has 64 x 22 + 256 x 8 + 256 x 3). Bounds the
+    /// work and the activations of each pilot.
+    pub const MAX_CONV_MAP_VALUES: u64 = 1 << 20;
+
     /// Tracking preset: `num_beams` candidate beams (11 in the paper), channels 32, 64.
     pub fn tracking(num_beams: usize) -> Self {
         Self::with_channels(num_beams, vec![32, 64])
@@ -107,8 +127,72 @@ impl ExtractorConfig {
             .collect()
     }
 
-    /// Checks the sizes; returns a description of the first problem found.
+    /// Number of `f32` values the extractor's tensors hold in a weights file (its
+    /// parameters and the BatchNorm running statistics), counted from the sizes
+    /// without building it (saturating: a count beyond `u64` reads as `u64::MAX`).
+    pub fn stored_values(&self) -> u64 {
+        let n = |v: usize| v as u64;
+        let bn = |c: usize| 4 * n(c); // gamma, beta, running mean and variance
+        let mut total = if self.input_norm {
+            bn(self.in_channels)
+        } else {
+            0
+        };
+        let (mut cin, mut win) = (n(self.in_channels), n(self.num_beams));
+        for (&cout, &wout) in self.conv_channels.iter().zip(&self.widths()) {
+            let weights = n(cout).saturating_mul(cin).saturating_mul(n(self.kernel));
+            total = total.saturating_add(weights).saturating_add(n(cout));
+            if self.conv_norm {
+                total = total.saturating_add(bn(cout));
+            }
+            (cin, win) = (n(cout), n(wout));
+        }
+        if let Pooling::Flatten { features } = self.pooling {
+            let w = cin.saturating_mul(win).saturating_mul(n(features));
+            total = total.saturating_add(w).saturating_add(n(features));
+        }
+        total
+    }
+
+    /// Checks the sizes; returns a description of the first problem found. Every
+    /// size is checked against its bound (the `MAX_*` constants) before any
+    /// arithmetic on it.
     pub fn validate(&self) -> Result<(), ConfigError> {
+        let bound = |field: String, value: usize, max: usize| {
+            if value > max {
+                Err(ConfigError::TooLarge {
+                    field,
+                    value: value as u64,
+                    max: max as u64,
+                })
+            } else {
+                Ok(())
+            }
+        };
+        bound("num_beams".into(), self.num_beams, Self::MAX_NUM_BEAMS)?;
+        bound(
+            "in_channels".into(),
+            self.in_channels,
+            Self::MAX_IN_CHANNELS,
+        )?;
+        bound(
+            "conv_channels (layers)".into(),
+            self.conv_channels.len(),
+            Self::MAX_CONV_LAYERS,
+        )?;
+        for (i, &c) in self.conv_channels.iter().enumerate() {
+            bound(format!("conv_channels[{i}]"), c, Self::MAX_CONV_CHANNELS)?;
+        }
+        bound("kernel".into(), self.kernel, Self::MAX_KERNEL)?;
+        bound("stride".into(), self.stride, Self::MAX_KERNEL)?;
+        bound("padding".into(), self.padding, Self::MAX_KERNEL)?;
+        if let Pooling::Flatten { features } = self.pooling {
+            bound(
+                "pooling.features".into(),
+                features,
+                Self::MAX_POOLING_FEATURES,
+            )?;
+        }
         if self.num_beams == 0 || self.in_channels == 0 {
             return Err(ConfigError::NoBeamsOrChannels);
         }
@@ -133,6 +217,16 @@ impl ExtractorConfig {
                 return Err(ConfigError::KernelWiderThanBeams { layer: i, width: w });
             }
             w = (w + 2 * self.padding - self.kernel) / self.stride + 1;
+        }
+        let map: u64 = (self.conv_channels.iter().zip(self.widths()))
+            .map(|(&c, w)| c as u64 * w as u64)
+            .sum();
+        if map > Self::MAX_CONV_MAP_VALUES {
+            return Err(ConfigError::TooLarge {
+                field: "conv_channels x beam widths (values of one pilot's conv maps)".into(),
+                value: map,
+                max: Self::MAX_CONV_MAP_VALUES,
+            });
         }
         Ok(())
     }

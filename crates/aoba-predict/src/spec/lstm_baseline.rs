@@ -18,6 +18,9 @@ pub struct LstmBaselineConfig {
 }
 
 impl LstmBaselineConfig {
+    /// Largest `hidden_size` (the presets use 64 and 256).
+    pub const MAX_HIDDEN_SIZE: usize = 4096;
+
     /// Tracking preset: S = 11, CNN 2 -> 32 -> 64, hidden 64, dropout 0.3.
     pub fn tracking() -> Self {
         Self {
@@ -48,13 +51,33 @@ impl ModelSpec for LstmBaselineConfig {
 
     fn validate(&self) -> Result<(), ConfigError> {
         self.extractor.validate()?;
+        if self.hidden_size > Self::MAX_HIDDEN_SIZE {
+            return Err(ConfigError::TooLarge {
+                field: "hidden_size".into(),
+                value: self.hidden_size as u64,
+                max: Self::MAX_HIDDEN_SIZE as u64,
+            });
+        }
         if self.hidden_size == 0 {
             return Err(ConfigError::NoHiddenSize);
         }
         if !(0.0..1.0).contains(&self.dropout) {
             return Err(ConfigError::Dropout(self.dropout));
         }
-        Ok(())
+        super::check_stored_values(self)
+    }
+
+    fn stored_values(&self) -> u64 {
+        let e = &self.extractor;
+        let n = |v: usize| v as u64;
+        let (h, beams) = (n(self.hidden_size), n(e.num_beams));
+        let lin = |i: u64, o: u64| i.saturating_mul(o).saturating_add(o);
+        e.stored_values()
+            .saturating_add(lin(
+                n(e.feature_size()).saturating_add(h),
+                h.saturating_mul(4),
+            ))
+            .saturating_add(lin(h, beams))
     }
 
     fn extractor(&self) -> &ExtractorConfig {

@@ -36,6 +36,13 @@ pub struct OdeLstmConfig {
 }
 
 impl OdeLstmConfig {
+    /// Largest `hidden_size` (the presets use 64 and 256).
+    pub const MAX_HIDDEN_SIZE: usize = 4096;
+    /// Largest `ode_hidden_size` (the presets use the hidden size).
+    pub const MAX_ODE_HIDDEN_SIZE: usize = 4096;
+    /// Most solver `sub_steps` per query interval (the presets use 3).
+    pub const MAX_SUB_STEPS: usize = 1000;
+
     /// Tracking preset: S = 11 candidate beams, CNN 2 -> 32 -> 64, hidden 64, Euler x 3,
     /// dropout 0.3.
     pub fn tracking() -> Self {
@@ -118,6 +125,23 @@ impl ModelSpec for OdeLstmConfig {
 
     fn validate(&self) -> Result<(), ConfigError> {
         self.extractor.validate()?;
+        for (field, value, max) in [
+            ("hidden_size", self.hidden_size, Self::MAX_HIDDEN_SIZE),
+            (
+                "ode_hidden_size",
+                self.ode_hidden_size,
+                Self::MAX_ODE_HIDDEN_SIZE,
+            ),
+            ("sub_steps", self.sub_steps, Self::MAX_SUB_STEPS),
+        ] {
+            if value > max {
+                return Err(ConfigError::TooLarge {
+                    field: field.into(),
+                    value: value as u64,
+                    max: max as u64,
+                });
+            }
+        }
         if self.hidden_size == 0 || self.ode_hidden_size == 0 {
             return Err(ConfigError::NoHiddenUnits);
         }
@@ -133,7 +157,33 @@ impl ModelSpec for OdeLstmConfig {
         if !(0.0..1.0).contains(&self.dropout) {
             return Err(ConfigError::Dropout(self.dropout));
         }
-        Ok(())
+        super::check_stored_values(self)
+    }
+
+    fn stored_values(&self) -> u64 {
+        let e = &self.extractor;
+        let n = |v: usize| v as u64;
+        let (h, oh, beams) = (n(self.hidden_size), n(self.ode_hidden_size), n(e.num_beams));
+        let lin = |i: u64, o: u64| i.saturating_mul(o).saturating_add(o);
+        let mut total = e
+            .stored_values()
+            .saturating_add(lin(
+                n(e.feature_size()).saturating_add(h),
+                h.saturating_mul(4),
+            ))
+            .saturating_add(lin(h, oh))
+            .saturating_add(lin(oh, h))
+            .saturating_add(lin(h, beams));
+        if self.pilot_skip {
+            total = total.saturating_add(lin(n(e.in_channels).saturating_mul(beams), beams));
+        }
+        if self.bump_head {
+            total = total.saturating_add(lin(h, 1)).saturating_add(3);
+        }
+        if self.anchored {
+            total = total.saturating_add(1);
+        }
+        total
     }
 
     fn extractor(&self) -> &ExtractorConfig {
