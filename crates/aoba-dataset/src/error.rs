@@ -61,6 +61,24 @@ pub enum DatasetError {
         /// The arg-max of the stored gains.
         best: usize,
     },
+    /// A job whose memory estimate exceeds the memory available
+    /// ([`crate::check_memory`]).
+    #[error(
+        "{what} needs about {needed} of memory, more than the {available} available \
+         ({basis}): {remedy}"
+    )]
+    Memory {
+        /// The job.
+        what: String,
+        /// Its estimate, as text.
+        needed: String,
+        /// The memory available, as text.
+        available: String,
+        /// Where that figure comes from.
+        basis: String,
+        /// What to do.
+        remedy: String,
+    },
 }
 
 /// Result alias.

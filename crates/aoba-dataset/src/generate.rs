@@ -154,6 +154,17 @@ impl DatasetGenerator {
         let (np, ni, nq) = (s.periods, s.instants_per_period(), s.beams);
         let tracks = self.tracks(i, &traj);
         let mut boxes = Vec::with_capacity(tracks.len());
+        // The largest array, sized by the spec: reserved fallibly, so a trajectory
+        // too big for the memory there is is an error, not an abort.
+        let cells = np * ni * nq;
+        let mut beam_gains = Vec::new();
+        beam_gains.try_reserve_exact(cells).map_err(|e| {
+            DatasetError::config(
+                "periods x instants x beams",
+                cells,
+                format!("the beam gains of one trajectory do not fit in memory ({e})"),
+            )
+        })?;
         let mut out = TrajectorySample {
             index: i,
             speed_mps: speed,
@@ -165,7 +176,7 @@ impl DatasetGenerator {
             times_s: Vec::with_capacity(np * ni),
             tau: Vec::with_capacity(np * ni),
             positions: Vec::with_capacity(np * ni),
-            beam_gains: Vec::with_capacity(np * ni * nq),
+            beam_gains,
             best_beam: Vec::with_capacity(np * ni),
             num_paths: Vec::with_capacity(np * ni),
             los: Vec::with_capacity(np * ni),
@@ -240,11 +251,22 @@ impl DatasetGenerator {
         range.into_par_iter().map(|i| self.trajectory(i)).collect()
     }
 
-    /// The whole set; `progress(done)` is called as trajectories finish.
+    /// The whole set; `progress(done)` is called as trajectories finish. A set
+    /// whose memory estimate ([`crate::dataset_memory_estimate`]) exceeds the
+    /// memory available is refused before any trajectory is drawn
+    /// ([`DatasetError::Memory`]).
     pub fn generate(&self, progress: &(dyn Fn(usize) + Sync)) -> Result<Dataset> {
+        crate::memory::check_dataset_memory(&self.spec)?;
         let n = self.spec.trajectories;
         let chunk = 64;
-        let mut samples = Vec::with_capacity(n);
+        let mut samples = Vec::new();
+        samples.try_reserve_exact(n).map_err(|e| {
+            DatasetError::config(
+                "trajectories",
+                n,
+                format!("the list of trajectories does not fit in memory ({e})"),
+            )
+        })?;
         let mut start = 0;
         while start < n {
             let end = (start + chunk * rayon::current_num_threads()).min(n);

@@ -3,7 +3,9 @@
 //! Mobility and data sets: user trajectories on the street (the authors'
 //! kinematics) or through a mesh scene's free space (a [`UserArea`]), the train / val / test / long sets of the paper generated
 //! deterministically and in parallel from any channel source, streaming of
-//! batches, `.npz` storage that numpy reads, and a summary.
+//! batches, `.npz` storage that numpy reads, a summary, and the memory a
+//! job needs, estimated and checked against the memory available before it
+//! starts ([`check_memory`], [`dataset_memory_estimate`]).
 //!
 //! The modules are private and the API is the list re-exported here, except
 //! [`limits`] (the ranges every setting is checked against), a namespace of
@@ -18,6 +20,7 @@ mod blockers;
 mod error;
 mod generate;
 pub mod limits;
+mod memory;
 mod mobility;
 mod npz;
 mod routes;
@@ -33,6 +36,11 @@ pub use sample::{Dataset, TrajectorySample};
 pub use spec::{DatasetKind, DatasetSpec, QueryInstants};
 // How it is made: trajectories of users, then their channels.
 pub use generate::{trajectory_rng, DatasetGenerator};
+pub use memory::{
+    available_memory, check_dataset_memory, check_memory, check_memory_against,
+    dataset_memory_estimate, parse_address_space_limit, parse_mem_available, parse_vm_size,
+    show_bytes, AvailableMemory, MemorySource,
+};
 pub use mobility::{MobilityConfig, MobilityModel, SpeedProfile, Trajectory, SAMPLE_DT_S};
 pub use routes::{RouteConfig, RouteMotion, RoutePath};
 // Where users move: a box scene's grid, or a mesh scene's free, covered area.
