@@ -163,10 +163,7 @@ fn model_files_linked_to_dev_zero_are_refused() {
             CONFIG_FILE,
             format!("limit of {MAX_CONFIG_BYTES} bytes for a model configuration"),
         ),
-        (
-            WEIGHTS_FILE,
-            "the two files do not belong together".to_string(),
-        ),
+        (WEIGHTS_FILE, "0 bytes where".to_string()),
         (
             "protocol.json",
             format!("limit of {MAX_CONFIG_BYTES} bytes for a protocol description"),

@@ -415,22 +415,22 @@ pub(crate) fn read_weights<C: ModelSpec>(
     // The lengths first: what the configuration implies, what was recorded, what is
     // there; only then is the file read (never more than the limit).
     let found = std::fs::metadata(&path).map_err(io_err(&path))?.len();
-    let values = config.stored_values();
-    let least = values.saturating_mul(4);
-    if found < least || sum.bytes < least {
-        return Err(ModelFileError::WeightsTooSmall {
-            path,
-            found: found.min(sum.bytes),
-            values,
-            least,
-            remedy: RETRAIN,
-        });
-    }
     if found != sum.bytes {
         return Err(ModelFileError::Truncated {
             path,
             expected: sum.bytes,
             found,
+            remedy: RETRAIN,
+        });
+    }
+    let values = config.stored_values();
+    let least = values.saturating_mul(4);
+    if found < least {
+        return Err(ModelFileError::WeightsTooSmall {
+            path,
+            found,
+            values,
+            least,
             remedy: RETRAIN,
         });
     }
