@@ -60,7 +60,7 @@ pub fn show_bytes(bytes: u128) -> String {
 }
 
 /// The bytes generating the set of `spec` needs at its peak: every trajectory's
-/// samples (`trajectories x periods x instants` instants of [`PER_INSTANT`] bytes and
+/// samples (`trajectories x periods x instants` instants of 45 bytes and
 /// `beams` gains of 4 bytes, plus `periods x beams` pilots of 2 x 4 bytes and a noise
 /// variance per period), and, while it is written, the largest array the `.npz`
 /// writer builds from them (the beam gains, or the positions when there are few
