@@ -194,3 +194,16 @@ fn a_config_json_longer_than_the_cap_is_refused_unread() {
     let e = ModelDir::load(&tmp.0).err().unwrap().to_string();
     assert!(e.contains("more than the limit of"), "{e}");
 }
+
+#[test]
+fn from_bytes_refuses_too_few_bytes_before_building_the_network() {
+    let mut c = OdeLstmConfig::tracking();
+    c.hidden_size = 2048;
+    let (r, largest) = alloc_track::largest_allocation(|| Network::from_bytes(&c, vec![0u8; 1000]));
+    let e = r.err().unwrap().to_string();
+    assert!(
+        e.contains("1000 bytes cannot hold the") && e.contains("weights of this configuration"),
+        "{e}"
+    );
+    assert!(largest < 1 << 20, "allocated {largest} bytes at once");
+}

@@ -57,11 +57,23 @@ impl<C: NetConfig> Network<C> {
 
     /// The network of `config` with the weights of the burnpack `bytes` (written by
     /// [`Network::to_bytes`] or by burn for the same model). The error names the first
-    /// tensor that is missing, extra, of another shape or not finite.
+    /// tensor that is missing, extra, of another shape or not finite; a configuration
+    /// out of its bounds, or bytes too few for its weights, are refused before the
+    /// network is built.
     pub fn from_bytes(config: &C, bytes: Vec<u8>) -> Result<Self, ModelFileError> {
         config
             .validate()
             .map_err(|e| ModelFileError::InvalidConfig(e.to_string()))?;
+        // Nothing is built for weights too short to hold the configuration's values.
+        let values = config.stored_values();
+        if (bytes.len() as u64) < values.saturating_mul(4) {
+            return Err(ModelFileError::Record(format!(
+                "{} bytes cannot hold the {values} weights of this configuration ({} bytes \
+                 at least)",
+                bytes.len(),
+                values.saturating_mul(4)
+            )));
+        }
         let mut state = config.init_net(0);
         state.load_burnpack(bytes)?;
         Ok(Self {
