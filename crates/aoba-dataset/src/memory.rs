@@ -4,7 +4,7 @@
 //! limit `ulimit -v` sets, read from `/proc/self/limits`, less what the process maps
 //! already), and the check that refuses a job whose estimate exceeds it
 //! ([`check_memory`]), with a message giving both. Other crates call the same check
-//! before their own large arrays (training samples).
+//! before their own large arrays (training samples: [`training_samples_estimate`]).
 
 use crate::error::{DatasetError, Result};
 use crate::spec::DatasetSpec;
@@ -79,6 +79,25 @@ pub fn dataset_memory_estimate(spec: &DatasetSpec) -> u128 {
     let held = n.saturating_mul(per_trajectory);
     let largest_array = n.saturating_mul(instants).saturating_mul((4 * q).max(24));
     held.saturating_add(largest_array)
+}
+
+/// The bytes the training samples of `spec`'s set take at their peak, for a model
+/// that sees `channels` input channels of `view_beams` beams: per trajectory
+/// `channels x periods x view_beams` pilots (f32) and `periods x queries` offsets
+/// (f32) and labels (i64), held twice while the per-trajectory rows are joined into
+/// one array. What a trainer adds to the set itself ([`dataset_memory_estimate`]);
+/// check it with [`check_memory`] before the samples are built.
+pub fn training_samples_estimate(spec: &DatasetSpec, channels: usize, view_beams: usize) -> u128 {
+    let n = spec.trajectories as u128;
+    let p = spec.periods as u128;
+    let k = spec.queries.count() as u128;
+    let pilots = (channels as u128)
+        .saturating_mul(p)
+        .saturating_mul(view_beams as u128)
+        .saturating_mul(4);
+    let queries = p.saturating_mul(k).saturating_mul(4 + 8);
+    n.saturating_mul(pilots.saturating_add(queries))
+        .saturating_mul(2)
 }
 
 /// `MemAvailable` of a `/proc/meminfo` text, in bytes.
@@ -226,5 +245,16 @@ mod tests {
         assert!(check_memory_against("x", 600_000_000, available, "").is_ok());
         assert!(check_memory_against("x", u128::MAX, None, "").is_ok());
         assert_eq!(show_bytes(1500), "2 KB");
+    }
+
+    #[test]
+    fn training_samples_count_pilots_offsets_and_labels_twice() {
+        let mut spec = DatasetSpec::new(crate::DatasetKind::Train, 20.0, 1);
+        spec.trajectories = 100;
+        // 10 periods of 9 queries; 5 channels of 11 beams.
+        let one = 5 * 10 * 11 * 4 + 10 * 9 * 12;
+        assert_eq!(training_samples_estimate(&spec, 5, 11), 2 * 100 * one);
+        spec.trajectories = usize::MAX;
+        assert!(training_samples_estimate(&spec, usize::MAX, usize::MAX) > 0);
     }
 }
