@@ -79,6 +79,24 @@ pub enum DatasetError {
         /// What each says.
         detail: String,
     },
+    /// A job whose memory estimate exceeds the memory available
+    /// ([`crate::check_memory`]).
+    #[error(
+        "{what} needs about {needed} of memory, more than the {available} available \
+         ({basis}): {remedy}"
+    )]
+    Memory {
+        /// The job.
+        what: String,
+        /// Its estimate, as text.
+        needed: String,
+        /// The memory available, as text.
+        available: String,
+        /// Where that figure comes from.
+        basis: String,
+        /// What to do.
+        remedy: String,
+    },
 }
 
 /// Result alias.
