@@ -82,22 +82,33 @@ pub fn dataset_memory_estimate(spec: &DatasetSpec) -> u128 {
 }
 
 /// The bytes the training samples of `spec`'s set take at their peak, for a model
-/// that sees `channels` input channels of `view_beams` beams: per trajectory
-/// `channels x periods x view_beams` pilots (f32) and `periods x queries` offsets
-/// (f32) and labels (i64), held twice while the per-trajectory rows are joined into
-/// one array. What a trainer adds to the set itself ([`dataset_memory_estimate`]);
-/// check it with [`check_memory`] before the samples are built.
+/// that sees `channels` input channels of `view_beams` beams, as aoba-predict's
+/// `WindowSamples` holds them: per trajectory `channels x periods x view_beams`
+/// pilots (f32), `periods x view_beams` window beams (usize), `periods x queries`
+/// offsets (f32), labels (i64) and best beams (usize), and `periods x queries x
+/// view_beams` true gains (f32), held twice while the per-trajectory rows are
+/// joined into one array. What a trainer adds to the set itself
+/// ([`dataset_memory_estimate`]); check it with [`check_memory`] before the
+/// samples are built.
 pub fn training_samples_estimate(spec: &DatasetSpec, channels: usize, view_beams: usize) -> u128 {
     let n = spec.trajectories as u128;
     let p = spec.periods as u128;
     let k = spec.queries.count() as u128;
+    let s = view_beams as u128;
     let pilots = (channels as u128)
         .saturating_mul(p)
-        .saturating_mul(view_beams as u128)
+        .saturating_mul(s)
         .saturating_mul(4);
-    let queries = p.saturating_mul(k).saturating_mul(4 + 8);
-    n.saturating_mul(pilots.saturating_add(queries))
-        .saturating_mul(2)
+    let window_beams = p.saturating_mul(s).saturating_mul(8);
+    let queries = p.saturating_mul(k).saturating_mul(4 + 8 + 8);
+    let gains = p.saturating_mul(k).saturating_mul(s).saturating_mul(4);
+    n.saturating_mul(
+        pilots
+            .saturating_add(window_beams)
+            .saturating_add(queries)
+            .saturating_add(gains),
+    )
+    .saturating_mul(2)
 }
 
 /// `MemAvailable` of a `/proc/meminfo` text, in bytes.

@@ -24,6 +24,10 @@ pub enum SamplesError {
     /// The samples do not form batches.
     #[error(transparent)]
     Batch(#[from] BatchShapeError),
+    /// The samples would not fit in the memory available
+    /// ([`aoba_dataset::check_memory`]).
+    #[error(transparent)]
+    Memory(#[from] aoba_dataset::DatasetError),
 }
 
 /// A model that cannot be trained (or resumed, or reused) in its folder.

@@ -111,6 +111,15 @@ impl WindowSamples {
         let periods = set.spec.periods;
         let k = set.spec.queries.count();
         let n = view.beams();
+        let needed = aoba_dataset::training_samples_estimate(&set.spec, view.channels(), n);
+        aoba_dataset::check_memory(
+            &format!(
+                "the training samples of {} trajectories x {q} beams seen through {n} beams",
+                set.samples.len()
+            ),
+            needed,
+            "train on fewer trajectories (--trajectories) or periods, or free memory",
+        )?;
         let rows: Vec<Row> = set
             .samples
             .par_iter()
