@@ -10,13 +10,15 @@ use rayon::prelude::*;
 
 /// Run `method` on every trajectory of `set` (in parallel; `seed` drives the
 /// power-measurement noise) and return `reduce` of each run and its ground
-/// truth, in trajectory order.
+/// truth, in trajectory order. A method that cannot run as made is refused
+/// before the first trajectory ([`Method::check`]).
 fn each_run<T: Send>(
     method: &Method,
     set: &Dataset,
     seed: u64,
     reduce: impl Fn(&RunRecord, &SampleGenie) -> T + Sync,
 ) -> Result<Vec<T>> {
+    method.check()?;
     let genie_needed = method.uses_genie();
     set.samples
         .par_iter()

@@ -2,7 +2,7 @@
 //! paired with an aligner configuration, and whether it reads ground truth.
 
 use aoba_channel::{Codebook, Ula};
-use aoba_protocol::{AlignerConfig, BeamPredictor, PilotReport, SwitchingRule};
+use aoba_protocol::{AlignError, AlignerConfig, BeamPredictor, PilotReport, SwitchingRule};
 use aoba_protocol::{ArimaPredictor, DriftTracker, HoldLastBeam, Oracle, WindowOracle};
 use aoba_protocol::{EkfConfig, EkfPredictor};
 use std::sync::Arc;
@@ -28,6 +28,20 @@ impl Method {
             name: name.into(),
             factory,
             aligner,
+        }
+    }
+    /// Checks, before any run, that the protocol settings are in range and that
+    /// the predictor can run under them as it was made (a model under the
+    /// tracking count it was trained for): the error says why and what would work.
+    pub fn check(&self) -> Result<(), AlignError> {
+        self.aligner.validate()?;
+        let probe = (self.factory)();
+        match probe.unfit(&self.aligner) {
+            Some(message) => Err(AlignError::Unfit {
+                name: probe.name(),
+                message,
+            }),
+            None => Ok(()),
         }
     }
     /// True when running it reads ground truth (oracle or genie ablation).

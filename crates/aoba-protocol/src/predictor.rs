@@ -3,6 +3,7 @@
 //! to use at each query instant of the current period, or the beams ranked
 //! best first.
 
+use crate::aligner::AlignerConfig;
 use crate::ranking::Ranking;
 use crate::stage::{Genie, Stage};
 
@@ -46,6 +47,15 @@ pub trait BeamPredictor {
     /// stops the run with [`crate::AlignError::PredictorFailed`]: a broken predictor
     /// must never pass for a weak one. `None` by default.
     fn failure(&self) -> Option<String> {
+        None
+    }
+    /// Why this predictor cannot run under `config` at all (a model trained for
+    /// another candidate count, or for scans only, under tracking periods), in the
+    /// user's words with what would work; `None` when it can. The aligner checks
+    /// it before the first period ([`crate::AlignError::Unfit`]), so a predictor
+    /// never silently falls back to something else. `None` by default.
+    fn unfit(&self, config: &AlignerConfig) -> Option<String> {
+        let _ = config;
         None
     }
 }

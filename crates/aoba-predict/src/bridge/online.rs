@@ -6,12 +6,14 @@
 //! A model that fails (an engine error, non-finite probabilities, a beam
 //! outside its view) is reported through
 //! [`aoba_protocol::BeamPredictor::failure`], which stops the run: a broken
-//! model never passes for a weak one. Only a period with no stage the view can
-//! use (a tracking stage for an all-beam model) holds the strongest beam, by design.
+//! model never passes for a weak one. A protocol the model was not trained
+//! for (another count of tracking beams, tracking periods for an all-beam
+//! model) is refused before the first period
+//! ([`aoba_protocol::BeamPredictor::unfit`]): a model runs as trained or not at all.
 
 use super::view::PilotView;
 use crate::prediction::UserPredictor;
-use aoba_protocol::{Genie, PredictionContext, Ranking};
+use aoba_protocol::{AlignerConfig, Genie, PredictionContext, Ranking, SwitchingRule};
 
 /// A model inside the protocol.
 pub struct ProtocolPredictor<P: UserPredictor> {
@@ -88,6 +90,29 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
     fn failure(&self) -> Option<String> {
         self.failure.clone()
     }
+    fn unfit(&self, config: &AlignerConfig) -> Option<String> {
+        let who = match &self.origin {
+            Some(dir) => format!("the model in {dir}"),
+            None => "the model".to_string(),
+        };
+        let tracks = config.switching != SwitchingRule::AlwaysScan;
+        match self.view {
+            PilotView::Scanning { beams, .. } if tracks => Some(format!(
+                "{who} was trained on full scans of all {beams} beams, and switching rule {} \
+                 has tracking periods it cannot see; run it with --switching scan-every-t \
+                 (Python: switching=\"scan-every-t\") or leave the switching rule to the model",
+                config.switching
+            )),
+            PilotView::Tracking {
+                beams, strategy, ..
+            } if tracks && config.tracking_beams != beams => Some(format!(
+                "{who} was trained for {beams} tracking beams ({strategy}), not {}; run it \
+                 with --tracking-beams {beams} (Python: tracking_beams={beams}) or omit the flag",
+                config.tracking_beams
+            )),
+            _ => None,
+        }
+    }
     fn rank(&mut self, ctx: &PredictionContext, g: Option<&dyn Genie>) -> Vec<Ranking> {
         let predicted = self.predict(ctx, g);
         self.rankings(&predicted, ctx.beams)
@@ -109,7 +134,8 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             return hold;
         }
         // Stages the view cannot use (a tracking stage for a scanning model)
-        // end the window; with no usable stage, hold the strongest beam.
+        // end the window; with no usable stage the model cannot run, which
+        // `unfit` refuses before the run: reaching it is a failure, never a hold.
         let mut start = ctx.stages.len().saturating_sub(self.window);
         let prev = |i: usize| {
             if i == 0 {
@@ -130,6 +156,11 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             .view
             .window(&ctx.stages[start..], prev(start), ctx.beams)
         else {
+            self.fail(format!(
+                "no stage of this period gives the model its view ({need} beams per \
+                 stage, the last stage probed {})",
+                last.probed.len()
+            ));
             self.history.push(vec![Vec::new(); ctx.taus.len()]);
             return hold;
         };
@@ -191,5 +222,102 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
                 _ => Ranking::around(top, q),
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{PredictError, Prediction};
+    use aoba_protocol::{AlignError, BeamAligner, CandidateStrategy, Environment};
+    use num_complex::Complex32;
+
+    /// Eight periods of pilots peaking at beam 20 of 64, one query instant each.
+    struct Peak;
+
+    impl Environment for Peak {
+        fn periods(&self) -> usize {
+            8
+        }
+        fn beams(&self) -> usize {
+            64
+        }
+        fn query_taus(&self, _: usize) -> Vec<f64> {
+            vec![0.5]
+        }
+        fn pilots(&mut self, _: usize, probed: &[usize]) -> Vec<Complex32> {
+            probed
+                .iter()
+                .map(|&b| Complex32::new(if b == 20 { 1.0 } else { 0.1 }, 0.0))
+                .collect()
+        }
+        fn noise_variance(&self, _: usize) -> f64 {
+            1e-3
+        }
+        fn data_power(&mut self, _: usize, _: usize, _: usize) -> f64 {
+            1.0
+        }
+    }
+
+    /// An engine that always picks the first beam of its view.
+    struct First(usize);
+
+    impl UserPredictor for First {
+        fn num_beams(&self) -> usize {
+            self.0
+        }
+        fn predict(
+            &self,
+            _: &[f32],
+            _: usize,
+            offsets: &[f32],
+        ) -> Result<Prediction, PredictError> {
+            let mut p = vec![0.0; offsets.len() * self.0];
+            for row in p.chunks_mut(self.0) {
+                row[0] = 1.0;
+            }
+            Ok(Prediction::from_probabilities(offsets, p, self.0))
+        }
+    }
+
+    fn run(view: PilotView, cfg: AlignerConfig) -> Result<(), AlignError> {
+        let mut p = ProtocolPredictor::new(First(view.beams()), view, 10, "m")
+            .from_folder(std::path::Path::new("models/m"));
+        BeamAligner::new(cfg, &mut p)
+            .run(&mut Peak, None)
+            .map(|_| ())
+    }
+
+    #[test]
+    fn a_tracking_model_under_another_tracking_count_is_refused_before_period_zero() {
+        let view = PilotView::tracking(11, CandidateStrategy::Uneven { j0: 2 });
+        let cfg = AlignerConfig {
+            tracking_beams: 12,
+            ..AlignerConfig::default()
+        };
+        let err = run(view, cfg).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, AlignError::Unfit { .. }), "{text}");
+        assert!(
+            text.contains("models/m was trained for 11 tracking beams")
+                && text.contains("--tracking-beams 11"),
+            "{text}"
+        );
+        // As trained, it runs.
+        run(view, AlignerConfig::default()).unwrap();
+    }
+
+    #[test]
+    fn a_scanning_model_under_tracking_periods_is_refused_before_period_zero() {
+        let view = PilotView::scanning(64);
+        let err = run(view, AlignerConfig::default()).unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, AlignError::Unfit { .. }), "{text}");
+        assert!(text.contains("--switching scan-every-t"), "{text}");
+        let scans = AlignerConfig {
+            switching: SwitchingRule::AlwaysScan,
+            ..AlignerConfig::default()
+        };
+        run(view, scans).unwrap();
     }
 }

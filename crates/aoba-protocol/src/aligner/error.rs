@@ -28,6 +28,15 @@ pub enum AlignError {
         /// What went wrong.
         message: String,
     },
+    /// The predictor cannot run under this configuration (see
+    /// [`BeamPredictor::unfit`](crate::BeamPredictor::unfit)).
+    #[error("predictor `{name}` cannot run under this protocol: {message}")]
+    Unfit {
+        /// Predictor name.
+        name: String,
+        /// Why, and what would work.
+        message: String,
+    },
     /// A setting of the aligner is out of its range.
     #[error("aligner setting `{field}` = {value}: allowed {allowed}")]
     InvalidConfig {

@@ -60,6 +60,12 @@ impl<'a> BeamAligner<'a> {
             };
             return Err(AlignError::GenieRequired(who));
         }
+        if let Some(message) = self.predictor.unfit(cfg) {
+            return Err(AlignError::Unfit {
+                name: self.predictor.name(),
+                message,
+            });
+        }
         let genie = if needs { genie } else { None };
         self.predictor.reset();
         let q = env.beams();
