@@ -1,10 +1,11 @@
 //! Helpers shared by the subcommands: scene loading, position parsing
 //! (checked against the scene, or the site), streamed atomic output (through
 //! `aoba_channel::outdir::write_atomic_with`), and output folders (the
-//! lock of a long job's folder, the removal of killed runs' temporary files).
+//! lock of a long job's folder, the removal of killed runs' temporary files,
+//! and the check, before any work, that an `--out` can be written).
 
 use anyhow::{Context, Result};
-use aoba_channel::outdir::{remove_stale_temps, write_atomic_with, OutputLock};
+use aoba_channel::outdir::{remove_stale_temps, temp_path, write_atomic_with, OutputLock};
 use aoba_channel::{parse_position, parse_position_in, read_positions_csv, read_positions_csv_in};
 use aoba_channel::{Scene, Vec3};
 use aoba_experiments::{Site, SiteScene};
@@ -96,5 +97,72 @@ pub fn remove_stale_beside(path: &Path) {
         .unwrap_or(Path::new("."));
     for f in remove_stale_temps(dir, 0) {
         eprintln!("note: removed {}, left by a killed run", f.display());
+    }
+}
+
+/// Checks, before any work, that `path` (the value of `flag`) can become the
+/// output file: not a folder, and in a folder that exists or can be made and
+/// that this process can write into. `example` is a file name to suggest.
+pub fn check_out_file(flag: &str, path: &Path, example: &str) -> Result<()> {
+    if path.is_dir() {
+        anyhow::bail!(
+            "{flag} {}: is a folder, and this command writes one file there; name a file, \
+             e.g. {flag} {}",
+            path.display(),
+            path.join(example).display()
+        );
+    }
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    check_writable(flag, path, parent)
+}
+
+/// Checks, before any work, that `path` (the value of `flag`) can become the
+/// output folder: a folder already, or one that can be made, and writable.
+pub fn check_out_dir(flag: &str, path: &Path) -> Result<()> {
+    if path.exists() && !path.is_dir() {
+        anyhow::bail!(
+            "{flag} {}: is a file, and this command writes a folder of results; name a \
+             new folder or an existing one (the file is left as it is)",
+            path.display()
+        );
+    }
+    check_writable(flag, path, path)
+}
+
+/// `dir`, or the nearest folder above it that exists, is a folder this process
+/// can write into (tried with a temporary file, removed at once); `path` is
+/// the value of `flag`, named in the error.
+fn check_writable(flag: &str, path: &Path, dir: &Path) -> Result<()> {
+    let mut at = dir;
+    while !at.exists() {
+        match at.parent().filter(|p| !p.as_os_str().is_empty()) {
+            Some(up) => at = up,
+            None => {
+                at = Path::new(".");
+                break;
+            }
+        }
+    }
+    if !at.is_dir() {
+        anyhow::bail!(
+            "{flag} {}: {} is a file, so no folder can be made there; choose another {flag}",
+            path.display(),
+            at.display()
+        );
+    }
+    let probe = temp_path(&at.join("aoba-write-check"));
+    match std::fs::File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => anyhow::bail!(
+            "{flag} {}: cannot write into {} ({e}); choose a folder you can write to",
+            path.display(),
+            at.display()
+        ),
     }
 }

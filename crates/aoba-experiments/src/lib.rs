@@ -96,7 +96,10 @@ pub use plot::{
     render, render_mesh, Chart, MeshFill, MeshOverlay, Overlay, Series, MAX_HEIGHT, WIDTH_RANGE,
 };
 pub use predictions::{predict, PredictionRow, Predictions, Runner, PREDICTIONS_HEADER};
-pub use protocol_options::{ProtocolOptions, ReportChoice, SwitchingChoice};
+pub use protocol_options::{
+    compact, ProtocolOptions, ReportChoice, SwitchingChoice, DEFAULT_DROP_DB, DEFAULT_EDGE,
+    DEFAULT_EVERY, DEFAULT_MAX_TRACK,
+};
 pub use reproduce::{
     reproduce, test_set, test_set_path, triggered_rules, LearnedModels, NoModels, ReproduceConfig,
     ReproduceOutput, ResultRow, Scale,

@@ -45,6 +45,28 @@ impl std::str::FromStr for SwitchingChoice {
     }
 }
 
+impl SwitchingChoice {
+    /// The rule of this name, with its settings at their defaults
+    /// ([`DEFAULT_EVERY`], [`DEFAULT_DROP_DB`], ...).
+    pub fn rule(self) -> SwitchingRule {
+        match self {
+            Self::TrackOnly => SwitchingRule::None,
+            Self::ScanEveryT => SwitchingRule::AlwaysScan,
+            Self::Periodic => SwitchingRule::Periodic {
+                every: DEFAULT_EVERY,
+            },
+            Self::Adaptive => SwitchingRule::Adaptive {
+                gain: GainSource::Measured,
+            },
+            Self::Triggered => SwitchingRule::Triggered {
+                drop_db: DEFAULT_DROP_DB,
+                edge: DEFAULT_EDGE,
+                max_track: DEFAULT_MAX_TRACK,
+            },
+        }
+    }
+}
+
 /// What the base station receives per probed beam.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ReportChoice {
@@ -66,8 +88,20 @@ impl std::str::FromStr for ReportChoice {
     }
 }
 
+/// The periodic rule's scan interval when `--switching periodic` is given without `--every`.
+pub const DEFAULT_EVERY: usize = PAPER_SCAN_EVERY;
+/// The triggered rule's power-drop margin (dB) when `--switching triggered` is given without `--drop-db`.
+pub const DEFAULT_DROP_DB: f64 = 6.0;
+/// The triggered rule's `--edge` when `--switching triggered` is given without it.
+pub const DEFAULT_EDGE: bool = true;
+/// The triggered rule's `--max-track` when `--switching triggered` is given without it.
+pub const DEFAULT_MAX_TRACK: usize = 7;
+
 /// The protocol options of `aoba evaluate` (each `None` keeps the method's own).
-#[derive(Debug, Clone, PartialEq)]
+/// The settings of one switching rule (`every` of the periodic rule; `drop_db`,
+/// `edge`, `max_track` of the triggered one) are an error under any other rule:
+/// a flag is never silently ignored.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct ProtocolOptions {
     /// Candidate strategy when tracking.
     pub strategy: Option<CandidateStrategy>,
@@ -80,35 +114,30 @@ pub struct ProtocolOptions {
     pub keep_paths_db: Option<f64>,
     /// Switching rule.
     pub switching: Option<SwitchingChoice>,
-    /// Periodic rule: a full scan every this many periods.
-    pub every: usize,
-    /// Triggered rule: scan after a measured power drop of this many dB.
-    pub drop_db: f64,
-    /// Triggered rule: also scan when the strongest pilot sits on the window's edge.
-    pub edge: bool,
-    /// Triggered rule: scan at the latest after this many tracking periods (0: never).
-    pub max_track: usize,
+    /// Periodic rule: a full scan every this many periods ([`DEFAULT_EVERY`]).
+    pub every: Option<usize>,
+    /// Triggered rule: scan after a measured power drop of this many dB ([`DEFAULT_DROP_DB`]).
+    pub drop_db: Option<f64>,
+    /// Triggered rule: also scan when the strongest pilot sits on the window's
+    /// edge ([`DEFAULT_EDGE`]).
+    pub edge: Option<bool>,
+    /// Triggered rule: scan at the latest after this many tracking periods (0:
+    /// never; [`DEFAULT_MAX_TRACK`]).
+    pub max_track: Option<usize>,
     /// What the base station receives per probed beam.
     pub report: ReportChoice,
     /// Ablation (genie): candidate windows centred on the true best beams.
     pub genie_candidates: bool,
 }
 
-impl Default for ProtocolOptions {
-    fn default() -> Self {
-        Self {
-            strategy: None,
-            tracking_beams: None,
-            centre: None,
-            keep_paths_db: None,
-            switching: None,
-            every: PAPER_SCAN_EVERY,
-            drop_db: 6.0,
-            edge: true,
-            max_track: 7,
-            report: ReportChoice::Complex,
-            genie_candidates: false,
-        }
+/// `x` written compactly for a message: its shortest form, in exponent form
+/// when very large or small (`1e308`, not 309 digits).
+pub fn compact(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -126,38 +155,42 @@ impl ProtocolOptions {
             }
             cfg.tracking_beams = s;
         }
+        if let CandidateStrategy::Uneven { j0 } = cfg.strategy {
+            if j0 >= cfg.tracking_beams {
+                bail!(
+                    "--tracking-beams {}: the uneven strategy keeps J0 = {j0} beams behind \
+                     the centre and at least one ahead, so it needs {} or more tracking beams; \
+                     pass --tracking-beams {} or more, or --strategy even",
+                    cfg.tracking_beams,
+                    j0 + 1,
+                    j0 + 1
+                );
+            }
+        }
         if let Some(c) = self.centre {
             cfg.centre = c;
         }
         if let Some(db) = self.keep_paths_db {
             if !(db.is_finite() && (0.0..=KEEP_PATHS_MAX_DB).contains(&db)) {
                 bail!(
-                    "--keep-paths-db {db}: must be in 0..={KEEP_PATHS_MAX_DB} dB (0: the paper's window)"
+                    "--keep-paths-db {}: must be in 0..={KEEP_PATHS_MAX_DB} dB (0: the paper's window)",
+                    compact(db)
                 );
             }
             cfg.keep_paths_db = db;
         }
-        if self.every == 0 {
-            bail!("--every 0: a periodic rule scans every N >= 1 periods");
+        if self.every == Some(0) {
+            bail!("--every 0: a periodic rule scans every N >= 1 periods (1: every period)");
         }
-        if !self.drop_db.is_finite() || self.drop_db <= 0.0 || self.drop_db > 60.0 {
-            bail!("--drop-db {}: must be in (0, 60] dB", self.drop_db);
+        if let Some(db) = self.drop_db {
+            if !db.is_finite() || db <= 0.0 || db > 60.0 {
+                bail!("--drop-db {}: must be in (0, 60] dB", compact(db));
+            }
         }
         if let Some(sw) = self.switching {
-            cfg.switching = match sw {
-                SwitchingChoice::TrackOnly => SwitchingRule::None,
-                SwitchingChoice::ScanEveryT => SwitchingRule::AlwaysScan,
-                SwitchingChoice::Periodic => SwitchingRule::Periodic { every: self.every },
-                SwitchingChoice::Adaptive => SwitchingRule::Adaptive {
-                    gain: GainSource::Measured,
-                },
-                SwitchingChoice::Triggered => SwitchingRule::Triggered {
-                    drop_db: self.drop_db,
-                    edge: self.edge,
-                    max_track: self.max_track,
-                },
-            };
+            cfg.switching = sw.rule();
         }
+        self.apply_rule_settings(&mut cfg.switching)?;
         if self.genie_candidates {
             cfg.genie_candidates = true;
         }
@@ -172,6 +205,54 @@ impl ProtocolOptions {
             })?,
         };
         Ok(())
+    }
+
+    /// Lay `--every` over a periodic `rule` and `--drop-db`, `--edge`,
+    /// `--max-track` over a triggered one; any of them under another rule is an
+    /// error that names the rule and says what to pass.
+    fn apply_rule_settings(&self, rule: &mut SwitchingRule) -> Result<()> {
+        let whose = if self.switching.is_some() {
+            "--switching"
+        } else {
+            "the method's own; --switching not given"
+        };
+        let refuse = |flag: String, wanted: &str, rule: &SwitchingRule| -> Result<()> {
+            bail!(
+                "{flag} applies to the {wanted} switching rule only, and this run's rule is \
+                 {rule} ({whose}); add --switching {wanted} (Python: switching=\"{wanted}\"), \
+                 or leave the flag out"
+            )
+        };
+        if let Some(n) = self.every {
+            match rule {
+                SwitchingRule::Periodic { every } => *every = n,
+                other => return refuse(format!("--every {n}"), "periodic", other),
+            }
+        }
+        let triggered: Vec<String> = [
+            self.drop_db.map(|d| format!("--drop-db {}", compact(d))),
+            self.edge.map(|e| format!("--edge {e}")),
+            self.max_track.map(|m| format!("--max-track {m}")),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if triggered.is_empty() {
+            return Ok(());
+        }
+        match rule {
+            SwitchingRule::Triggered {
+                drop_db,
+                edge,
+                max_track,
+            } => {
+                *drop_db = self.drop_db.unwrap_or(*drop_db);
+                *edge = self.edge.unwrap_or(*edge);
+                *max_track = self.max_track.unwrap_or(*max_track);
+                Ok(())
+            }
+            other => refuse(triggered.join(" "), "triggered", other),
+        }
     }
 }
 
@@ -190,5 +271,78 @@ mod tests {
             .parse::<CandidateStrategy>()
             .unwrap_err()
             .contains("`odd`"));
+    }
+
+    #[test]
+    fn large_and_small_values_are_written_compactly() {
+        assert_eq!(compact(1e308), "1e308");
+        assert_eq!(compact(-1.0), "-1");
+        assert_eq!(compact(6.5), "6.5");
+        assert_eq!(compact(1e-9), "1e-9");
+    }
+
+    /// The rule `apply` leaves over the method's own rule `own` (without a data set).
+    fn rule_after(o: &ProtocolOptions, own: SwitchingRule) -> Result<SwitchingRule> {
+        let mut rule = o.switching.map_or(own, SwitchingChoice::rule);
+        o.apply_rule_settings(&mut rule)?;
+        Ok(rule)
+    }
+
+    #[test]
+    fn a_rule_setting_under_another_rule_is_an_error_naming_the_rule_to_pass() {
+        let periodic = SwitchingRule::Periodic { every: 4 };
+        let every1 = ProtocolOptions {
+            every: Some(1),
+            ..Default::default()
+        };
+        // Over the method's own periodic rule, --every applies.
+        assert_eq!(
+            rule_after(&every1, periodic).unwrap(),
+            SwitchingRule::Periodic { every: 1 }
+        );
+        let e = rule_after(&every1, SwitchingRule::AlwaysScan)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("--every 1 applies to the periodic switching rule only")
+                && e.contains("--switching periodic"),
+            "{e}"
+        );
+        for o in [
+            ProtocolOptions {
+                drop_db: Some(3.0),
+                ..Default::default()
+            },
+            ProtocolOptions {
+                edge: Some(false),
+                ..Default::default()
+            },
+            ProtocolOptions {
+                max_track: Some(2),
+                ..Default::default()
+            },
+        ] {
+            let e = rule_after(&o, periodic).unwrap_err().to_string();
+            assert!(e.contains("--switching triggered"), "{e}");
+            let with = ProtocolOptions {
+                switching: Some(SwitchingChoice::Triggered),
+                ..o.clone()
+            };
+            assert!(matches!(
+                rule_after(&with, periodic).unwrap(),
+                SwitchingRule::Triggered { .. }
+            ));
+        }
+        let e = rule_after(
+            &ProtocolOptions {
+                switching: Some(SwitchingChoice::Triggered),
+                every: Some(2),
+                ..Default::default()
+            },
+            periodic,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("(--switching)"), "{e}");
     }
 }

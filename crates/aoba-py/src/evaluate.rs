@@ -32,7 +32,9 @@ use std::sync::Arc;
 type SetKeyword = fn(&mut ProtocolOptions, &Bound<'_, PyAny>) -> PyResult<()>;
 
 /// The protocol keywords `evaluate` and `run` take (`**protocol`), each laid
-/// over [`ProtocolOptions::default`] (the defaults of `aoba evaluate`).
+/// over [`ProtocolOptions::default`] (the defaults of `aoba evaluate`). A
+/// switching rule's own setting (`every`; `drop_db`, `edge`, `max_track`) under
+/// another rule is an error, as on the command line.
 const PROTOCOL_KEYWORDS: [(&str, SetKeyword); 11] = [
     ("strategy", |o, v| named_value(v).map(|x| o.strategy = x)),
     ("tracking_beams", |o, v| {
@@ -264,7 +266,7 @@ pub fn evaluate<'py>(
     let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
     let raised = Raised::default();
     let method = p.method(&raised);
-    method.aligner.validate().or_py()?;
+    method.check().or_py()?;
     let file = detached(py, p.is_python(), &raised, || {
         Ok(evaluate_method(&method, &set, &path, seed)?.file)
     })?;
@@ -298,7 +300,7 @@ pub fn run<'py>(
     let raised = Raised::default();
     let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
     let method = p.method(&raised);
-    method.aligner.validate().or_py()?;
+    method.check().or_py()?;
     // Models and Python predictors run with their probabilities, baselines
     // through their method.
     let engine: Option<Engine> = match (&p, predictor.cast::<Model>()) {

@@ -4,7 +4,7 @@
 //! `reproduce` folder per suite).
 
 use crate::args::SourceArgs;
-use crate::common::lock_output;
+use crate::common::{check_out_dir, lock_output};
 use anyhow::{bail, Result};
 use aoba_experiments::{benchmark, BenchmarkConfig};
 use clap::Args;
@@ -45,6 +45,7 @@ pub struct BenchmarkArgs {
 
 /// Run `aoba benchmark`.
 pub fn run(a: BenchmarkArgs) -> Result<()> {
+    check_out_dir("--out", &a.out)?;
     let mut cfg = BenchmarkConfig::quick(a.seed);
     let all = cfg.suites.clone();
     cfg.suites = Vec::new();

@@ -2,7 +2,7 @@
 //! bar, write it as `.npz` (atomically) and print its summary.
 
 use crate::args::{MotionArgs, SourceArgs};
-use crate::common::remove_stale_beside;
+use crate::common::{check_out_file, remove_stale_beside};
 use anyhow::{bail, Result};
 use aoba_channel::CodebookKind;
 use aoba_dataset::write_npz;
@@ -92,6 +92,7 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     if a.out.extension().and_then(|e| e.to_str()) != Some("npz") {
         bail!("--out {}: the file name must end in .npz", a.out.display());
     }
+    check_out_file("--out", &a.out, "test.npz")?;
     let mut spec = spec_of(&a);
     let motion = a.motion.motion()?;
     motion.apply(&mut spec);

@@ -5,7 +5,7 @@
 //! the beam-power-difference CDF as a figure and its CSV.
 
 use crate::args::MethodArgs;
-use crate::common::lock_output;
+use crate::common::{check_out_dir, lock_output};
 use anyhow::{bail, Result};
 use aoba_dataset::read_npz;
 use aoba_dataset::Dataset;
@@ -46,18 +46,23 @@ pub struct EvaluateArgs {
     /// Default: the model's, or periodic.
     #[arg(long)]
     switching: Option<SwitchingChoice>,
-    /// Periodic rule: a full scan every N periods.
-    #[arg(long, default_value_t = ProtocolOptions::default().every)]
-    every: usize,
-    /// Triggered rule: scan after a measured power drop of this many dB.
-    #[arg(long, default_value_t = ProtocolOptions::default().drop_db)]
-    drop_db: f64,
-    /// Triggered rule: also scan when the strongest pilot sits on the window's edge.
-    #[arg(long, default_value_t = ProtocolOptions::default().edge, action = clap::ArgAction::Set)]
-    edge: bool,
-    /// Triggered rule: scan at the latest after this many tracking periods (0: never).
-    #[arg(long, default_value_t = ProtocolOptions::default().max_track)]
-    max_track: usize,
+    /// Periodic rule: a full scan every N periods [default: 4]. Applies to the
+    /// periodic rule only (`--switching periodic`, or the method's own): an
+    /// error under any other rule.
+    #[arg(long, value_name = "N")]
+    every: Option<usize>,
+    /// Triggered rule: scan after a measured power drop of this many dB, in
+    /// (0, 60] [default: 6]. Applies to the triggered rule only.
+    #[arg(long, value_name = "DB", allow_negative_numbers = true)]
+    drop_db: Option<f64>,
+    /// Triggered rule: also scan when the strongest pilot sits on the window's
+    /// edge [default: true]. Applies to the triggered rule only.
+    #[arg(long, action = clap::ArgAction::Set)]
+    edge: Option<bool>,
+    /// Triggered rule: scan at the latest after this many tracking periods (0:
+    /// never) [default: 7]. Applies to the triggered rule only.
+    #[arg(long, value_name = "N")]
+    max_track: Option<usize>,
     /// What the base station receives per probed beam: `complex` pilots, or 7-bit
     /// L1-RSRP reports over [-140, -44] dBm, `rsrp` (needs a link-budget data set).
     #[arg(long, default_value = "complex")]
@@ -76,6 +81,7 @@ pub struct EvaluateArgs {
 
 /// Run `aoba evaluate`.
 pub fn run(a: EvaluateArgs) -> Result<()> {
+    check_out_dir("--out", &a.out)?;
     let set = read_npz(&a.method.dataset)?;
     if set.samples.is_empty() {
         bail!(
@@ -96,7 +102,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         }
         (None, None) => bail!("pass --model DIR or --baseline NAME"),
     };
-    method.aligner.validate()?;
+    method.check()?;
     let evaluation = evaluate_method(&method, &set, &a.method.dataset, a.seed)?;
     let _lock = lock_output(&a.out, 0)?;
     write_kpi_files(&a.out, &evaluation, &set)?;

@@ -4,7 +4,7 @@
 //! gain (CSV), plus a summary.
 
 use crate::args::MethodArgs;
-use crate::common::remove_stale_beside;
+use crate::common::{check_out_file, remove_stale_beside};
 use anyhow::{bail, Result};
 use aoba_channel::outdir::write_atomic;
 use aoba_dataset::read_npz;
@@ -47,6 +47,9 @@ pub enum EngineArg {
 
 /// Run `aoba predict`.
 pub fn run(a: PredictArgs) -> Result<()> {
+    if let Some(out) = &a.out {
+        check_out_file("--out", out, "predictions.csv")?;
+    }
     let set = read_npz(&a.method.dataset)?;
     let q = set.spec.beams;
     let indices: Vec<usize> = match a.trajectory {
@@ -97,10 +100,15 @@ fn model_runner(
 ) -> Result<(Runner, AlignerConfig)> {
     let loaded = load_fitting_model(dir, &a.method.dataset, q)?;
     let (view, aligner) = (loaded.protocol.view, loaded.protocol.aligner.clone());
-    if matches!(view, PilotView::Scanning { .. }) && matches!(a.scan_every, Some(e) if e != 1) {
-        eprintln!(
-            "note: an all-beam model predicts only after scans; tracking periods hold the strongest probed beam"
-        );
+    if let (PilotView::Scanning { beams, .. }, Some(e)) = (view, a.scan_every) {
+        if e != 1 {
+            bail!(
+                "--scan-every {e}: the model in {} was trained on full scans of all {beams} \
+                 beams and cannot see the tracking periods this rule has; pass --scan-every 1 \
+                 or leave the flag out",
+                dir.display()
+            );
+        }
     }
     let kind = loaded.model.kind();
     let engine: Box<dyn UserPredictor> = match a.engine {

@@ -2,7 +2,7 @@
 //! default, `--full` for the paper's scale), written into `--out DIR`.
 
 use crate::args::{engine_for, DesignArgs, MotionArgs, SourceArgs};
-use crate::common::lock_output;
+use crate::common::{check_out_dir, lock_output};
 use anyhow::Result;
 use aoba_experiments::{reproduce, train_models, NoModels, Recipe, ReproduceConfig, TrainPlan};
 use aoba_predict::TrainEngine;
@@ -53,6 +53,7 @@ pub struct ReproduceArgs {
 
 /// Run `aoba reproduce`.
 pub fn run(a: ReproduceArgs) -> Result<()> {
+    check_out_dir("--out", &a.out)?;
     let device = aoba_predict::device_named(&a.device)?;
     let engine = engine_for(a.engine, &a.device)?;
     let (cfg, plan) = configs(&a, engine);

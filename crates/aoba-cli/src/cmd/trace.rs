@@ -6,7 +6,7 @@
 //! counted in a notice on stderr.
 
 use crate::args::ScenarioArgs;
-use crate::common::{parse_at_site, read_positions_site, write_streamed};
+use crate::common::{check_out_file, parse_at_site, read_positions_site, write_streamed};
 use anyhow::{bail, Result};
 use aoba_channel::{Codebook, CodebookKind, TraceConfig, Ula, Vec3};
 use aoba_experiments::{write_trace, TraceFormat, TraceSetup};
@@ -54,6 +54,9 @@ pub struct TraceArgs {
 
 /// Run `aoba trace`.
 pub fn run(a: TraceArgs) -> Result<()> {
+    if let Some(out) = &a.out {
+        check_out_file("--out", out, "paths.json")?;
+    }
     let site = a.scenario.site()?;
     let bs = site.base_station(a.scenario.bs)?;
     let mut pts: Vec<Vec3> = Vec::new();

@@ -5,7 +5,7 @@
 //! PNG next to the model.
 
 use crate::args::{engine_for, DesignArgs, ModelArg, MotionArgs, SourceArgs};
-use crate::common::lock_output;
+use crate::common::{check_out_dir, lock_output};
 use crate::progress::TrainBar;
 use anyhow::{bail, Context, Result};
 use aoba_experiments::{training_sets, write_curve, TrainingSets};
@@ -92,6 +92,19 @@ fn check_settings(a: &TrainArgs) -> Result<()> {
     if a.batch == 0 {
         bail!("--batch 0: the batch size must be at least 1");
     }
+    let most = aoba_dataset::limits::MAX_TRAJECTORIES;
+    for (flag, n, what) in [
+        ("--trajectories", a.trajectories, "training"),
+        ("--val-trajectories", a.val_trajectories, "validation"),
+    ] {
+        if !(1..=most).contains(&n) {
+            bail!(
+                "{flag} {n}: the {what} set needs 1..={most} trajectories (the validation \
+                 set picks the kept epoch and stops training early)"
+            );
+        }
+    }
+    check_out_dir("--out", &a.out)?;
     let ckpt = a.out.join(CHECKPOINT_FILE);
     if a.resume {
         if !ckpt.exists() {
