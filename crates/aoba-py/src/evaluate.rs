@@ -7,7 +7,9 @@
 //! Rust predictors run in parallel with the GIL released. A Python predictor
 //! runs one trajectory after another on one worker thread, which takes the
 //! GIL for each call; the metrics are summed in trajectory order either way,
-//! so both give the same numbers.
+//! so both give the same numbers. Meanwhile the calling thread looks for a
+//! signal every [`SIGNAL_POLL`]: on Ctrl-C every predictor stops at its next
+//! period and `KeyboardInterrupt` is raised.
 
 use crate::baselines::Baseline;
 use crate::dataset::DatasetArg;
@@ -20,13 +22,18 @@ use aoba_experiments::ProtocolOptions;
 use aoba_experiments::{check_fit, evaluate_method, native_method, predict};
 use aoba_experiments::{Method, Runner};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
-use aoba_predict::UserPredictor;
-use aoba_protocol::{AlignerConfig, SwitchingRule};
+use aoba_predict::{PredictError, Prediction, UserPredictor};
+use aoba_protocol::{
+    AlignerConfig, BeamPredictor, Genie, PredictionContext, Ranking, SwitchingRule,
+};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::sync::Arc;
+use std::time::Duration;
 
 /// Lays one keyword's value over the options.
 type SetKeyword = fn(&mut ProtocolOptions, &Bound<'_, PyAny>) -> PyResult<()>;
@@ -167,8 +174,22 @@ impl Predictor {
         })
     }
 
-    /// The method; a Python predictor's keeps what it raises in `raised`.
-    fn method(&self, raised: &Raised) -> Method {
+    /// The method, its predictors stopping once `stop` is set; a Python
+    /// predictor's keeps what it raises in `raised`.
+    fn method(&self, raised: &Raised, stop: &Stop) -> Method {
+        let mut m = self.plain_method(raised);
+        let (inner, stop) = (m.factory.clone(), stop.clone());
+        m.factory = Arc::new(move || {
+            Box::new(Stoppable {
+                inner: inner(),
+                stop: stop.clone(),
+                stopped: false,
+            })
+        });
+        m
+    }
+
+    fn plain_method(&self, raised: &Raised) -> Method {
         match self {
             Self::Rust(m) => m.clone(),
             Self::Python {
@@ -217,26 +238,162 @@ fn named(mut m: Method, name: Option<String>) -> Method {
     m
 }
 
+/// How often the calling thread looks for a signal (Ctrl-C) while a run goes on.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Set when the run is to stop (Ctrl-C); every predictor of the run reads it.
+type Stop = Arc<AtomicBool>;
+
+/// Why a stopped predictor gave no prediction.
+const STOPPED: &str = "interrupted (KeyboardInterrupt)";
+
+/// A predictor that fails at its next period once `stop` is set, which ends its run.
+struct Stoppable {
+    inner: Box<dyn BeamPredictor>,
+    stop: Stop,
+    stopped: bool,
+}
+
+impl Stoppable {
+    /// True (and the predictor failed) once the run is to stop.
+    fn halt(&mut self) -> bool {
+        self.stopped |= self.stop.load(Ordering::Relaxed);
+        self.stopped
+    }
+}
+
+impl BeamPredictor for Stoppable {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+    fn needs_genie(&self) -> bool {
+        self.inner.needs_genie()
+    }
+    fn predict(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<usize> {
+        if self.halt() {
+            let held = ctx.stages.last().map_or(0, |s| s.strongest_beam());
+            return vec![held; ctx.taus.len()];
+        }
+        self.inner.predict(ctx, genie)
+    }
+    fn rank(&mut self, ctx: &PredictionContext, genie: Option<&dyn Genie>) -> Vec<Ranking> {
+        if self.halt() {
+            let held = ctx.stages.last().map_or(0, |s| s.strongest_beam());
+            return vec![Ranking::around(held, ctx.beams); ctx.taus.len()];
+        }
+        self.inner.rank(ctx, genie)
+    }
+    fn failure(&self) -> Option<String> {
+        if self.stopped {
+            return Some(STOPPED.into());
+        }
+        self.inner.failure()
+    }
+    fn unfit(&self, config: &AlignerConfig) -> Option<String> {
+        self.inner.unfit(config)
+    }
+}
+
+/// An engine that fails once `stop` is set (inside the models' wrapper, whose
+/// failure ends the run).
+struct StoppableEngine {
+    inner: Box<dyn UserPredictor>,
+    stop: Stop,
+}
+
+impl StoppableEngine {
+    fn check(&self) -> Result<(), PredictError> {
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(PredictError::Engine(STOPPED.into()));
+        }
+        Ok(())
+    }
+}
+
+impl UserPredictor for StoppableEngine {
+    fn num_beams(&self) -> usize {
+        self.inner.num_beams()
+    }
+    fn predict(
+        &self,
+        pilots: &[f32],
+        p: usize,
+        offsets: &[f32],
+    ) -> Result<Prediction, PredictError> {
+        self.check()?;
+        self.inner.predict(pilots, p, offsets)
+    }
+    fn predict_in_view(
+        &self,
+        pilots: &[f32],
+        p: usize,
+        offsets: &[f32],
+        view_beams: &[usize],
+    ) -> Result<Prediction, PredictError> {
+        self.check()?;
+        self.inner.predict_in_view(pilots, p, offsets, view_beams)
+    }
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+}
+
 /// Run `job` with the GIL released: on one worker thread for a Python
-/// predictor, on rayon's pool otherwise; then raise again what the Python
-/// predictor raised, if it did.
+/// predictor, on rayon's pool otherwise. Meanwhile this thread looks for a
+/// signal every [`SIGNAL_POLL`]; on one (Ctrl-C) it sets `stop`, waits for the
+/// run to stop at its next period, and raises the signal's exception
+/// (`KeyboardInterrupt`). Otherwise it raises again what the Python predictor
+/// raised, if it did.
 fn detached<T: Send>(
     py: Python<'_>,
     python: bool,
     raised: &Raised,
+    stop: &Stop,
     job: impl FnOnce() -> anyhow::Result<T> + Send,
 ) -> PyResult<T> {
-    let out = py.detach(|| {
-        if python {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
-                .build()
-                .context("starting the worker thread of a Python predictor")?
-                .install(job)
-        } else {
-            job()
+    let (tx, mut rx) = channel();
+    let mut signal: Option<PyErr> = None;
+    let out = std::thread::scope(|scope| {
+        scope.spawn(move || {
+            let out = if python {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .build()
+                    .context("starting the worker thread of a Python predictor")
+                    .and_then(|pool| pool.install(job))
+            } else {
+                job()
+            };
+            let _ = tx.send(out);
+        });
+        loop {
+            let (back, got) = py.detach(move || {
+                let got = rx.recv_timeout(SIGNAL_POLL);
+                (rx, got)
+            });
+            rx = back;
+            match got {
+                Ok(out) => return out,
+                Err(RecvTimeoutError::Timeout) => {
+                    if signal.is_none() {
+                        if let Err(e) = py.check_signals() {
+                            stop.store(true, Ordering::Relaxed);
+                            signal = Some(e);
+                        }
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(anyhow::anyhow!("the run's worker thread stopped early"))
+                }
+            }
         }
     });
+    if let Some(e) = signal {
+        return Err(e);
+    }
     if let Some(e) = raised.lock().unwrap_or_else(|p| p.into_inner()).take() {
         return Err(e);
     }
@@ -264,10 +421,10 @@ pub fn evaluate<'py>(
         )));
     }
     let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
-    let raised = Raised::default();
-    let method = p.method(&raised);
+    let (raised, stop) = (Raised::default(), Stop::default());
+    let method = p.method(&raised, &stop);
     method.check().or_py()?;
-    let file = detached(py, p.is_python(), &raised, || {
+    let file = detached(py, p.is_python(), &raised, &stop, || {
         Ok(evaluate_method(&method, &set, &path, seed)?.file)
     })?;
     let json = serde_json::to_string(&file).map_err(|e| value_error(e.to_string()))?;
@@ -297,9 +454,9 @@ pub fn run<'py>(
             path.display()
         )));
     }
-    let raised = Raised::default();
+    let (raised, stop) = (Raised::default(), Stop::default());
     let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
-    let method = p.method(&raised);
+    let method = p.method(&raised, &stop);
     method.check().or_py()?;
     // Models and Python predictors run with their probabilities, baselines
     // through their method.
@@ -331,9 +488,13 @@ pub fn run<'py>(
         )),
         _ => None,
     };
-    let rows = detached(py, p.is_python(), &raised, || {
+    let rows = detached(py, p.is_python(), &raised, &stop, || {
         let mut runner = match engine {
             Some((engine, view, name, dir)) => {
+                let engine: Box<dyn UserPredictor> = Box::new(StoppableEngine {
+                    inner: engine,
+                    stop: stop.clone(),
+                });
                 let wrapped = protocol_predictor(engine, view, name);
                 Runner::Model(match dir {
                     Some(dir) => wrapped.from_folder(&dir),

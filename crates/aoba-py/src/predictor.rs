@@ -9,7 +9,7 @@
 //! `predict` stops the run and is raised again, unchanged, by `evaluate`.
 
 use aoba_predict::{PredictError, Prediction, UserPredictor};
-use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use std::sync::{Arc, Mutex};
 
@@ -128,10 +128,39 @@ impl PythonEngine {
         };
         match shape.as_slice() {
             [n] if *n == k => {
-                let beams: Vec<i64> = np
-                    .call_method1("asarray", (a, "int64"))
-                    .and_then(|b| b.extract::<Vec<i64>>())
-                    .map_err(|e| self.keep(py, e))?;
+                // Beams are whole numbers: a float is taken only when it is one
+                // (4.0, not 4.7 or NaN); bools, strings and objects are refused.
+                let kind = a.dtype().kind();
+                let beams: Vec<i64> =
+                    match kind {
+                        b'i' | b'u' => np
+                            .call_method1("asarray", (a, "int64"))
+                            .and_then(|b| b.extract::<Vec<i64>>())
+                            .map_err(|e| self.keep(py, e))?,
+                        b'f' => {
+                            let values: Vec<f64> = np
+                                .call_method1("asarray", (a, "float64"))
+                                .and_then(|b| b.extract::<Vec<f64>>())
+                                .map_err(|e| self.keep(py, e))?;
+                            if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| {
+                                !(v.is_finite() && v.fract() == 0.0 && v.abs() < 1e15)
+                            }) {
+                                return Err(bad(format!(
+                                    "beam {v} at tau index {i} is not a whole number (a beam is \
+                                 one of view.beams; return scores of shape [{k}, {}] to rank \
+                                 beams instead)",
+                                    self.beams
+                                )));
+                            }
+                            values.into_iter().map(|v| v as i64).collect()
+                        }
+                        _ => {
+                            return Err(bad(format!(
+                                "its dtype {} is not a number type (beams are integers)",
+                                a.dtype()
+                            )))
+                        }
+                    };
                 let mut idx = Vec::with_capacity(k);
                 for (i, &b) in beams.iter().enumerate() {
                     let at = view_beams

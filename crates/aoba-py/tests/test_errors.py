@@ -112,3 +112,76 @@ def test_model_inputs_are_checked(tiny_model):
         model(np.zeros((2, 3)), [0.5])
     with pytest.raises(ValueError, match="taus"):
         model(np.zeros((model.channels, 1, model.beams)), [np.inf])
+
+
+def test_a_model_runs_only_under_the_protocol_it_was_trained_for(test_npz, tiny_model):
+    model = aoba.load_model(tiny_model)
+    # It used to hold the strongest probed beam every period under its name.
+    with pytest.raises(ValueError, match=r"trained for 11 tracking beams.*tracking_beams=11"):
+        aoba.evaluate(test_npz, model, tracking_beams=12)
+    with pytest.raises(ValueError, match=r"trained for 11 tracking beams"):
+        aoba.run(test_npz, model, tracking_beams=10)
+    assert aoba.evaluate(test_npz, model, tracking_beams=11)["normalized_gain"] > 0
+
+
+def test_a_rule_setting_under_another_rule_is_refused(test_npz):
+    hold = aoba.baselines.hold()
+    with pytest.raises(ValueError, match=r"--every 1 applies to the periodic switching rule only"):
+        aoba.evaluate(test_npz, hold, every=1, switching="triggered")
+    for kw in [dict(drop_db=3.0), dict(edge=False), dict(max_track=2)]:
+        with pytest.raises(ValueError, match=r'switching="triggered"'):
+            aoba.evaluate(test_npz, hold, **kw)
+        with pytest.raises(ValueError, match=r"applies to the triggered switching rule only"):
+            aoba.run(test_npz, hold, trajectories=[0], **kw)
+        aoba.evaluate(test_npz, hold, switching="triggered", **kw)
+    # Over the baseline's own periodic rule, every applies: a scan every period.
+    assert aoba.evaluate(test_npz, hold, every=1)["overhead"] == pytest.approx(1.0)
+    with pytest.raises(ValueError, match=r"--drop-db 1e308: must be in"):
+        aoba.evaluate(test_npz, hold, switching="triggered", drop_db=1e308)
+
+
+def test_a_beam_that_is_not_a_whole_number_is_refused(test_npz):
+    class Fractional:
+        def predict(self, view):
+            return np.full(len(view.taus), view.beams[0] + 0.7)
+
+    with pytest.raises(ValueError, match=r"failed at period 0: .*beam \d+\.7 at tau index 0 is not a whole number"):
+        aoba.evaluate(test_npz, Fractional())
+
+    class NanBeam:
+        def predict(self, view):
+            return np.full(len(view.taus), np.nan)
+
+    with pytest.raises(ValueError, match=r"beam NaN at tau index 0 is not a whole number"):
+        aoba.evaluate(test_npz, NanBeam())
+
+    class WholeFloats:
+        def predict(self, view):
+            return np.full(len(view.taus), float(view.beams[0]))
+
+    assert aoba.evaluate(test_npz, WholeFloats())["trajectories"] == 6
+
+
+def test_ctrl_c_stops_a_run_at_once(test_npz):
+    import _thread
+    import time
+
+    class Interrupts:
+        def __init__(self, at):
+            self.at, self.calls = at, 0
+
+        def predict(self, view):
+            self.calls += 1
+            if self.calls == self.at:
+                _thread.interrupt_main()  # as Ctrl-C does
+            if self.calls >= self.at:
+                time.sleep(0.01)  # a slow predictor from here on
+            return np.full(len(view.taus), view.beams[0])
+
+    whole = Interrupts(at=-1)
+    aoba.evaluate(test_npz, whole)
+    stopped = Interrupts(at=3)
+    with pytest.raises(KeyboardInterrupt):
+        aoba.evaluate(test_npz, stopped)
+    # It used to run to the end (all `whole.calls` periods) before raising.
+    assert stopped.calls < whole.calls // 2, (stopped.calls, whole.calls)

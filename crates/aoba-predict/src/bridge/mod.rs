@@ -5,6 +5,7 @@
 //! recipe per model kind ([`ModelRecipe`]) and the model folder as a whole
 //! ([`ModelDir`]).
 
+mod consistency;
 mod error;
 mod model_dir;
 mod online;

@@ -222,6 +222,7 @@ impl ModelDir {
                 ),
             });
         }
+        super::consistency::check(dir, &protocol, &model)?;
         Ok(Self { model, protocol })
     }
 }
