@@ -18,7 +18,7 @@ fn each_run<T: Send>(
     seed: u64,
     reduce: impl Fn(&RunRecord, &SampleGenie) -> T + Sync,
 ) -> Result<Vec<T>> {
-    method.check()?;
+    method.check(set.spec.beams)?;
     let genie_needed = method.uses_genie();
     set.samples
         .par_iter()

@@ -31,12 +31,13 @@ impl Method {
         }
     }
     /// Checks, before any run, that the protocol settings are in range and that
-    /// the predictor can run under them as it was made (a model under the
-    /// tracking count it was trained for): the error says why and what would work.
-    pub fn check(&self) -> Result<(), AlignError> {
+    /// the predictor can run under them on a codebook of `beams` beams as it was
+    /// made (a model under the tracking count it was trained for): the error
+    /// says why and what would work.
+    pub fn check(&self, beams: usize) -> Result<(), AlignError> {
         self.aligner.validate()?;
         let probe = (self.factory)();
-        match probe.unfit(&self.aligner) {
+        match probe.unfit(&self.aligner, beams) {
             Some(message) => Err(AlignError::Unfit {
                 name: probe.name(),
                 message,

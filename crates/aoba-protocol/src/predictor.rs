@@ -49,13 +49,14 @@ pub trait BeamPredictor {
     fn failure(&self) -> Option<String> {
         None
     }
-    /// Why this predictor cannot run under `config` at all (a model trained for
-    /// another candidate count, or for scans only, under tracking periods), in the
-    /// user's words with what would work; `None` when it can. The aligner checks
-    /// it before the first period ([`crate::AlignError::Unfit`]), so a predictor
-    /// never silently falls back to something else. `None` by default.
-    fn unfit(&self, config: &AlignerConfig) -> Option<String> {
-        let _ = config;
+    /// Why this predictor cannot run under `config` on a codebook of `beams`
+    /// beams at all (a model trained for another candidate count, for scans only
+    /// under tracking periods, or for a larger codebook), in the user's words
+    /// with what would work; `None` when it can. The aligner checks it before
+    /// the first period ([`crate::AlignError::Unfit`]), so a predictor never
+    /// silently falls back to something else. `None` by default.
+    fn unfit(&self, config: &AlignerConfig, beams: usize) -> Option<String> {
+        let _ = (config, beams);
         None
     }
 }

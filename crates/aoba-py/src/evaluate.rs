@@ -292,8 +292,8 @@ impl BeamPredictor for Stoppable {
         }
         self.inner.failure()
     }
-    fn unfit(&self, config: &AlignerConfig) -> Option<String> {
-        self.inner.unfit(config)
+    fn unfit(&self, config: &AlignerConfig, beams: usize) -> Option<String> {
+        self.inner.unfit(config, beams)
     }
 }
 
@@ -423,7 +423,7 @@ pub fn evaluate<'py>(
     let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
     let (raised, stop) = (Raised::default(), Stop::default());
     let method = p.method(&raised, &stop);
-    method.check().or_py()?;
+    method.check(set.spec.beams).or_py()?;
     let file = detached(py, p.is_python(), &raised, &stop, || {
         Ok(evaluate_method(&method, &set, &path, seed)?.file)
     })?;
@@ -457,7 +457,7 @@ pub fn run<'py>(
     let (raised, stop) = (Raised::default(), Stop::default());
     let p = Predictor::resolve(predictor, name, &set, &path, &opts)?;
     let method = p.method(&raised, &stop);
-    method.check().or_py()?;
+    method.check(set.spec.beams).or_py()?;
     // Models and Python predictors run with their probabilities, baselines
     // through their method.
     let engine: Option<Engine> = match (&p, predictor.cast::<Model>()) {

@@ -102,7 +102,7 @@ pub fn run(a: EvaluateArgs) -> Result<()> {
         }
         (None, None) => bail!("pass --model DIR or --baseline NAME"),
     };
-    method.check()?;
+    method.check(set.spec.beams)?;
     let evaluation = evaluate_method(&method, &set, &a.method.dataset, a.seed)?;
     let _lock = lock_output(&a.out, 0)?;
     write_kpi_files(&a.out, &evaluation, &set)?;

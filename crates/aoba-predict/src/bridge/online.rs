@@ -52,6 +52,20 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
         self
     }
 
+    /// Why a codebook of `q` beams cannot give this model its view, if it cannot.
+    fn codebook_misfit(&self, q: usize) -> Option<String> {
+        let need = self.view.beams();
+        let fits = match self.view {
+            PilotView::Scanning { .. } => q == need,
+            PilotView::Tracking { .. } => q >= need,
+        };
+        (!fits).then(|| {
+            format!(
+                "it takes {need} beams per stage, which a codebook of Q = {q} beams cannot give"
+            )
+        })
+    }
+
     fn fail(&mut self, message: String) {
         self.failure = Some(match &self.origin {
             Some(dir) => format!("the model in {dir}: {message}"),
@@ -90,11 +104,14 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
     fn failure(&self) -> Option<String> {
         self.failure.clone()
     }
-    fn unfit(&self, config: &AlignerConfig) -> Option<String> {
+    fn unfit(&self, config: &AlignerConfig, q: usize) -> Option<String> {
         let who = match &self.origin {
             Some(dir) => format!("the model in {dir}"),
             None => "the model".to_string(),
         };
+        if let Some(why) = self.codebook_misfit(q) {
+            return Some(format!("{who}: {why}"));
+        }
         let tracks = config.switching != SwitchingRule::AlwaysScan;
         match self.view {
             PilotView::Scanning { beams, .. } if tracks => Some(format!(
@@ -121,15 +138,8 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
         let last = ctx.stages.last().expect("a stage");
         let hold = vec![last.strongest_beam(); ctx.taus.len()];
         let need = self.view.beams();
-        let fits = match self.view {
-            PilotView::Scanning { .. } => ctx.beams == need,
-            PilotView::Tracking { .. } => ctx.beams >= need,
-        };
-        if !fits {
-            self.fail(format!(
-                "it takes {need} beams per stage, which a codebook of Q = {} beams cannot give",
-                ctx.beams
-            ));
+        if let Some(why) = self.codebook_misfit(ctx.beams) {
+            self.fail(why);
             self.history.push(vec![Vec::new(); ctx.taus.len()]);
             return hold;
         }

@@ -60,7 +60,7 @@ impl<'a> BeamAligner<'a> {
             };
             return Err(AlignError::GenieRequired(who));
         }
-        if let Some(message) = self.predictor.unfit(cfg) {
+        if let Some(message) = self.predictor.unfit(cfg, env.beams()) {
             return Err(AlignError::Unfit {
                 name: self.predictor.name(),
                 message,
