@@ -137,11 +137,19 @@ impl AlignerConfig {
         }
         if let CandidateStrategy::Uneven { j0 } = self.strategy {
             if j0 == 0 || j0 >= self.tracking_beams {
-                return bad(
-                    "strategy.j0",
-                    j0.to_string(),
-                    format!("1..={} (below tracking_beams)", self.tracking_beams - 1),
-                );
+                let allowed = if self.tracking_beams >= 2 {
+                    format!("1..={} (below tracking_beams)", self.tracking_beams - 1)
+                } else {
+                    // No J0 fits: say what would.
+                    format!(
+                        "none with tracking_beams = {}: an uneven window needs J0 >= 1 beams \
+                         behind the centre and one ahead; use tracking_beams >= {} or the \
+                         even strategy",
+                        self.tracking_beams,
+                        j0 + 1
+                    )
+                };
+                return bad("strategy.j0", j0.to_string(), allowed);
             }
         }
         if !(self.keep_paths_db.is_finite()
@@ -241,5 +249,18 @@ mod tests {
             .with_paper_windows()
             .validate()
             .is_ok());
+    }
+
+    #[test]
+    fn an_uneven_window_too_small_for_any_j0_says_what_would_fit() {
+        let cfg = AlignerConfig {
+            tracking_beams: 1,
+            ..AlignerConfig::default()
+        };
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("tracking_beams >= 3 or the even strategy") && !e.contains("1..=0"),
+            "{e}"
+        );
     }
 }
