@@ -124,3 +124,50 @@ pub fn arima(aligner: AlignerConfig) -> Method {
         aligner,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aoba_protocol::{Genie, PredictionContext};
+
+    /// A predictor made for 7 tracking beams only.
+    struct SevenOnly;
+
+    impl BeamPredictor for SevenOnly {
+        fn name(&self) -> String {
+            "seven".into()
+        }
+        fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
+            vec![0; ctx.taus.len()]
+        }
+        fn unfit(&self, config: &AlignerConfig, _: usize) -> Option<String> {
+            (config.tracking_beams != 7).then(|| "made for 7 tracking beams".to_string())
+        }
+    }
+
+    #[test]
+    fn check_refuses_a_predictor_that_cannot_run_under_the_protocol() {
+        let m = |s| {
+            Method::new(
+                "seven",
+                Arc::new(|| Box::new(SevenOnly)),
+                AlignerConfig {
+                    tracking_beams: s,
+                    ..AlignerConfig::default()
+                },
+            )
+        };
+        let e = m(11).check(64).unwrap_err();
+        assert!(
+            matches!(&e, AlignError::Unfit { name, .. } if name == "seven"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("made for 7 tracking beams"), "{e}");
+        m(7).check(64).unwrap();
+        // Out-of-range settings are refused first.
+        assert!(matches!(
+            m(0).check(64),
+            Err(AlignError::InvalidConfig { .. })
+        ));
+    }
+}
