@@ -2,7 +2,7 @@
 //! paired with an aligner configuration, and whether it reads ground truth.
 
 use aoba_channel::{Codebook, Ula};
-use aoba_protocol::{AlignerConfig, BeamPredictor, PilotReport, SwitchingRule};
+use aoba_protocol::{AlignError, AlignerConfig, BeamPredictor, PilotReport, SwitchingRule};
 use aoba_protocol::{ArimaPredictor, DriftTracker, HoldLastBeam, Oracle, WindowOracle};
 use aoba_protocol::{EkfConfig, EkfPredictor};
 use std::sync::Arc;
@@ -28,6 +28,21 @@ impl Method {
             name: name.into(),
             factory,
             aligner,
+        }
+    }
+    /// Checks, before any run, that the protocol settings are in range and that
+    /// the predictor can run under them on a codebook of `beams` beams as it was
+    /// made (a model under the tracking count it was trained for): the error
+    /// says why and what would work.
+    pub fn check(&self, beams: usize) -> Result<(), AlignError> {
+        self.aligner.validate()?;
+        let probe = (self.factory)();
+        match probe.unfit(&self.aligner, beams) {
+            Some(message) => Err(AlignError::Unfit {
+                name: probe.name(),
+                message,
+            }),
+            None => Ok(()),
         }
     }
     /// True when running it reads ground truth (oracle or genie ablation).
@@ -108,4 +123,51 @@ pub fn arima(aligner: AlignerConfig) -> Method {
         Arc::new(|| Box::new(ArimaPredictor::default())),
         aligner,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aoba_protocol::{Genie, PredictionContext};
+
+    /// A predictor made for 7 tracking beams only.
+    struct SevenOnly;
+
+    impl BeamPredictor for SevenOnly {
+        fn name(&self) -> String {
+            "seven".into()
+        }
+        fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
+            vec![0; ctx.taus.len()]
+        }
+        fn unfit(&self, config: &AlignerConfig, _: usize) -> Option<String> {
+            (config.tracking_beams != 7).then(|| "made for 7 tracking beams".to_string())
+        }
+    }
+
+    #[test]
+    fn check_refuses_a_predictor_that_cannot_run_under_the_protocol() {
+        let m = |s| {
+            Method::new(
+                "seven",
+                Arc::new(|| Box::new(SevenOnly)),
+                AlignerConfig {
+                    tracking_beams: s,
+                    ..AlignerConfig::default()
+                },
+            )
+        };
+        let e = m(11).check(64).unwrap_err();
+        assert!(
+            matches!(&e, AlignError::Unfit { name, .. } if name == "seven"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("made for 7 tracking beams"), "{e}");
+        m(7).check(64).unwrap();
+        // Out-of-range settings are refused first.
+        assert!(matches!(
+            m(0).check(64),
+            Err(AlignError::InvalidConfig { .. })
+        ));
+    }
 }

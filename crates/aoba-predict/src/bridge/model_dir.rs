@@ -227,6 +227,7 @@ impl ModelDir {
                 ),
             });
         }
+        super::consistency::check(dir, &protocol, &model)?;
         Ok(Self { model, protocol })
     }
 }
