@@ -40,7 +40,23 @@ enum Command {
     Benchmark(cmd::benchmark::BenchmarkArgs),
 }
 
+/// Rust ignores SIGPIPE, so a closed pipe (`aoba evaluate | head`) made the next
+/// `println!` panic with "failed printing to stdout"; with the signal's default
+/// action the process ends quietly as other Unix tools do.
+#[cfg(unix)]
+fn default_sigpipe() {
+    // SAFETY: called once at the start of main, before any thread is spawned;
+    // SIG_DFL is a valid disposition for SIGPIPE.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
+#[cfg(not(unix))]
+fn default_sigpipe() {}
+
 fn main() {
+    default_sigpipe();
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),

@@ -99,3 +99,41 @@ fn trace_json_has_the_documented_fields() {
     }
     assert_eq!(v["generator"]["codebook"], "paper");
 }
+
+/// A reader that closes the pipe early (`aoba trace ... | head -1`) ends the
+/// command quietly, as SIGPIPE ends other Unix tools, instead of a panic
+/// "failed printing to stdout: Broken pipe".
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    let positions: String = (0..4000)
+        .map(|i| format!("{},100,1.5\n", 300.0 + 0.05 * i as f64))
+        .collect();
+    let p = temp("many.csv", &positions);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aoba"))
+        .args([
+            "trace",
+            "--format",
+            "csv",
+            "--positions",
+            p.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("aoba starts");
+    let mut first = [0u8; 16];
+    child
+        .stdout
+        .as_mut()
+        .unwrap()
+        .read_exact(&mut first)
+        .expect("some output");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("aoba ends");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "stderr: {stderr}");
+    assert!(!stderr.contains("Broken pipe"), "stderr: {stderr}");
+}

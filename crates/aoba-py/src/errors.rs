@@ -1,13 +1,15 @@
 //! Rust errors as Python exceptions: `FileNotFoundError` or `OSError` where a
-//! file could not be read or written, `ValueError` for everything else (bad
+//! file could not be read or written, `MemoryError` where a job's memory
+//! estimate exceeds the memory available, `ValueError` for everything else (bad
 //! input, a file with the wrong content), each with the message the command
 //! line prints (`{:#}`: the chain of causes, outermost first).
 
 use aoba_channel::outdir::WriteError;
 use aoba_channel::ChannelError;
 use aoba_dataset::DatasetError;
+use aoba_predict::bridge::SamplesError;
 use aoba_predict::ModelFileError;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyMemoryError, PyOSError, PyValueError};
 use pyo3::PyErr;
 use std::io::ErrorKind;
 
@@ -39,9 +41,26 @@ fn io_kind(e: &anyhow::Error) -> Option<ErrorKind> {
     })
 }
 
+/// Whether `e` is a refusal for memory ([`DatasetError::Memory`], also inside
+/// the training samples' [`SamplesError::Memory`]).
+fn is_memory(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        matches!(
+            c.downcast_ref::<DatasetError>(),
+            Some(DatasetError::Memory { .. })
+        ) || matches!(
+            c.downcast_ref::<SamplesError>(),
+            Some(SamplesError::Memory(DatasetError::Memory { .. }))
+        )
+    })
+}
+
 /// `e` as the Python exception of its kind.
 pub fn to_py(e: anyhow::Error) -> PyErr {
     let message = format!("{e:#}");
+    if is_memory(&e) {
+        return PyMemoryError::new_err(message);
+    }
     match io_kind(&e) {
         Some(ErrorKind::NotFound) => PyFileNotFoundError::new_err(message),
         Some(_) => PyOSError::new_err(message),

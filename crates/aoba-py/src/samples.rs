@@ -100,7 +100,7 @@ fn setup(set: &Dataset, path: &Path, k: &Keywords<'_>) -> PyResult<(PilotView, A
             .transpose()
             .map_err(|e| value_error(format!("samples(): centre: {e}")))?,
         keep_paths_db: k.keep_paths_db,
-        every: k.every,
+        every: r.kind.tracks().then_some(k.every),
         switching: r.kind.tracks().then_some(SwitchingChoice::Periodic),
         ..ProtocolOptions::default()
     };
