@@ -133,8 +133,10 @@ pub fn check_out_dir(flag: &str, path: &Path) -> Result<()> {
 }
 
 /// `dir`, or the nearest folder above it that exists, is a folder this process
-/// can write into (tried with a temporary file, removed at once); `path` is
-/// the value of `flag`, named in the error.
+/// can write into, with room left (tried with a temporary file of
+/// [`PROBE_BYTES`], synced to disk and removed at once, so a full disk is found
+/// before the work and not after it); `path` is the value of `flag`, named in
+/// the error.
 fn check_writable(flag: &str, path: &Path, dir: &Path) -> Result<()> {
     let mut at = dir;
     while !at.exists() {
@@ -154,11 +156,22 @@ fn check_writable(flag: &str, path: &Path, dir: &Path) -> Result<()> {
         );
     }
     let probe = temp_path(&at.join("aoba-write-check"));
-    match std::fs::File::create(&probe) {
-        Ok(_) => {
-            let _ = std::fs::remove_file(&probe);
-            Ok(())
-        }
+    let tried = std::fs::File::create(&probe).and_then(|mut f| {
+        use std::io::Write;
+        let written = f
+            .write_all(&[0u8; PROBE_BYTES])
+            .and_then(|()| f.sync_data());
+        let _ = std::fs::remove_file(&probe);
+        written
+    });
+    match tried {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::StorageFull => anyhow::bail!(
+            "{flag} {}: {} has no room left ({e}); free some space or choose a folder on \
+             another disk",
+            path.display(),
+            at.display()
+        ),
         Err(e) => anyhow::bail!(
             "{flag} {}: cannot write into {} ({e}); choose a folder you can write to",
             path.display(),
@@ -166,3 +179,6 @@ fn check_writable(flag: &str, path: &Path, dir: &Path) -> Result<()> {
         ),
     }
 }
+
+/// Bytes the output check writes (and removes) to find a full disk before the work.
+const PROBE_BYTES: usize = 64 * 1024;

@@ -259,11 +259,12 @@ mod tests {
     }
 
     #[test]
-    fn training_samples_count_pilots_offsets_and_labels_twice() {
+    fn training_samples_count_every_array_twice() {
         let mut spec = DatasetSpec::new(crate::DatasetKind::Train, 20.0, 1);
         spec.trajectories = 100;
-        // 10 periods of 9 queries; 5 channels of 11 beams.
-        let one = 5 * 10 * 11 * 4 + 10 * 9 * 12;
+        // 10 periods of 9 queries; 5 channels of 11 beams: pilots (f32), window
+        // beams (usize), offsets (f32) + labels (i64) + best beams (usize), gains (f32).
+        let one = 5 * 10 * 11 * 4 + 10 * 11 * 8 + 10 * 9 * 20 + 10 * 9 * 11 * 4;
         assert_eq!(training_samples_estimate(&spec, 5, 11), 2 * 100 * one);
         spec.trajectories = usize::MAX;
         assert!(training_samples_estimate(&spec, usize::MAX, usize::MAX) > 0);
