@@ -37,6 +37,7 @@ fn a_set_larger_than_the_memory_is_refused_before_it_is_generated() {
     let mut big = spec(10_000_000);
     big.periods = 21;
     big.beams = 2;
+    big.elements = 2; // a codebook of 2 beams covers at most 2 elements
     let needed = dataset_memory_estimate(&big);
     assert!(needed > 150_000_000_000, "{needed}");
     let Some(available) = available_memory() else {
