@@ -17,7 +17,6 @@ mod candidates;
 mod env;
 mod kpi;
 mod metrics;
-mod predictor;
 mod ranking;
 mod rsrp;
 mod stage;
@@ -37,7 +36,7 @@ pub use stage::{Environment, Genie, Mode, Stage};
 // A data-set trajectory as an environment and a genie.
 pub use env::{SampleEnvironment, SampleGenie, POWER_AVERAGING_SYMBOLS};
 // The predictor interface and its rankings.
-pub use predictor::{BeamPredictor, PredictionContext};
+pub use aligner::{BeamPredictor, PredictionContext};
 pub use ranking::{Ranking, TOP_K};
 // What the base station receives per probed beam.
 pub use rsrp::{

@@ -5,7 +5,6 @@
 //! `aoba_protocol::BeamPredictor` ([`ProtocolPredictor`]), one recipe per model
 //! kind ([`ModelRecipe`]) and the model folder as a whole ([`ModelDir`]).
 
-mod consistency;
 mod error;
 mod model_dir;
 mod online;

@@ -4,6 +4,8 @@
 //! model ([`train_recipe`]) writes all three; [`ModelDir::load`] reads them back
 //! and fails with a clear message when one is missing.
 
+mod consistency;
+
 use super::error::TrainModelError;
 use super::online::ProtocolPredictor;
 use super::recipe::{ModelConfig, ModelRecipe, WINDOW};
@@ -227,7 +229,7 @@ impl ModelDir {
                 ),
             });
         }
-        super::consistency::check(dir, &protocol, &model)?;
+        consistency::check(dir, &protocol, &model)?;
         Ok(Self { model, protocol })
     }
 }

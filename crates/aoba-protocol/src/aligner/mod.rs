@@ -17,13 +17,14 @@ mod config;
 mod direction;
 mod error;
 mod gain;
+mod predictor;
 mod record;
 
 pub use config::{AlignerConfig, CentreRule, KEEP_PATHS_DB, KEEP_PATHS_MAX_DB};
 pub use error::AlignError;
+pub use predictor::{BeamPredictor, PredictionContext};
 pub use record::{PeriodRecord, RunRecord};
 
-use crate::predictor::{BeamPredictor, PredictionContext};
 use crate::ranking::{Ranking, TOP_K};
 use crate::stage::{Environment, Genie, Mode, Stage};
 use crate::switching::{Switcher, SwitchingRule};

@@ -9,7 +9,7 @@
 //! than 3 pilots, or constant, holds the current beam: pmdarima fits a
 //! zero-mean (0,0,0) model to a constant series and would forecast beam 0.
 
-use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::aligner::{BeamPredictor, PredictionContext};
 use crate::stage::Genie;
 use aoba_arima::AutoArima;
 

@@ -4,7 +4,7 @@
 //! classical tracker with no learned part; the bump head of the learned model
 //! starts from the same prior.
 
-use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::aligner::{BeamPredictor, PredictionContext};
 use crate::ranking::Ranking;
 use crate::stage::{Genie, Stage};
 

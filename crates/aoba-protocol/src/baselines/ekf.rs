@@ -9,7 +9,7 @@
 //! angle is extrapolated to each query instant and mapped to the beam with
 //! the largest array gain.
 
-use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::aligner::{BeamPredictor, PredictionContext};
 use crate::ranking::Ranking;
 use crate::stage::Genie;
 use aoba_channel::{Codebook, Ula};

@@ -1,6 +1,6 @@
 //! Hold the strongest measured beam of the latest stage for the whole period.
 
-use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::aligner::{BeamPredictor, PredictionContext};
 use crate::stage::Genie;
 
 /// Hold-last-beam.

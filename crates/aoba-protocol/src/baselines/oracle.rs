@@ -1,7 +1,7 @@
 //! The oracle: the true best beam at every instant (gain 1 by definition);
 //! it reads ground truth and is labelled so.
 
-use crate::predictor::{BeamPredictor, PredictionContext};
+use crate::aligner::{BeamPredictor, PredictionContext};
 use crate::ranking::Ranking;
 use crate::stage::Genie;
 

@@ -209,3 +209,43 @@ pub(crate) fn dropout_seed(seed: u64) -> u64 {
 pub fn init_native<C: NetConfig>(config: &C, seed: u64) -> NetState {
     config.init_net(crate::rng::derive_seed(seed, &[crate::rng::INIT_SEED_PART]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::NetConfig;
+    use crate::spec::{LstmBaselineConfig, ModelSpec, OdeLstmConfig};
+
+    /// The values the network built from `c` really holds.
+    fn built<C: NetConfig>(c: &C) -> u64 {
+        let s = c.init_net(0);
+        let running: usize = s.running.iter().map(|r| r.mean.len() + r.var.len()).sum();
+        (s.params.data.len() + running) as u64
+    }
+
+    #[test]
+    fn stored_values_count_what_the_network_holds() {
+        let mut odes = vec![
+            OdeLstmConfig::tracking(),
+            OdeLstmConfig::scanning(),
+            OdeLstmConfig::tracking_refined(),
+            OdeLstmConfig::scanning_refined(),
+        ];
+        let mut bare = OdeLstmConfig::tracking();
+        bare.extractor.input_norm = false;
+        bare.extractor.conv_norm = false;
+        bare.extractor.conv_channels = vec![];
+        bare.ode_hidden_size = 7;
+        odes.push(bare);
+        for c in &odes {
+            c.validate().unwrap();
+            assert_eq!(c.stored_values(), built(c), "{c:?}");
+        }
+        for c in [
+            LstmBaselineConfig::tracking(),
+            LstmBaselineConfig::scanning(),
+        ] {
+            c.validate().unwrap();
+            assert_eq!(c.stored_values(), built(&c), "{c:?}");
+        }
+    }
+}

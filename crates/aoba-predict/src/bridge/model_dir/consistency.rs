@@ -4,9 +4,8 @@
 //! A `protocol.json` copied from another model (another `--preset`) is refused
 //! there, naming both files, instead of failing at the first period.
 
-use super::model_dir::ProtocolFile;
-use super::model_dir::{AnyModel, PROTOCOL_FILE};
-use super::view::PilotEncoding;
+use super::{AnyModel, ProtocolFile, PROTOCOL_FILE};
+use crate::bridge::view::PilotEncoding;
 use crate::engine::files::ModelFileError;
 use std::path::Path;
 

@@ -3,7 +3,7 @@
 //! to use at each query instant of the current period, or the beams ranked
 //! best first.
 
-use crate::aligner::AlignerConfig;
+use super::AlignerConfig;
 use crate::ranking::Ranking;
 use crate::stage::{Genie, Stage};
 
