@@ -5,6 +5,8 @@
 //! returns `Ok` or an error, never panics, and never asks for more than 64 MiB in one
 //! allocation (a counting allocator checks; a request over 4 GiB is refused).
 
+// aoba-channel's counting allocator, shared rather than copied.
+#[path = "../../aoba-channel/tests/alloc_track/mod.rs"]
 mod alloc_track;
 
 use aoba_predict::bridge::{ModelDir, ModelKind, ModelRecipe, Preset, ProtocolFile};

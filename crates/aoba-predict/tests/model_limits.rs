@@ -4,6 +4,8 @@
 //! `weights.bpk`'s length, and `config.json`, `weights.bpk` and `protocol.json` are
 //! read with a cap (a link to `/dev/zero` is refused, not read until memory runs out).
 
+// aoba-channel's counting allocator, shared rather than copied.
+#[path = "../../aoba-channel/tests/alloc_track/mod.rs"]
 mod alloc_track;
 
 use aoba_predict::bridge::{ModelDir, ModelKind, ModelRecipe, Preset, ProtocolFile};

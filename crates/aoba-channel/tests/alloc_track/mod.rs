@@ -1,7 +1,8 @@
 //! The fuzz tests' global allocator: it records the largest single
 //! allocation a thread makes and refuses any above 4 GiB, so a reader that
 //! trusts a size field shows up as a failed bound instead of a machine out
-//! of memory. Included (`mod alloc_track;`) only by the fuzz test binaries.
+//! of memory. Included (`mod alloc_track;`) only by the fuzz and size-bound test
+//! binaries, here and in aoba-predict (by `#[path]`).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
