@@ -165,6 +165,7 @@ pub fn max_buildings_for_order(max_order: usize) -> usize {
 /// [`std::io::ErrorKind::FileTooLarge`] whose message says how long it is,
 /// the limit and `what`; other errors are those of opening and reading it.
 pub fn read_capped(path: &Path, max_bytes: u64, what: &str) -> std::io::Result<Vec<u8>> {
+    refuse_pipes(path, what)?;
     let file = std::fs::File::open(path)?;
     let len = file.metadata()?.len();
     let too_big = |n: u64| {
@@ -191,6 +192,29 @@ pub fn read_capped(path: &Path, max_bytes: u64, what: &str) -> std::io::Result<V
         return Err(too_big(bytes.len() as u64));
     }
     Ok(bytes)
+}
+
+/// A FIFO or a socket in place of a file would block the open (or the read)
+/// until some other process writes: refused at once, as an error of kind
+/// [`std::io::ErrorKind::InvalidInput`] naming `what`.
+fn refuse_pipes(path: &Path, what: &str) -> std::io::Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        let kind = std::fs::metadata(path)?.file_type();
+        if kind.is_fifo() || kind.is_socket() {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "a named pipe or socket, not a {what}: reading it would wait for a writer; \
+                     name the file itself"
+                ),
+            ));
+        }
+    }
+    #[cfg(not(unix))]
+    let _ = (path, what);
+    Ok(())
 }
 
 /// [`read_capped`], as UTF-8 text (an error of kind
@@ -293,6 +317,22 @@ mod tests {
         std::fs::write(&f, [0xff, 0xfe]).unwrap();
         let e = read_capped_text(&f, 10, "test file").unwrap_err();
         assert_eq!(e.kind(), std::io::ErrorKind::InvalidData);
+        // Regression: a FIFO in place of config.json made `aoba evaluate` wait
+        // for a writer forever.
+        #[cfg(unix)]
+        {
+            let fifo = dir.join("fifo");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+            if made.is_ok_and(|s| s.success()) {
+                let e = read_capped(&fifo, 10, "model configuration").unwrap_err();
+                assert_eq!(e.kind(), std::io::ErrorKind::InvalidInput, "{e}");
+                assert!(
+                    e.to_string()
+                        .contains("a named pipe or socket, not a model configuration"),
+                    "{e}"
+                );
+            }
+        }
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

@@ -235,6 +235,33 @@ impl Dataset {
             }
             check_sample(spec, s)?;
         }
-        Ok(())
+        self.check_signal()
+    }
+
+    /// Checks that some instant of the set has a path, so some beam a gain: a
+    /// set without any signal (every gain and every path count zero, which the
+    /// per-instant checks let through as "no path anywhere") would score every
+    /// method at gain 0 beside a meaningless Top-1. [`Dataset::check_consistency`]
+    /// asks it of a file, and the generator of what it made.
+    pub fn check_signal(&self) -> Result<()> {
+        let any = self
+            .samples
+            .iter()
+            .any(|s| s.num_paths.iter().any(|&n| n > 0));
+        if any || self.samples.is_empty() {
+            return Ok(());
+        }
+        Err(DatasetError::Inconsistent {
+            members: "beam_gains and num_paths".into(),
+            trajectory: 0,
+            period: 0,
+            instant: 0,
+            detail: format!(
+                "no instant of the {} trajectories has a path, so every beam gain is 0 and \
+                 no method can be scored on the set (the users are out of the base station's \
+                 coverage, or the gains were zeroed)",
+                self.samples.len()
+            ),
+        })
     }
 }

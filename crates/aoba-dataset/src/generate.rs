@@ -274,10 +274,13 @@ impl DatasetGenerator {
             progress(end);
             start = end;
         }
-        Ok(Dataset {
+        let set = Dataset {
             spec: self.spec.clone(),
             source: self.source.describe(),
             samples,
-        })
+        };
+        // A set without any signal is refused here as `read_npz` would refuse it.
+        set.check_signal()?;
+        Ok(set)
     }
 }

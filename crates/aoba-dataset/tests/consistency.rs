@@ -52,6 +52,11 @@ fn scratch(name: &str) -> tempfile::TempDir {
 }
 
 fn set(kind: DatasetKind, noise: NoiseModel, paths: bool) -> Dataset {
+    generator(kind, noise, paths).generate(&|_| {}).unwrap()
+}
+
+/// The generator of [`set`]'s set.
+fn generator(kind: DatasetKind, noise: NoiseModel, paths: bool) -> DatasetGenerator {
     let mut spec = DatasetSpec::new(kind, 10.0, 5);
     spec.trajectories = 3;
     spec.periods = 3;
@@ -59,10 +64,7 @@ fn set(kind: DatasetKind, noise: NoiseModel, paths: bool) -> Dataset {
     spec.elements = 8;
     spec.speeds_mps = vec![10.0, 15.0];
     spec.noise = noise;
-    DatasetGenerator::new(spec, Arc::new(Two(paths)), grid())
-        .unwrap()
-        .generate(&|_| {})
-        .unwrap()
+    DatasetGenerator::new(spec, Arc::new(Two(paths)), grid()).unwrap()
 }
 
 /// `d` damaged by `f`, written and read back: the error.
@@ -89,8 +91,8 @@ fn every_set_the_generator_writes_reads_back() {
     ];
     for kind in [DatasetKind::Train, DatasetKind::Val, DatasetKind::Test] {
         for noise in noises {
-            for paths in [true, false] {
-                let d = set(kind, noise, paths);
+            {
+                let d = set(kind, noise, true);
                 let p = tmp.path().join(format!("{kind}.npz"));
                 write_npz(&d, &p, true).unwrap();
                 let back = read_npz(&p).unwrap_or_else(|e| panic!("{kind} {noise:?}: {e}"));
@@ -150,6 +152,39 @@ fn query_instants_that_are_not_the_specs_are_refused() {
     let e = refused(tmp.path(), "pilot", &val, |d| d.samples[1].tau[0] = 0.5);
     assert!(
         e.contains("trajectory 1, period 0, instant 0") && e.contains("pilot at tau = 0"),
+        "{e}"
+    );
+}
+
+#[test]
+fn a_set_without_any_signal_is_refused() {
+    // Regression: beam_gains, num_paths and los all zeroed read back (each instant
+    // then says "no path"), and evaluate reported gain 0.000, Top-1 0.755 and a
+    // beam-power difference of 100 dB.
+    let tmp = scratch("silent");
+    let d = set(DatasetKind::Val, NoiseModel::default(), true);
+    let e = refused(tmp.path(), "silent", &d, |d| {
+        for s in &mut d.samples {
+            s.beam_gains.iter_mut().for_each(|g| *g = 0.0);
+            s.best_beam.iter_mut().for_each(|b| *b = 0);
+            s.num_paths.iter_mut().for_each(|n| *n = 0);
+            s.los.iter_mut().for_each(|l| *l = false);
+            s.los_blocked.iter_mut().for_each(|l| *l = false);
+            s.pilots_re.iter_mut().for_each(|z| *z = 0.0);
+            s.pilots_im.iter_mut().for_each(|z| *z = 0.0);
+        }
+    });
+    assert!(
+        e.contains("no instant of the 3 trajectories has a path, so every beam gain is 0"),
+        "{e}"
+    );
+    // Nor does the generator make such a set: users out of coverage are an error.
+    let e = generator(DatasetKind::Val, NoiseModel::Snr { snr_db: 10.0 }, false)
+        .generate(&|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("no instant of the 3 trajectories has a path"),
         "{e}"
     );
 }

@@ -94,8 +94,7 @@ def test_a_genie_replayed_in_the_tracking_protocol(test_npz, answer):
     periods, k = s.pilots.shape[2], s.taus.shape[2]
     for n in range(len(s)):
         genie = Genie(s, [n], answer)
-        rows = aoba.run(test_npz, genie, trajectories=[n], switching=s.switching[n], every=s.every,
-                        strategy="even")
+        rows = aoba.run(test_npz, genie, trajectories=[n], strategy="even", **s.protocol(n))
         assert genie.mismatches == [], genie.mismatches[:3]
         assert genie.calls == periods
         gain = rows["normalized_gain"].reshape(periods, k)
@@ -122,7 +121,7 @@ def test_uneven_windows_are_those_of_a_predictor_that_holds(test_npz):
 
     for n in range(len(s)):
         hold = Hold(s, [n], "labels")
-        aoba.run(test_npz, hold, trajectories=[n], switching=s.switching[n], every=s.every)
+        aoba.run(test_npz, hold, trajectories=[n], **s.protocol(n))
         assert hold.mismatches == [] and hold.calls == s.pilots.shape[2]
 
 

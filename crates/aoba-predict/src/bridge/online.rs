@@ -13,7 +13,9 @@
 
 use super::view::PilotView;
 use crate::prediction::UserPredictor;
-use aoba_protocol::{AlignerConfig, Genie, PredictionContext, Ranking, SwitchingRule};
+use aoba_protocol::{
+    AlignerConfig, CandidateStrategy, Genie, PredictionContext, Ranking, SwitchingRule,
+};
 
 /// A model inside the protocol.
 pub struct ProtocolPredictor<P: UserPredictor> {
@@ -127,6 +129,16 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
                  with --tracking-beams {beams} (Python: tracking_beams={beams}) or omit the flag",
                 config.tracking_beams
             )),
+            PilotView::Tracking { strategy, .. } if tracks && config.strategy != strategy => {
+                Some(format!(
+                    "{who} was trained on {strategy} candidate windows, not {}: its inputs \
+                     are the pilots of those windows; run it with --strategy {} (Python: \
+                     strategy=\"{}\") or omit the flag",
+                    config.strategy,
+                    strategy_flag(strategy),
+                    strategy_flag(strategy)
+                ))
+            }
             _ => None,
         }
     }
@@ -235,6 +247,15 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
     }
 }
 
+/// `strategy` as `--strategy` (and the Python keyword) names it.
+fn strategy_flag(strategy: CandidateStrategy) -> &'static str {
+    match strategy {
+        CandidateStrategy::Even => "even",
+        CandidateStrategy::Uneven { .. } => "uneven",
+        CandidateStrategy::Interleaved => "interleaved",
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -315,6 +336,28 @@ mod tests {
         );
         // As trained, it runs.
         run(view, AlignerConfig::default()).unwrap();
+    }
+
+    #[test]
+    fn a_tracking_model_under_another_strategy_is_refused_before_period_zero() {
+        // Regression: a model trained on uneven windows ran under interleaved ones
+        // (gain 0.817 instead of 0.918, under the model's name), and under
+        // `--strategy even` gave the uneven numbers while kpis.json said even.
+        let view = PilotView::tracking(11, CandidateStrategy::Uneven { j0: 2 });
+        for other in [CandidateStrategy::Interleaved, CandidateStrategy::Even] {
+            let cfg = AlignerConfig {
+                strategy: other,
+                ..AlignerConfig::default()
+            };
+            let err = run(view, cfg).unwrap_err();
+            let text = err.to_string();
+            assert!(matches!(err, AlignError::Unfit { .. }), "{text}");
+            assert!(
+                text.contains("models/m was trained on uneven(J0=2) candidate windows")
+                    && text.contains("--strategy uneven"),
+                "{text}"
+            );
+        }
     }
 
     #[test]

@@ -60,6 +60,17 @@ class Samples:
     def __len__(self) -> int:
         return int(self.pilots.shape[0])
 
+    def protocol(self, n: int) -> Dict[str, Any]:
+        """The ``switching`` (and, for a periodic rule, ``every``) keywords of
+        ``aoba.run`` / ``aoba.evaluate`` that replay sample ``n`` under the rule
+        it was made with: ``aoba.run(set, p, trajectories=[s.trajectories[n]],
+        **s.protocol(n))``. ``every`` is left out under another rule, where it
+        would be refused as a setting that does not apply."""
+        if not 0 <= n < len(self):
+            raise IndexError(f"Samples.protocol({n}): there are {len(self)} samples")
+        rule = self.switching[n]
+        return {"switching": rule, "every": self.every} if rule == "periodic" else {"switching": rule}
+
     def view(self, n: int, p: int) -> Dict[str, np.ndarray]:
         """What ``predict(view)`` gets at period ``p`` of sample ``n`` (the
         attributes of ``aoba.View``): ``pilots`` ``[C, W, S]``,
