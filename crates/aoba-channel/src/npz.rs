@@ -85,6 +85,20 @@ impl NpzFile {
         let bytes = self.member_bytes(name)?;
         let fail = |m: String| format_err(&self.path, Some(name), m);
         check_npy_header(&bytes).map_err(fail)?;
+        // ndarray_npy allocates the array's data infallibly (an abort when it
+        // does not fit): reserve a probe of its size first and free it, so a
+        // member too big for the memory left is an error naming it.
+        let mut probe: Vec<u8> = Vec::new();
+        probe.try_reserve_exact(bytes.len()).map_err(|e| {
+            fail(format!(
+                "its array needs {} bytes besides the {} read from the file, which do not \
+                 fit in the memory available now ({e}): free memory or raise the memory \
+                 limit (ulimit -v)",
+                bytes.len(),
+                bytes.len()
+            ))
+        })?;
+        drop(probe);
         ArrayD::<T>::read_npy(bytes.as_slice()).map_err(|e| fail(format!("{e}")))
     }
 

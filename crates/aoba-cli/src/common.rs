@@ -138,16 +138,7 @@ pub fn check_out_dir(flag: &str, path: &Path) -> Result<()> {
 /// before the work and not after it); `path` is the value of `flag`, named in
 /// the error.
 fn check_writable(flag: &str, path: &Path, dir: &Path) -> Result<()> {
-    let mut at = dir;
-    while !at.exists() {
-        match at.parent().filter(|p| !p.as_os_str().is_empty()) {
-            Some(up) => at = up,
-            None => {
-                at = Path::new(".");
-                break;
-            }
-        }
-    }
+    let at = existing_folder(dir);
     if !at.is_dir() {
         anyhow::bail!(
             "{flag} {}: {} is a file, so no folder can be made there; choose another {flag}",
@@ -182,3 +173,55 @@ fn check_writable(flag: &str, path: &Path, dir: &Path) -> Result<()> {
 
 /// Bytes the output check writes (and removes) to find a full disk before the work.
 const PROBE_BYTES: usize = 64 * 1024;
+
+/// `dir`, or the nearest folder above it that exists (`.` at the top of a
+/// relative path).
+fn existing_folder(dir: &Path) -> &Path {
+    let mut at = dir;
+    while !at.exists() {
+        match at.parent().filter(|p| !p.as_os_str().is_empty()) {
+            Some(up) => at = up,
+            None => return Path::new("."),
+        }
+    }
+    at
+}
+
+/// Bytes free for this process on the file system holding `dir` (`statvfs`:
+/// available blocks times the fragment size); `None` where it cannot be read.
+#[cfg(unix)]
+fn free_bytes(dir: &Path) -> Option<u128> {
+    use std::os::unix::ffi::OsStrExt;
+    let c = std::ffi::CString::new(dir.as_os_str().as_bytes()).ok()?;
+    // SAFETY: `c` is a NUL-terminated path and `st` a zeroed statvfs the call fills.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
+    (rc == 0).then(|| st.f_bavail as u128 * st.f_frsize as u128)
+}
+
+#[cfg(not(unix))]
+fn free_bytes(_dir: &Path) -> Option<u128> {
+    None
+}
+
+/// Checks, before any work, that the file system of output file `path` (the
+/// value of `flag`) has room for `needed` bytes, the estimate of `what`; `remedy`
+/// says how to need less. Nothing is refused where the free space cannot be read.
+pub fn check_room(flag: &str, path: &Path, needed: u128, what: &str, remedy: &str) -> Result<()> {
+    let parent = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let at = existing_folder(parent);
+    match free_bytes(at) {
+        Some(free) if needed > free => anyhow::bail!(
+            "{flag} {}: {what} needs about {}, but {} has only {} free; free some space, \
+             choose a folder on another disk, or {remedy}",
+            path.display(),
+            aoba_dataset::show_bytes(needed),
+            at.display(),
+            aoba_dataset::show_bytes(free)
+        ),
+        _ => Ok(()),
+    }
+}

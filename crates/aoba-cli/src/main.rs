@@ -4,9 +4,14 @@
 mod args;
 mod cmd;
 mod common;
+mod oom;
 mod progress;
 
 use clap::{Parser, Subcommand};
+
+/// Out of memory is reported with exit code 1, not a core dump (`oom.rs`).
+#[global_allocator]
+static ALLOCATOR: oom::Reporting = oom::Reporting;
 
 /// Low-overhead beam alignment for mobile mmWave users with continuous-time beam prediction.
 #[derive(Parser)]
@@ -57,6 +62,7 @@ fn default_sigpipe() {}
 
 fn main() {
     default_sigpipe();
+    oom::install();
     tracing_subscriber::fmt()
         .with_env_filter(
             tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),

@@ -39,8 +39,9 @@ pub use spec::{DatasetKind, DatasetSpec, QueryInstants};
 pub use generate::{trajectory_rng, DatasetGenerator};
 pub use memory::{
     available_memory, check_dataset_memory, check_memory, check_memory_against,
-    dataset_memory_estimate, parse_address_space_limit, parse_mem_available, parse_vm_size,
-    show_bytes, training_samples_estimate, AvailableMemory, MemorySource,
+    dataset_memory_estimate, npz_bytes_estimate, npz_read_estimate, parse_address_space_limit,
+    parse_mem_available, parse_vm_size, show_bytes, training_samples_estimate, AvailableMemory,
+    MemorySource,
 };
 pub use mobility::{MobilityConfig, MobilityModel, SpeedProfile, Trajectory, SAMPLE_DT_S};
 pub use routes::{RouteConfig, RouteMotion, RoutePath};

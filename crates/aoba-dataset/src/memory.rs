@@ -81,13 +81,54 @@ pub fn dataset_memory_estimate(spec: &DatasetSpec) -> u128 {
     held.saturating_add(largest_array)
 }
 
+/// Bytes of the npy header and zip entry framing allowed per `.npz` member.
+const MEMBER_FRAMING: u128 = 512;
+/// Bytes allowed for the `spec_json` member (the spec and the channel source).
+const SPEC_JSON_BYTES: u128 = 64 << 10;
+
+/// The bytes of the `.npz` members of `spec`'s set, uncompressed (what
+/// `write_npz` writes without compression, and what `read_npz` holds once every
+/// member is read): per instant positions (3 x f64), time, offset (f64) and best
+/// beam (i64), the beam gains (`beams` x f32), path count, line of sight and its
+/// blockage (a byte each); per period the pilots (2 x `beams` x f32) and the noise
+/// variance (f64); per trajectory speed, acceleration and heading (f64); plus
+/// [`SPEC_JSON_BYTES`] and each member's framing. Saturates rather than overflows.
+pub fn npz_bytes_estimate(spec: &DatasetSpec) -> u128 {
+    let n = spec.trajectories as u128;
+    let (p, i, q) = (
+        spec.periods as u128,
+        spec.instants_per_period() as u128,
+        spec.beams as u128,
+    );
+    let per_instant = (24 + 8 + 8 + 8 + 3u128).saturating_add(q.saturating_mul(4));
+    let per_period = q.saturating_mul(8).saturating_add(8);
+    let per_trajectory = p
+        .saturating_mul(i)
+        .saturating_mul(per_instant)
+        .saturating_add(p.saturating_mul(per_period))
+        .saturating_add(24);
+    n.saturating_mul(per_trajectory)
+        .saturating_add(SPEC_JSON_BYTES)
+        .saturating_add(16 * MEMBER_FRAMING)
+}
+
+/// The bytes reading `spec`'s set from its `.npz` file takes at its peak: every
+/// member's array ([`npz_bytes_estimate`]), held until the trajectories are cut from
+/// them, and the set they are cut into with the raw bytes of the largest member
+/// while it is decoded ([`dataset_memory_estimate`]).
+pub fn npz_read_estimate(spec: &DatasetSpec) -> u128 {
+    npz_bytes_estimate(spec).saturating_add(dataset_memory_estimate(spec))
+}
+
 /// The bytes the training samples of `spec`'s set take at their peak, for a model
 /// that sees `channels` input channels of `view_beams` beams, as aoba-predict's
 /// `WindowSamples` holds them: per trajectory `channels x periods x view_beams`
 /// pilots (f32), `periods x view_beams` window beams (usize), `periods x queries`
 /// offsets (f32), labels (i64) and best beams (usize), and `periods x queries x
 /// view_beams` true gains (f32), held twice while the per-trajectory rows are
-/// joined into one array. What a trainer adds to the set itself
+/// joined into one array; and per trajectory its index, its switching rule and its
+/// place in the batch source's order (8 + 16 + 8 bytes; the batch source takes the
+/// pilots, offsets and labels over without copying them). What a trainer adds to the set itself
 /// ([`dataset_memory_estimate`]); check it with [`check_memory`] before the
 /// samples are built.
 pub fn training_samples_estimate(spec: &DatasetSpec, channels: usize, view_beams: usize) -> u128 {
@@ -109,6 +150,7 @@ pub fn training_samples_estimate(spec: &DatasetSpec, channels: usize, view_beams
             .saturating_add(gains),
     )
     .saturating_mul(2)
+    .saturating_add(n.saturating_mul(8 + 16 + 8))
 }
 
 /// `MemAvailable` of a `/proc/meminfo` text, in bytes.
@@ -265,7 +307,10 @@ mod tests {
         // 10 periods of 9 queries; 5 channels of 11 beams: pilots (f32), window
         // beams (usize), offsets (f32) + labels (i64) + best beams (usize), gains (f32).
         let one = 5 * 10 * 11 * 4 + 10 * 11 * 8 + 10 * 9 * 20 + 10 * 9 * 11 * 4;
-        assert_eq!(training_samples_estimate(&spec, 5, 11), 2 * 100 * one);
+        assert_eq!(
+            training_samples_estimate(&spec, 5, 11),
+            2 * 100 * one + 100 * 32
+        );
         spec.trajectories = usize::MAX;
         assert!(training_samples_estimate(&spec, usize::MAX, usize::MAX) > 0);
     }

@@ -345,6 +345,20 @@ pub fn read_npz(path: &Path) -> Result<Dataset> {
     spec.validate()
         .map_err(|e| DatasetError::file(path, format!("spec_json.spec: {e}")))?;
     let source = meta["source"].as_str().unwrap_or("").to_string();
+    // Before the large members: refuse a set whose arrays and trajectories do not
+    // fit in the memory left, instead of aborting on an allocation midway.
+    crate::memory::check_memory(
+        &format!(
+            "reading {} ({} trajectories x {} periods x {} instants x {} beams)",
+            path.display(),
+            spec.trajectories,
+            spec.periods,
+            spec.instants_per_period(),
+            spec.beams
+        ),
+        crate::memory::npz_read_estimate(&spec),
+        "free memory, raise the memory limit (ulimit -v), or use a set of fewer trajectories",
+    )?;
     let speed: Vec<f64> = {
         let a: ArrayD<f64> = r.read("speed_mps")?;
         into_vec(a)

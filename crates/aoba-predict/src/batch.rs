@@ -100,6 +100,20 @@ pub trait BatchSource {
     }
 }
 
+/// An empty vector with room for `len` values of `T`, reserved fallibly: a
+/// [`BatchShapeError::OutOfMemory`] naming `array` and its size where the memory is
+/// short, not an abort.
+pub(crate) fn try_vec<T>(array: &'static str, len: usize) -> Result<Vec<T>, BatchShapeError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|_| BatchShapeError::OutOfMemory {
+            array,
+            elements: len,
+            bytes: len.saturating_mul(std::mem::size_of::<T>()),
+        })?;
+    Ok(v)
+}
+
 /// Samples held in memory, served in batches, optionally reshuffled every epoch.
 #[derive(Clone, Debug)]
 pub struct InMemorySource {
@@ -125,18 +139,28 @@ impl InMemorySource {
         queries: usize,
         batch_size: usize,
     ) -> Result<Self, BatchShapeError> {
-        HostBatch {
-            pilots: pilots.clone(),
+        // Validated in place (moved in and out, never copied: the samples of a
+        // large set are held once).
+        let batch = HostBatch {
+            pilots,
             pilots_shape,
-            offsets: offsets.clone(),
-            labels: labels.clone(),
+            offsets,
+            labels,
             queries,
-        }
-        .validate()?;
+        };
+        batch.validate()?;
+        let HostBatch {
+            pilots,
+            offsets,
+            labels,
+            ..
+        } = batch;
         if batch_size == 0 {
             return Err(BatchShapeError::ZeroBatchSize);
         }
         let [n, c, p, b] = pilots_shape;
+        let mut order = try_vec("sample order", n)?;
+        order.extend(0..n);
         Ok(Self {
             pilots,
             offsets,
@@ -146,7 +170,7 @@ impl InMemorySource {
             batch_size,
             shuffle: true,
             drop_last: false,
-            order: (0..n).collect(),
+            order,
             pos: 0,
         })
     }

@@ -83,6 +83,20 @@ pub enum BatchShapeError {
     /// A source was asked for batches of zero samples.
     #[error("batch_size must be > 0")]
     ZeroBatchSize,
+    /// An array of the training samples could not be allocated.
+    #[error(
+        "the training samples' {array} ({elements} values, {bytes} bytes) do not fit in the \
+         memory available now: train on fewer trajectories (--trajectories) or periods, or \
+         free memory"
+    )]
+    OutOfMemory {
+        /// The array.
+        array: &'static str,
+        /// Its values.
+        elements: usize,
+        /// Its bytes.
+        bytes: usize,
+    },
     /// A batch whose channels or beams are not the model's.
     #[error(
         "batch of {channels} channels x {beams} beams for a model of {model_channels} \

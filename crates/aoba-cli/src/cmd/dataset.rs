@@ -2,7 +2,7 @@
 //! bar, write it as `.npz` (atomically) and print its summary.
 
 use crate::args::{MotionArgs, SourceArgs};
-use crate::common::{check_out_file, remove_stale_beside};
+use crate::common::{check_out_file, check_room, remove_stale_beside};
 use anyhow::{bail, Result};
 use aoba_channel::CodebookKind;
 use aoba_dataset::write_npz;
@@ -87,6 +87,28 @@ fn spec_of(a: &DatasetArgs) -> DatasetSpec {
     .spec()
 }
 
+/// Refuses, before the generation, an `--out` whose file system lacks the room
+/// for the file: the members' bytes as `write_npz` writes them uncompressed
+/// ([`aoba_dataset::npz_bytes_estimate`]; `--compress` is held to the same
+/// bound, as deflate's gain on these arrays is not known before they are made).
+fn check_npz_room(a: &DatasetArgs, spec: &DatasetSpec) -> Result<()> {
+    let what = format!(
+        "the {} set of {} trajectories x {} periods x {} instants x {} beams",
+        a.kind,
+        spec.trajectories,
+        spec.periods,
+        spec.instants_per_period(),
+        spec.beams
+    );
+    check_room(
+        "--out",
+        &a.out,
+        aoba_dataset::npz_bytes_estimate(spec),
+        &what,
+        "generate fewer trajectories (--trajectories) or periods (--periods)",
+    )
+}
+
 /// Run `aoba dataset`.
 pub fn run(a: DatasetArgs) -> Result<()> {
     if a.out.extension().and_then(|e| e.to_str()) != Some("npz") {
@@ -98,6 +120,7 @@ pub fn run(a: DatasetArgs) -> Result<()> {
     motion.apply(&mut spec);
     // Settings first: building the source (the tracer) takes a while.
     spec.validate()?;
+    check_npz_room(&a, &spec)?;
     let Setting { source, users, .. } = a.source.setting(motion)?;
     let n = spec.trajectories;
     let gen = DatasetGenerator::new(spec, source.clone(), users)?;

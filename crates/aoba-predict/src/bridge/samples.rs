@@ -7,7 +7,7 @@
 
 use super::error::SamplesError;
 use super::view::PilotView;
-use crate::batch::InMemorySource;
+use crate::batch::{try_vec, InMemorySource};
 use crate::labels::candidate_label;
 use aoba_dataset::{Dataset, TrajectorySample};
 use aoba_protocol::{
@@ -160,15 +160,17 @@ impl WindowSamples {
             .collect::<Result<_, _>>()?;
         let count = rows.len();
         let c = view.channels();
+        let mut trajectories = try_vec("trajectory indices", count)?;
+        trajectories.extend(set.samples.iter().map(|s| s.index));
         let mut out = Self {
-            pilots: Vec::with_capacity(count * c * periods * n),
-            window_beams: Vec::with_capacity(count * periods * n),
-            taus: Vec::with_capacity(count * periods * k),
-            labels: Vec::with_capacity(count * periods * k),
-            best_beams: Vec::with_capacity(count * periods * k),
-            gains: Vec::with_capacity(count * periods * k * n),
-            trajectories: set.samples.iter().map(|s| s.index).collect(),
-            switching: Vec::with_capacity(count),
+            pilots: try_vec("pilots", count * c * periods * n)?,
+            window_beams: try_vec("window beams", count * periods * n)?,
+            taus: try_vec("query offsets", count * periods * k)?,
+            labels: try_vec("labels", count * periods * k)?,
+            best_beams: try_vec("best beams", count * periods * k)?,
+            gains: try_vec("true gains", count * periods * k * n)?,
+            trajectories,
+            switching: try_vec("switching rules", count)?,
             shape: [count, c, periods, n],
             queries: k,
         };
