@@ -279,3 +279,36 @@ impl HostBatch {
             .expect("random batch is consistent")
     }
 }
+
+#[cfg(test)]
+mod memory_tests {
+    use super::*;
+
+    #[test]
+    fn an_array_past_the_memory_is_an_error_with_its_size() {
+        // 1 PiB: more than any address space holds, so the reservation fails.
+        let e = try_vec::<f32>("pilots", 1 << 48).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the training samples' pilots (281474976710656 values, 1125899906842624 bytes) \
+             do not fit in the memory available now: train on fewer trajectories \
+             (--trajectories) or periods, or free memory"
+        );
+        let v = try_vec::<f32>("pilots", 10).unwrap();
+        assert!(v.is_empty() && v.capacity() >= 10);
+    }
+
+    #[test]
+    fn the_source_keeps_the_samples_it_is_given() {
+        let src = InMemorySource::new(vec![1.0; 8], [2, 1, 2, 2], vec![0.5; 4], vec![1; 4], 1, 1)
+            .unwrap();
+        assert_eq!(src.len(), 2);
+        assert_eq!(src.pilots, vec![1.0; 8]);
+        assert_eq!(src.order, vec![0, 1]);
+        let bad = InMemorySource::new(vec![1.0; 7], [2, 1, 2, 2], vec![0.5; 4], vec![1; 4], 1, 1);
+        assert!(matches!(
+            bad,
+            Err(BatchShapeError::Pilots { values: 7, .. })
+        ));
+    }
+}
