@@ -92,7 +92,8 @@ const SPEC_JSON_BYTES: u128 = 64 << 10;
 /// beam (i64), the beam gains (`beams` x f32), path count, line of sight and its
 /// blockage (a byte each); per period the pilots (2 x `beams` x f32) and the noise
 /// variance (f64); per trajectory speed, acceleration and heading (f64); plus
-/// [`SPEC_JSON_BYTES`] and each member's framing. Saturates rather than overflows.
+/// 64 KiB for `spec_json` and 512 bytes of framing per member. Saturates rather than
+/// overflows.
 pub fn npz_bytes_estimate(spec: &DatasetSpec) -> u128 {
     let n = spec.trajectories as u128;
     let (p, i, q) = (
