@@ -100,6 +100,20 @@ pub trait BatchSource {
     }
 }
 
+/// An empty vector with room for `len` values of `T`, reserved fallibly: a
+/// [`BatchShapeError::OutOfMemory`] naming `array` and its size where the memory is
+/// short, not an abort.
+pub(crate) fn try_vec<T>(array: &'static str, len: usize) -> Result<Vec<T>, BatchShapeError> {
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|_| BatchShapeError::OutOfMemory {
+            array,
+            elements: len,
+            bytes: len.saturating_mul(std::mem::size_of::<T>()),
+        })?;
+    Ok(v)
+}
+
 /// Samples held in memory, served in batches, optionally reshuffled every epoch.
 #[derive(Clone, Debug)]
 pub struct InMemorySource {
@@ -125,18 +139,28 @@ impl InMemorySource {
         queries: usize,
         batch_size: usize,
     ) -> Result<Self, BatchShapeError> {
-        HostBatch {
-            pilots: pilots.clone(),
+        // Validated in place (moved in and out, never copied: the samples of a
+        // large set are held once).
+        let batch = HostBatch {
+            pilots,
             pilots_shape,
-            offsets: offsets.clone(),
-            labels: labels.clone(),
+            offsets,
+            labels,
             queries,
-        }
-        .validate()?;
+        };
+        batch.validate()?;
+        let HostBatch {
+            pilots,
+            offsets,
+            labels,
+            ..
+        } = batch;
         if batch_size == 0 {
             return Err(BatchShapeError::ZeroBatchSize);
         }
         let [n, c, p, b] = pilots_shape;
+        let mut order = try_vec("sample order", n)?;
+        order.extend(0..n);
         Ok(Self {
             pilots,
             offsets,
@@ -146,7 +170,7 @@ impl InMemorySource {
             batch_size,
             shuffle: true,
             drop_last: false,
-            order: (0..n).collect(),
+            order,
             pos: 0,
         })
     }
@@ -253,5 +277,38 @@ impl HostBatch {
             .collect();
         HostBatch::new(pilots, [b, channels, p, beams], offsets, labels, k)
             .expect("random batch is consistent")
+    }
+}
+
+#[cfg(test)]
+mod memory_tests {
+    use super::*;
+
+    #[test]
+    fn an_array_past_the_memory_is_an_error_with_its_size() {
+        // 1 PiB: more than any address space holds, so the reservation fails.
+        let e = try_vec::<f32>("pilots", 1 << 48).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "the training samples' pilots (281474976710656 values, 1125899906842624 bytes) \
+             do not fit in the memory available now: train on fewer trajectories \
+             (--trajectories) or periods, or free memory"
+        );
+        let v = try_vec::<f32>("pilots", 10).unwrap();
+        assert!(v.is_empty() && v.capacity() >= 10);
+    }
+
+    #[test]
+    fn the_source_keeps_the_samples_it_is_given() {
+        let src = InMemorySource::new(vec![1.0; 8], [2, 1, 2, 2], vec![0.5; 4], vec![1; 4], 1, 1)
+            .unwrap();
+        assert_eq!(src.len(), 2);
+        assert_eq!(src.pilots, vec![1.0; 8]);
+        assert_eq!(src.order, vec![0, 1]);
+        let bad = InMemorySource::new(vec![1.0; 7], [2, 1, 2, 2], vec![0.5; 4], vec![1; 4], 1, 1);
+        assert!(matches!(
+            bad,
+            Err(BatchShapeError::Pilots { values: 7, .. })
+        ));
     }
 }
