@@ -12,6 +12,7 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 use crate::spec::{DatasetSpec, QueryInstants};
+use crate::values::compact;
 use aoba_channel::NoiseModel;
 
 /// What a set's members say at one place, for the error.
@@ -33,16 +34,6 @@ impl At<'_> {
     }
 }
 
-/// `v` for a message: 12 decimals at most, trailing zeros dropped (`0.01`, not
-/// `0.010000000000000002`).
-fn num(v: f64) -> String {
-    if !v.is_finite() || v.abs() >= 1e6 || (v != 0.0 && v.abs() < 1e-6) {
-        return format!("{v:e}");
-    }
-    let s = format!("{v:.12}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
 /// `a` and `b` equal within `rel` of the larger (or exactly, for zeros).
 fn close(a: f64, b: f64, rel: f64) -> bool {
     (a - b).abs() <= rel * a.abs().max(b.abs())
@@ -56,7 +47,7 @@ fn check_taus(spec: &DatasetSpec, s: &TrajectorySample, p: usize) -> Result<()> 
             "tau",
             format!(
                 "the pilot (instant 0) has tau = {}, but every period starts with its pilot at tau = 0",
-                taus[0]
+                compact(taus[0])
             ),
         ));
     }
@@ -68,9 +59,9 @@ fn check_taus(spec: &DatasetSpec, s: &TrajectorySample, p: usize) -> Result<()> 
                     "tau and spec.queries",
                     format!(
                         "tau is {}, but the spec's query instants put instant {} at tau = {}",
-                        num(queries[k]),
+                        compact(queries[k]),
                         k + 1,
-                        num(want[k])
+                        compact(want[k])
                     ),
                 ));
             }
@@ -84,9 +75,9 @@ fn check_taus(spec: &DatasetSpec, s: &TrajectorySample, p: usize) -> Result<()> 
                     format!(
                         "tau is {}{}, but the spec's random query instants are strictly \
                          increasing offsets in (0, 1) within each period",
-                        num(queries[k]),
+                        compact(queries[k]),
                         if k > 0 {
-                            format!(" after {}", num(queries[k - 1]))
+                            format!(" after {}", compact(queries[k - 1]))
                         } else {
                             String::new()
                         }
@@ -108,10 +99,10 @@ fn check_instant(spec: &DatasetSpec, s: &TrajectorySample, p: usize, i: usize) -
             "times_s and spec.period_s",
             format!(
                 "times_s is {} s, but (period + tau) x period_s = ({p} + {}) x {} s = {} s",
-                num(s.times_s[j]),
-                num(tau),
-                num(spec.period_s),
-                num(want)
+                compact(s.times_s[j]),
+                compact(tau),
+                compact(spec.period_s),
+                compact(want)
             ),
         ));
     }
@@ -152,8 +143,10 @@ fn check_pilots(spec: &DatasetSpec, s: &TrajectorySample, p: usize) -> Result<()
         return Err(at.fail(
             "noise_variance and spec.noise",
             format!(
-                "noise_variance is {var}, but the spec's noise model ({}) gives {want} for this pilot",
-                serde_json::to_string(&spec.noise).unwrap_or_default()
+                "noise_variance is {}, but the spec's noise model ({}) gives {} for this pilot",
+                compact(var),
+                serde_json::to_string(&spec.noise).unwrap_or_default(),
+                compact(want)
             ),
         ));
     }
@@ -170,8 +163,8 @@ fn check_pilots(spec: &DatasetSpec, s: &TrajectorySample, p: usize) -> Result<()
                 format!(
                     "the set is noiseless, so the pilot of beam {q} must carry that beam's gain {}, \
                      but its power is {}",
-                    gains[q],
-                    (re[q] as f64).powi(2) + (im[q] as f64).powi(2)
+                    compact(gains[q]),
+                    compact((re[q] as f64).powi(2) + (im[q] as f64).powi(2))
                 ),
             ));
         }
@@ -184,10 +177,11 @@ fn check_sample(spec: &DatasetSpec, s: &TrajectorySample) -> Result<()> {
     if s.speed_mps != want {
         return Err(DatasetError::config(
             &format!("speed_mps[{}]", s.index),
-            s.speed_mps,
+            compact(s.speed_mps),
             format!(
-                "the spec's speeds_mps give trajectory {} the speed {want} m/s (speeds_mps[{} mod {}])",
+                "the spec's speeds_mps give trajectory {} the speed {} m/s (speeds_mps[{} mod {}])",
                 s.index,
+                compact(want),
                 s.index,
                 spec.speeds_mps.len()
             ),

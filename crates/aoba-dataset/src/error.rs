@@ -97,6 +97,15 @@ pub enum DatasetError {
         /// What to do.
         remedy: String,
     },
+    /// A generation stopped by its caller ([`crate::DatasetGenerator::generate_with`]'s
+    /// cancel flag, set on Ctrl-C) before the set was complete.
+    #[error("data-set generation cancelled after {done} of {total} trajectories")]
+    Cancelled {
+        /// Trajectories finished when it stopped (a lower bound).
+        done: usize,
+        /// Trajectories of the whole set.
+        total: usize,
+    },
 }
 
 /// Result alias.

@@ -16,6 +16,7 @@ use aoba_channel::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 /// Generates the trajectories of one data set.
@@ -256,6 +257,18 @@ impl DatasetGenerator {
     /// memory available is refused before any trajectory is drawn
     /// ([`DatasetError::Memory`]).
     pub fn generate(&self, progress: &(dyn Fn(usize) + Sync)) -> Result<Dataset> {
+        self.generate_with(progress, &AtomicBool::new(false))
+    }
+
+    /// [`DatasetGenerator::generate`], stopping once `cancel` is set: each
+    /// trajectory looks at it before it is drawn, so the call returns
+    /// [`DatasetError::Cancelled`] within about one trajectory's time per
+    /// thread of the flag being set.
+    pub fn generate_with(
+        &self,
+        progress: &(dyn Fn(usize) + Sync),
+        cancel: &AtomicBool,
+    ) -> Result<Dataset> {
         crate::memory::check_dataset_memory(&self.spec)?;
         let n = self.spec.trajectories;
         let chunk = 64;
@@ -270,7 +283,24 @@ impl DatasetGenerator {
         let mut start = 0;
         while start < n {
             let end = (start + chunk * rayon::current_num_threads()).min(n);
-            samples.extend(self.batch(start..end)?);
+            let cancelled = || DatasetError::Cancelled {
+                done: start,
+                total: n,
+            };
+            let batch: Result<Vec<_>> = (start..end)
+                .into_par_iter()
+                .map(|i| {
+                    if cancel.load(Ordering::Relaxed) {
+                        Err(cancelled())
+                    } else {
+                        self.trajectory(i)
+                    }
+                })
+                .collect();
+            samples.extend(batch?);
+            if cancel.load(Ordering::Relaxed) {
+                return Err(cancelled());
+            }
             progress(end);
             start = end;
         }
@@ -279,5 +309,35 @@ impl DatasetGenerator {
             source: self.source.describe(),
             samples,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use aoba_channel::{Scene, TraceConfig, Tracer};
+
+    #[test]
+    fn a_set_cancelled_before_it_starts_draws_nothing_and_says_so() {
+        let scene = Arc::new(Scene::preset("o1").unwrap());
+        let tracer = Arc::new(Tracer::new(scene.clone(), 1, TraceConfig::default()).unwrap());
+        let mut spec = DatasetSpec::new(crate::DatasetKind::Test, 20.0, 1);
+        spec.trajectories = 3;
+        let g = DatasetGenerator::new(spec, tracer, scene.user_grid.clone().unwrap()).unwrap();
+        let progressed = std::sync::atomic::AtomicUsize::new(0);
+        let e = g
+            .generate_with(
+                &|d| progressed.store(d, Ordering::Relaxed),
+                &AtomicBool::new(true),
+            )
+            .unwrap_err();
+        assert!(
+            matches!(e, DatasetError::Cancelled { done: 0, total: 3 }),
+            "{e}"
+        );
+        assert_eq!(progressed.load(Ordering::Relaxed), 0);
+        // Not cancelled: the whole set.
+        let set = g.generate_with(&|_| {}, &AtomicBool::new(false)).unwrap();
+        assert_eq!(set.samples.len(), 3);
     }
 }

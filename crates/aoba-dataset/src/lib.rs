@@ -53,3 +53,4 @@ pub use blockers::{blocker_rng, BlockerConfig, BlockerTrack, MAX_BLOCKERS};
 pub use npz::{for_each_npz_array, read_npz, write_npz, NpzArray};
 // What it holds, in a few numbers.
 pub use summary::Summary;
+pub use values::compact;

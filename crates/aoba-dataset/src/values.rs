@@ -7,6 +7,21 @@
 use crate::error::{DatasetError, Result};
 use crate::sample::{Dataset, TrajectorySample};
 
+/// `x` written compactly for a message: at most 12 decimals with trailing
+/// zeros dropped (`0.01`, not `0.010000000000000002`), in exponent form when
+/// `|x|` >= 1e6 or < 1e-4 (`1e308`, not 309 digits).
+pub fn compact(x: f64) -> String {
+    let a = x.abs();
+    if !x.is_finite() || a == 0.0 {
+        return format!("{x}");
+    }
+    if !(1e-4..1e6).contains(&a) {
+        return format!("{x:e}");
+    }
+    let s = format!("{x:.12}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
 fn non_finite(what: &str, s: &TrajectorySample) -> DatasetError {
     DatasetError::NonFinite {
         what: what.into(),
@@ -62,5 +77,21 @@ impl Dataset {
             ));
         }
         self.samples.iter().try_for_each(check_sample)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::compact;
+
+    #[test]
+    fn huge_and_tiny_numbers_are_written_in_exponent_form() {
+        assert_eq!(compact(1e300), "1e300");
+        assert_eq!(compact(-1e308), "-1e308");
+        assert_eq!(compact(2.5e-7), "2.5e-7");
+        assert_eq!(compact(0.1 + 0.2), "0.3");
+        assert_eq!(compact(20.0), "20");
+        assert_eq!(compact(0.0), "0");
+        assert_eq!(compact(f64::NAN), "NaN");
     }
 }
