@@ -7,7 +7,7 @@ use anyhow::{bail, Context, Result};
 use aoba_dataset::Dataset;
 use aoba_protocol::{
     AlignerConfig, CandidateStrategy, CentreRule, GainSource, PilotReport, SwitchingRule,
-    KEEP_PATHS_MAX_DB, PAPER_SCAN_EVERY,
+    KEEP_PATHS_MAX_DB, PAPER_SCAN_EVERY, TRIGGERED_DROP_MAX_DB,
 };
 use std::path::Path;
 
@@ -183,8 +183,11 @@ impl ProtocolOptions {
             bail!("--every 0: a periodic rule scans every N >= 1 periods (1: every period)");
         }
         if let Some(db) = self.drop_db {
-            if !db.is_finite() || db <= 0.0 || db > 60.0 {
-                bail!("--drop-db {}: must be in (0, 60] dB", compact(db));
+            if !db.is_finite() || db <= 0.0 || db > TRIGGERED_DROP_MAX_DB {
+                bail!(
+                    "--drop-db {}: must be in (0, {TRIGGERED_DROP_MAX_DB}] dB",
+                    compact(db)
+                );
             }
         }
         if let Some(sw) = self.switching {

@@ -48,7 +48,9 @@ pub use baselines::{
     ArimaPredictor, DriftTracker, EkfConfig, EkfPredictor, HoldLastBeam, Oracle, WindowOracle,
 };
 // Mode switching.
-pub use switching::{GainSource, PeriodObservation, Switcher, SwitchingRule, PAPER_SCAN_EVERY};
+pub use switching::{
+    GainSource, PeriodObservation, Switcher, SwitchingRule, PAPER_SCAN_EVERY, TRIGGERED_DROP_MAX_DB,
+};
 // Metrics of runs.
 pub use kpi::{
     dba_distance, power_difference_db, top_k_hit, within_margin, BpdHistogram, BPD_BIN_DB,

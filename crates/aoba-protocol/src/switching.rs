@@ -26,6 +26,11 @@ pub enum GainSource {
 /// training mix of tracking models.
 pub const PAPER_SCAN_EVERY: usize = 4;
 
+/// The largest power-drop margin of the triggered rule (dB): its `drop_db`
+/// lies in (0, `TRIGGERED_DROP_MAX_DB`], from the CLI's `--drop-db` or a
+/// `protocol.json` alike ([`crate::AlignerConfig::validate`]).
+pub const TRIGGERED_DROP_MAX_DB: f64 = 60.0;
+
 /// A switching rule.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

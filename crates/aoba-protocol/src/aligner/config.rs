@@ -6,7 +6,8 @@
 use super::AlignError;
 use crate::candidates::{CandidateStrategy, PAPER_STRATEGY, PAPER_TRACKING_BEAMS};
 use crate::rsrp::PilotReport;
-use crate::switching::{GainSource, SwitchingRule, PAPER_SCAN_EVERY};
+use crate::switching::{GainSource, SwitchingRule, PAPER_SCAN_EVERY, TRIGGERED_DROP_MAX_DB};
+use aoba_dataset::compact;
 use serde::{Deserialize, Serialize};
 
 /// Where the candidate centre comes from.
@@ -122,7 +123,7 @@ impl AlignerConfig {
 
     /// Checks every setting: `tracking_beams` >= 1, `strategy`'s J0 in
     /// `1..tracking_beams`, a periodic rule's `every` >= 1, a triggered rule's
-    /// `drop_db` finite and >= 0, `keep_paths_db` in 0..=[`KEEP_PATHS_MAX_DB`]. The error names the
+    /// `drop_db` in (0, [`TRIGGERED_DROP_MAX_DB`]] (the CLI's `--drop-db` bounds), `keep_paths_db` in 0..=[`KEEP_PATHS_MAX_DB`]. The error names the
     /// field, value and range.
     pub fn validate(&self) -> Result<(), AlignError> {
         let bad = |field: &str, value: String, allowed: String| {
@@ -157,7 +158,7 @@ impl AlignerConfig {
         {
             return bad(
                 "keep_paths_db",
-                self.keep_paths_db.to_string(),
+                compact(self.keep_paths_db),
                 format!("finite, 0..={KEEP_PATHS_MAX_DB} dB (0: the paper's window)"),
             );
         }
@@ -169,14 +170,14 @@ impl AlignerConfig {
             if !(tx_power_dbm.is_finite() && (-200.0..=200.0).contains(&tx_power_dbm)) {
                 return bad(
                     "report.tx_power_dbm",
-                    tx_power_dbm.to_string(),
+                    compact(tx_power_dbm),
                     "finite, -200..=200 dBm".into(),
                 );
             }
             if !(resource_elements.is_finite() && (1.0..=1e9).contains(&resource_elements)) {
                 return bad(
                     "report.resource_elements",
-                    resource_elements.to_string(),
+                    compact(resource_elements),
                     "1..=1e9".into(),
                 );
             }
@@ -188,12 +189,12 @@ impl AlignerConfig {
                 ">= 1 (1: a scan every period)".into(),
             ),
             SwitchingRule::Triggered { drop_db, .. }
-                if !(drop_db.is_finite() && drop_db >= 0.0) =>
+                if !(drop_db.is_finite() && drop_db > 0.0 && drop_db <= TRIGGERED_DROP_MAX_DB) =>
             {
                 bad(
                     "switching.drop_db",
-                    drop_db.to_string(),
-                    "finite, >= 0 dB".into(),
+                    compact(drop_db),
+                    format!("(0, {TRIGGERED_DROP_MAX_DB}] dB (as --drop-db)"),
                 )
             }
             _ => Ok(()),
@@ -262,5 +263,37 @@ mod tests {
             e.contains("tracking_beams >= 3 or the even strategy") && !e.contains("1..=0"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn huge_numbers_are_written_compactly_and_the_triggered_margin_is_bounded_as_the_cli() {
+        let cfg = AlignerConfig {
+            keep_paths_db: 1e308,
+            ..AlignerConfig::default()
+        };
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains("= 1e308:") && e.len() < 120, "{e}");
+        let triggered = |drop_db| AlignerConfig {
+            switching: SwitchingRule::Triggered {
+                drop_db,
+                edge: true,
+                max_track: 8,
+            },
+            ..AlignerConfig::default()
+        };
+        for bad in [1e308, 60.5, 0.0, -3.0, f64::INFINITY] {
+            let e = triggered(bad).validate().unwrap_err().to_string();
+            assert!(
+                e.contains("switching.drop_db") && e.contains("(0, 60] dB"),
+                "{bad}: {e}"
+            );
+        }
+        assert_eq!(
+            triggered(1e308).validate().unwrap_err().to_string(),
+            "aligner setting `switching.drop_db` = 1e308: allowed (0, 60] dB (as --drop-db)"
+        );
+        for good in [0.5, 6.0, TRIGGERED_DROP_MAX_DB] {
+            assert!(triggered(good).validate().is_ok(), "{good}");
+        }
     }
 }
