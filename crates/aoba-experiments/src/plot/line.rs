@@ -1,7 +1,8 @@
 //! Line charts for the figures and training curves (PNG and SVG, atomically).
 
 use super::font::ensure_font;
-use anyhow::{anyhow, Result};
+use super::write_error::drawing_error;
+use anyhow::Result;
 use aoba_channel::outdir::write_atomic_at;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
@@ -107,11 +108,11 @@ fn legend_width(series: &[Series]) -> u32 {
 /// Height in pixels of one legend row.
 const LEGEND_ROW: i32 = 18;
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart) -> Result<()>
+fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, c: &Chart, file: &Path) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| drawing_error(file, e);
     root.fill(&WHITE).map_err(e)?;
     let (width, _) = root.dim_in_pixel();
     let (plot, legend) = root.split_horizontally(width - legend_width(c.series));
@@ -194,10 +195,14 @@ pub fn line_chart(prefix: &Path, chart: &Chart) -> Result<()> {
     let png = prefix.with_extension("png");
     let svg = prefix.with_extension("svg");
     write_atomic_at(&png, |tmp| {
-        draw(BitMapBackend::new(tmp, size).into_drawing_area(), chart)
+        draw(
+            BitMapBackend::new(tmp, size).into_drawing_area(),
+            chart,
+            &png,
+        )
     })?;
     write_atomic_at(&svg, |tmp| {
-        draw(SVGBackend::new(tmp, size).into_drawing_area(), chart)
+        draw(SVGBackend::new(tmp, size).into_drawing_area(), chart, &svg)
     })
 }
 
@@ -219,6 +224,7 @@ mod tests {
         draw(
             BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
             &chart,
+            Path::new("memory"),
         )
         .unwrap();
         (w, h, buf)

@@ -8,6 +8,7 @@
 
 use super::font::ensure_font;
 use super::scene::{draw_height_bar, draw_tracks_and_paths, height_color};
+use super::write_error::drawing_error;
 use anyhow::{anyhow, Result};
 use aoba_channel::outdir::write_atomic_at;
 use aoba_channel::{MeshScene, Path as RayPath, Vec3};
@@ -203,11 +204,12 @@ fn draw<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     scene: &MeshScene,
     ov: &MeshOverlay,
+    file: &Path,
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| drawing_error(file, e);
     root.fill(&WHITE).map_err(e)?;
     let (main, legend) = root.split_horizontally(root.dim_in_pixel().0 - 140);
     let view = mesh_view(scene, ov);
@@ -271,7 +273,7 @@ where
                 });
         }
     }
-    draw_tracks_and_paths(&mut chart, ov.trajectories, ov.paths)?;
+    draw_tracks_and_paths(&mut chart, ov.trajectories, ov.paths, file)?;
     for &(id, p) in ov.base_stations {
         let hl = ov.highlight_bs == Some(id);
         let c = if hl { RED } else { RGBColor(200, 80, 0) };
@@ -302,7 +304,7 @@ where
     // The material list starts where the height bar does.
     let top = 60i32;
     match ov.fill {
-        MeshFill::Height => draw_height_bar(&legend, hmax)?,
+        MeshFill::Height => draw_height_bar(&legend, hmax, file)?,
         MeshFill::Material => {
             legend
                 .draw(&Text::new("material", (10, top - 25), ("sans-serif", 14)))
@@ -359,10 +361,20 @@ pub fn render_mesh(
     ensure_font();
     let size = mesh_picture_size(scene, ov, width)?;
     write_atomic_at(png, |tmp| {
-        draw(BitMapBackend::new(tmp, size).into_drawing_area(), scene, ov)
+        draw(
+            BitMapBackend::new(tmp, size).into_drawing_area(),
+            scene,
+            ov,
+            png,
+        )
     })?;
     write_atomic_at(svg, |tmp| {
-        draw(SVGBackend::new(tmp, size).into_drawing_area(), scene, ov)
+        draw(
+            SVGBackend::new(tmp, size).into_drawing_area(),
+            scene,
+            ov,
+            svg,
+        )
     })
 }
 

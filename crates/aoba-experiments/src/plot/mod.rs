@@ -7,6 +7,7 @@ mod font;
 mod line;
 mod mesh_scene;
 mod scene;
+mod write_error;
 
 pub use font::ensure_font;
 pub use line::{line_chart, Chart, Series};

@@ -3,6 +3,7 @@
 //! trajectories (drawn by [`example_trajectories`]). Written as PNG and SVG.
 
 use super::font::ensure_font;
+use super::write_error::drawing_error;
 use anyhow::{anyhow, Result};
 use aoba_channel::outdir::write_atomic_at;
 use aoba_channel::{Path as RayPath, Scene};
@@ -63,11 +64,16 @@ pub(super) fn height_color(h: f64, hmax: f64) -> RGBColor {
     RGBColor(mix(lo.0, hi.0), mix(lo.1, hi.1), mix(lo.2, hi.2))
 }
 
-fn draw<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, scene: &Scene, ov: &Overlay) -> Result<()>
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    scene: &Scene,
+    ov: &Overlay,
+    file: &Path,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| drawing_error(file, e);
     root.fill(&WHITE).map_err(e)?;
     let (main, legend) = root.split_horizontally(root.dim_in_pixel().0 - 120);
     let g = &scene.ground;
@@ -126,7 +132,7 @@ where
                 .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], BLUE.stroke_width(2)));
         }
     }
-    draw_tracks_and_paths(&mut chart, ov.trajectories, ov.paths)?;
+    draw_tracks_and_paths(&mut chart, ov.trajectories, ov.paths, file)?;
     for bs in &scene.base_stations {
         let hl = ov.highlight_bs == Some(bs.id);
         let (x, y) = (bs.position[0], bs.position[1]);
@@ -153,7 +159,7 @@ where
         .position(SeriesLabelPosition::LowerRight)
         .draw()
         .map_err(e)?;
-    draw_height_bar(&legend, hmax)?;
+    draw_height_bar(&legend, hmax, file)?;
     root.present().map_err(e)?;
     Ok(())
 }
@@ -168,8 +174,12 @@ pub const MAX_HEIGHT: u32 = 20_000;
 pub(super) fn draw_height_bar<DB: DrawingBackend>(
     legend: &DrawingArea<DB, Shift>,
     hmax: f64,
-) -> Result<()> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    file: &Path,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| drawing_error(file, e);
     let (_, lh) = legend.dim_in_pixel();
     let top = 60i32;
     let bottom = lh as i32 - 60;
@@ -209,8 +219,12 @@ pub(super) fn draw_tracks_and_paths<DB: DrawingBackend>(
     chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     trajectories: &[Vec<(f64, f64)>],
     paths: &[RayPath],
-) -> Result<()> {
-    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("drawing: {e:?}");
+    file: &Path,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |e: DrawingAreaErrorKind<DB::ErrorType>| drawing_error(file, e);
     for t in trajectories {
         chart
             .draw_series(std::iter::once(PathElement::new(
@@ -268,9 +282,19 @@ pub fn render(scene: &Scene, ov: &Overlay, png: &Path, svg: &Path, width: u32) -
     ensure_font();
     let size = picture_size(scene, width)?;
     write_atomic_at(png, |tmp| {
-        draw(BitMapBackend::new(tmp, size).into_drawing_area(), scene, ov)
+        draw(
+            BitMapBackend::new(tmp, size).into_drawing_area(),
+            scene,
+            ov,
+            png,
+        )
     })?;
     write_atomic_at(svg, |tmp| {
-        draw(SVGBackend::new(tmp, size).into_drawing_area(), scene, ov)
+        draw(
+            SVGBackend::new(tmp, size).into_drawing_area(),
+            scene,
+            ov,
+            svg,
+        )
     })
 }
