@@ -3,7 +3,7 @@
 //! base stations and user area (free, covered cells).
 
 use crate::args::ScenarioArgs;
-use crate::common::parse_at_site;
+use crate::common::{check_out_file, parse_at_site};
 use anyhow::{bail, Context, Result};
 use aoba_channel::{MeshScene, Path, Scene, TraceConfig};
 use aoba_dataset::limits::check_trajectory;
@@ -66,6 +66,9 @@ pub fn run(a: SceneArgs) -> Result<()> {
     if a.toml {
         return print_toml(&site);
     }
+    let picture = Picture::of(&a, &site);
+    // --out is a name prefix: its folder must take the two pictures.
+    check_out_file("--out", &picture.png, "scene-o1")?;
     let bs = site.base_station(a.scenario.bs)?.id;
     check_options(&a)?;
     let cfg = TraceConfig {
@@ -74,7 +77,6 @@ pub fn run(a: SceneArgs) -> Result<()> {
         ..TraceConfig::default()
     };
     let paths = paths_to(&a, &site, bs, &cfg)?;
-    let picture = Picture::of(&a, &site);
     match &site.scene {
         SiteScene::Box(scene) => {
             draw_box(&a, scene, bs, &paths, &picture)?;

@@ -114,7 +114,8 @@ pub fn run(a: TraceArgs) -> Result<()> {
     write_streamed(a.out.as_deref(), |w| {
         pathless = write_trace(w, format, &pts, &setup, &generator)?;
         Ok(())
-    })?;
+    })
+    .map_err(|e| name_the_file(a.out.as_deref(), e))?;
     if pathless > 0 {
         eprintln!(
             "note: {pathless} of {} positions have no path from BS{}{}",
@@ -127,4 +128,20 @@ pub fn run(a: TraceArgs) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// A bare I/O error of writing `--out` (a full disk mid-stream) given the
+/// file's name and what to do; other errors, which name what they are about,
+/// as they are.
+fn name_the_file(out: Option<&std::path::Path>, e: anyhow::Error) -> anyhow::Error {
+    match (out, e.downcast_ref::<std::io::Error>()) {
+        (Some(out), Some(io)) if e.chain().count() == 1 => {
+            let remedy = match io.kind() {
+                std::io::ErrorKind::StorageFull => "free space or choose another --out",
+                _ => "choose another --out",
+            };
+            anyhow::anyhow!("{}: {io}: {remedy}", out.display())
+        }
+        _ => e,
+    }
 }

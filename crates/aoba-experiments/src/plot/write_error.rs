@@ -48,7 +48,13 @@ fn io_cause(e: &(dyn Error + 'static)) -> (String, Option<io::ErrorKind>) {
     });
     let quoted = after(&debug, "error: \"").and_then(|s| s.split('"').next());
     match (quoted, kind) {
-        (Some(q), _) => (q.to_string(), kind),
+        // An encoder's wrapping of an OS error: `Custom { kind: Other, error:
+        // "No space left on device (os error 28)" }`.
+        (Some(q), _) => {
+            let os = after(q, "(os error ").and_then(|s| digits(s).parse().ok());
+            let kind = os.map(|c| io::Error::from_raw_os_error(c).kind()).or(kind);
+            (q.to_string(), kind)
+        }
         (None, Some(k)) if k != io::ErrorKind::Other => (io::Error::from(k).to_string(), kind),
         _ => (format!("the picture could not be drawn ({debug})"), kind),
     }
@@ -89,5 +95,17 @@ mod tests {
         let (text, kind) = io_cause(&Bitmap(custom));
         assert_eq!(text, "No space left on device");
         assert_eq!(kind, Some(io::ErrorKind::StorageFull));
+        let wrapped = io::Error::other(io::Error::from_raw_os_error(28).to_string());
+        let (text, kind) = io_cause(&Bitmap(wrapped));
+        assert_eq!(text, "No space left on device (os error 28)");
+        assert_eq!(kind, Some(io::ErrorKind::StorageFull));
+        let e = drawing_error(
+            Path::new("D/bpd_cdf.png"),
+            Bitmap(io::Error::from_raw_os_error(28)),
+        );
+        assert_eq!(
+            e.to_string(),
+            "D/bpd_cdf.png: No space left on device (os error 28): free space or choose another --out"
+        );
     }
 }
