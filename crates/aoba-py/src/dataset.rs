@@ -4,6 +4,7 @@
 //! Python as a read-only mapping of numpy arrays named as in the `.npz` file.
 
 use crate::errors::{value_error, OrPy};
+use crate::interrupt::interruptible;
 use crate::scene::Scene;
 use aoba_channel::CodebookKind;
 use aoba_dataset::BlockerConfig;
@@ -15,6 +16,7 @@ use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 /// A data set: trajectories with their channels, labels and pilots.
@@ -29,6 +31,11 @@ pub struct Dataset {
 
 impl Dataset {
     pub(crate) fn new(py: Python<'_>, set: aoba_dataset::Dataset, label: String) -> PyResult<Self> {
+        // A signal that came while the set was read or made is raised here, and
+        // numpy is imported where its failure is an exception: numpy's array API,
+        // loaded on the first array, panics on a pending `KeyboardInterrupt`.
+        py.check_signals()?;
+        py.import("numpy")?;
         let arrays = PyDict::new(py);
         let mut failed = None;
         for_each_npz_array(&set, |name, a| {
@@ -249,14 +256,16 @@ pub fn dataset(
         max_order,
     };
     let label = format!("aoba.dataset({}, seed {seed})", spec.kind);
-    let set = py
-        .detach(|| -> anyhow::Result<_> {
-            let (site, setting) = source.build_site()?;
-            let setting = moved(&site, setting, motion)?;
-            let gen = DatasetGenerator::new(spec, setting.source, setting.users)?;
-            Ok(gen.generate(&|_| {})?)
-        })
-        .or_py()?;
+    // Ctrl-C sets `cancel`: the generator stops at its next trajectory and
+    // `KeyboardInterrupt` is raised.
+    let cancel = AtomicBool::new(false);
+    let set = interruptible(py, &cancel, || -> anyhow::Result<_> {
+        let (site, setting) = source.build_site()?;
+        let setting = moved(&site, setting, motion)?;
+        let gen = DatasetGenerator::new(spec, setting.source, setting.users)?;
+        Ok(gen.generate_with(&|_| {}, &cancel)?)
+    })?
+    .or_py()?;
     Dataset::new(py, set, label)
 }
 

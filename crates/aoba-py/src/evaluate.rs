@@ -8,12 +8,13 @@
 //! runs one trajectory after another on one worker thread, which takes the
 //! GIL for each call; the metrics are summed in trajectory order either way,
 //! so both give the same numbers. Meanwhile the calling thread looks for a
-//! signal every [`SIGNAL_POLL`]: on Ctrl-C every predictor stops at its next
+//! signal every [`crate::interrupt::SIGNAL_POLL`]: on Ctrl-C every predictor stops at its next
 //! period and `KeyboardInterrupt` is raised.
 
 use crate::baselines::Baseline;
 use crate::dataset::DatasetArg;
 use crate::errors::{to_py, value_error, OrPy};
+use crate::interrupt::interruptible;
 use crate::model::Model;
 use crate::predictor::{PythonEngine, Raised};
 use anyhow::Context;
@@ -31,9 +32,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{channel, RecvTimeoutError};
 use std::sync::Arc;
-use std::time::Duration;
 
 /// Lays one keyword's value over the options.
 type SetKeyword = fn(&mut ProtocolOptions, &Bound<'_, PyAny>) -> PyResult<()>;
@@ -238,9 +237,6 @@ fn named(mut m: Method, name: Option<String>) -> Method {
     m
 }
 
-/// How often the calling thread looks for a signal (Ctrl-C) while a run goes on.
-const SIGNAL_POLL: Duration = Duration::from_millis(50);
-
 /// Set when the run is to stop (Ctrl-C); every predictor of the run reads it.
 type Stop = Arc<AtomicBool>;
 
@@ -342,11 +338,10 @@ impl UserPredictor for StoppableEngine {
 }
 
 /// Run `job` with the GIL released: on one worker thread for a Python
-/// predictor, on rayon's pool otherwise. Meanwhile this thread looks for a
-/// signal every [`SIGNAL_POLL`]; on one (Ctrl-C) it sets `stop`, waits for the
-/// run to stop at its next period, and raises the signal's exception
-/// (`KeyboardInterrupt`). Otherwise it raises again what the Python predictor
-/// raised, if it did.
+/// predictor, on rayon's pool otherwise, watching for Ctrl-C meanwhile
+/// ([`interruptible`]: it sets `stop`, the run stops at its next period, and
+/// the signal's exception, `KeyboardInterrupt`, is raised). Otherwise it
+/// raises again what the Python predictor raised, if it did.
 fn detached<T: Send>(
     py: Python<'_>,
     python: bool,
@@ -354,46 +349,17 @@ fn detached<T: Send>(
     stop: &Stop,
     job: impl FnOnce() -> anyhow::Result<T> + Send,
 ) -> PyResult<T> {
-    let (tx, mut rx) = channel();
-    let mut signal: Option<PyErr> = None;
-    let out = std::thread::scope(|scope| {
-        scope.spawn(move || {
-            let out = if python {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(1)
-                    .build()
-                    .context("starting the worker thread of a Python predictor")
-                    .and_then(|pool| pool.install(job))
-            } else {
-                job()
-            };
-            let _ = tx.send(out);
-        });
-        loop {
-            let (back, got) = py.detach(move || {
-                let got = rx.recv_timeout(SIGNAL_POLL);
-                (rx, got)
-            });
-            rx = back;
-            match got {
-                Ok(out) => return out,
-                Err(RecvTimeoutError::Timeout) => {
-                    if signal.is_none() {
-                        if let Err(e) = py.check_signals() {
-                            stop.store(true, Ordering::Relaxed);
-                            signal = Some(e);
-                        }
-                    }
-                }
-                Err(RecvTimeoutError::Disconnected) => {
-                    return Err(anyhow::anyhow!("the run's worker thread stopped early"))
-                }
-            }
+    let out = interruptible(py, stop, move || {
+        if python {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .context("starting the worker thread of a Python predictor")
+                .and_then(|pool| pool.install(job))
+        } else {
+            job()
         }
-    });
-    if let Some(e) = signal {
-        return Err(e);
-    }
+    })?;
     if let Some(e) = raised.lock().unwrap_or_else(|p| p.into_inner()).take() {
         return Err(e);
     }

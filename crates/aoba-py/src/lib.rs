@@ -15,6 +15,7 @@ mod baselines;
 mod dataset;
 mod errors;
 mod evaluate;
+mod interrupt;
 mod model;
 mod numpy_in;
 mod predictor;
