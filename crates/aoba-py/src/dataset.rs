@@ -32,10 +32,11 @@ pub struct Dataset {
 impl Dataset {
     pub(crate) fn new(py: Python<'_>, set: aoba_dataset::Dataset, label: String) -> PyResult<Self> {
         // A signal that came while the set was read or made is raised here, and
-        // numpy is imported where its failure is an exception: numpy's array API,
-        // loaded on the first array, panics on a pending `KeyboardInterrupt`.
+        // numpy's array module is imported where its failure (a Ctrl-C during
+        // the import) is an exception: the numpy crate loads its array API on
+        // the first array and panics when that import fails.
         py.check_signals()?;
-        py.import("numpy")?;
+        numpy::get_array_module(py)?;
         let arrays = PyDict::new(py);
         let mut failed = None;
         for_each_npz_array(&set, |name, a| {

@@ -185,3 +185,39 @@ def test_ctrl_c_stops_a_run_at_once(test_npz):
         aoba.evaluate(test_npz, stopped)
     # It used to run to the end (all `whole.calls` periods) before raising.
     assert stopped.calls < whole.calls // 2, (stopped.calls, whole.calls)
+
+
+def test_ctrl_c_stops_a_data_set_generation_at_once():
+    import _thread
+    import threading
+    import time
+
+    # The time of a set a twentieth the size of the interrupted one (start-up
+    # included, so an overestimate of a twentieth of its generation).
+    start = time.monotonic()
+    aoba.dataset("test", 10, trajectories=75, seed=1)
+    twentieth = time.monotonic() - start
+    timer = threading.Timer(twentieth / 2, _thread.interrupt_main)  # as Ctrl-C does
+    start = time.monotonic()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            aoba.dataset("test", 10, trajectories=1500, seed=1)
+    finally:
+        timer.cancel()
+    # It used to run to the end (about 20 twentieths) before raising.
+    assert time.monotonic() - start < 5 * twentieth, twentieth
+
+
+def test_ctrl_c_in_a_fresh_process_is_a_keyboard_interrupt_not_a_panic():
+    import subprocess
+    import sys
+
+    code = (
+        "import _thread, threading, aoba\n"
+        "threading.Timer(0.1, _thread.interrupt_main).start()\n"
+        "aoba.dataset('test', 10, trajectories=1500)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert "KeyboardInterrupt" in run.stderr, run.stderr
+    assert "PanicException" not in run.stderr and "panicked" not in run.stderr, run.stderr
