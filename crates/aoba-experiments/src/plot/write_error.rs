@@ -73,8 +73,9 @@ fn digits(s: &str) -> &str {
 mod tests {
     use super::*;
 
+    /// As the bitmap backend's error: no source, displayed as its debug form.
     #[derive(Debug)]
-    struct Bitmap(io::Error);
+    struct Bitmap(#[allow(dead_code)] io::Error);
     impl std::fmt::Display for Bitmap {
         fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
             write!(f, "{self:?}")
