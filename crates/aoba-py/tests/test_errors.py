@@ -162,7 +162,19 @@ def test_a_beam_that_is_not_a_whole_number_is_refused(test_npz):
     assert aoba.evaluate(test_npz, WholeFloats())["trajectories"] == 6
 
 
-def test_ctrl_c_stops_a_run_at_once(test_npz):
+@pytest.fixture
+def sigint_raises():
+    """Ctrl-C raising KeyboardInterrupt, as in an interactive Python: a job
+    started in the background (`cmd &`, nohup, some CI runners) inherits SIGINT
+    ignored, and `_thread.interrupt_main` then does nothing."""
+    import signal
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_stops_a_run_at_once(test_npz, sigint_raises):
     import _thread
     import time
 
@@ -187,7 +199,7 @@ def test_ctrl_c_stops_a_run_at_once(test_npz):
     assert stopped.calls < whole.calls // 2, (stopped.calls, whole.calls)
 
 
-def test_ctrl_c_stops_a_data_set_generation_at_once():
+def test_ctrl_c_stops_a_data_set_generation_at_once(sigint_raises):
     import _thread
     import threading
     import time
@@ -214,7 +226,8 @@ def test_ctrl_c_in_a_fresh_process_is_a_keyboard_interrupt_not_a_panic():
     import sys
 
     code = (
-        "import _thread, threading, aoba\n"
+        "import _thread, signal, threading, aoba\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "threading.Timer(0.1, _thread.interrupt_main).start()\n"
         "aoba.dataset('test', 10, trajectories=1500)\n"
     )
