@@ -97,8 +97,8 @@ pub use plot::{
 };
 pub use predictions::{predict, PredictionRow, Predictions, Runner, PREDICTIONS_HEADER};
 pub use protocol_options::{
-    compact, ProtocolOptions, ReportChoice, SwitchingChoice, DEFAULT_DROP_DB, DEFAULT_EDGE,
-    DEFAULT_EVERY, DEFAULT_MAX_TRACK,
+    ProtocolOptions, ReportChoice, SwitchingChoice, DEFAULT_DROP_DB, DEFAULT_EDGE, DEFAULT_EVERY,
+    DEFAULT_MAX_TRACK,
 };
 pub use reproduce::{
     reproduce, test_set, test_set_path, triggered_rules, LearnedModels, NoModels, ReproduceConfig,

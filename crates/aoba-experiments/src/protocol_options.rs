@@ -4,7 +4,7 @@
 //! `evaluate` share it, and with it their checks and messages.
 
 use anyhow::{bail, Context, Result};
-use aoba_dataset::Dataset;
+use aoba_dataset::{compact, Dataset};
 use aoba_protocol::{
     AlignerConfig, CandidateStrategy, CentreRule, GainSource, PilotReport, SwitchingRule,
     KEEP_PATHS_MAX_DB, PAPER_SCAN_EVERY, TRIGGERED_DROP_MAX_DB,
@@ -128,17 +128,6 @@ pub struct ProtocolOptions {
     pub report: ReportChoice,
     /// Ablation (genie): candidate windows centred on the true best beams.
     pub genie_candidates: bool,
-}
-
-/// `x` written compactly for a message: its shortest form, in exponent form
-/// when very large or small (`1e308`, not 309 digits).
-pub fn compact(x: f64) -> String {
-    let a = x.abs();
-    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
 }
 
 impl ProtocolOptions {
