@@ -79,7 +79,7 @@ pub use engine::network::{load_network, load_network_any, save_network};
 
 // Single-user inference.
 pub use engine::{detect_simd, NativeModel, Simd};
-pub use prediction::{check_request, Prediction, UserPredictor};
+pub use prediction::{check_request, Prediction, UserPredictor, WindowRequest};
 
 // Errors outside training and model files.
 pub use error::{

@@ -55,6 +55,20 @@ impl Prediction {
     }
 }
 
+/// One user's request in a batch ([`UserPredictor::predict_batch`]): what
+/// [`UserPredictor::predict_in_view`] takes for that user alone.
+#[derive(Clone, Copy, Debug)]
+pub struct WindowRequest<'a> {
+    /// The user's window `[channels, P, beams]` row-major.
+    pub pilots: &'a [f32],
+    /// Pilots P in the window.
+    pub num_pilots: usize,
+    /// Query offsets after the last pilot (increasing, fractions of the period).
+    pub offsets: &'a [f32],
+    /// The global codebook beam of each column of the window, `[P, beams]`.
+    pub view_beams: &'a [usize],
+}
+
 impl<P: UserPredictor + ?Sized> UserPredictor for Box<P> {
     fn num_beams(&self) -> usize {
         (**self).num_beams()
@@ -77,6 +91,13 @@ impl<P: UserPredictor + ?Sized> UserPredictor for Box<P> {
         view_beams: &[usize],
     ) -> Result<Prediction, PredictError> {
         (**self).predict_in_view(pilots, num_pilots, offsets, view_beams)
+    }
+
+    fn predict_batch(
+        &self,
+        requests: &[WindowRequest<'_>],
+    ) -> Vec<Result<Prediction, PredictError>> {
+        (**self).predict_batch(requests)
     }
 
     fn reset(&mut self) {
@@ -112,6 +133,21 @@ pub trait UserPredictor: Send {
     ) -> Result<Prediction, PredictError> {
         let _ = view_beams;
         self.predict(pilots, num_pilots, offsets)
+    }
+
+    /// The predictions of many users at once, in the order of `requests`: each
+    /// one exactly what [`UserPredictor::predict_in_view`] gives for that
+    /// request alone, to the bit (an engine that batches keeps each user's
+    /// arithmetic, so that a user's numbers never depend on who shares its
+    /// batch). The default answers the requests one by one.
+    fn predict_batch(
+        &self,
+        requests: &[WindowRequest<'_>],
+    ) -> Vec<Result<Prediction, PredictError>> {
+        requests
+            .iter()
+            .map(|r| self.predict_in_view(r.pilots, r.num_pilots, r.offsets, r.view_beams))
+            .collect()
     }
 
     /// A new user (trajectory) starts. The models keep nothing between calls
