@@ -37,6 +37,8 @@ pub use stage::{Environment, Genie, Mode, Stage};
 pub use env::{SampleEnvironment, SampleGenie, POWER_AVERAGING_SYMBOLS};
 // The predictor interface and its rankings.
 pub use aligner::{BeamPredictor, PredictionContext};
+// Many trajectories at once: the lockstep aligner and its predictors.
+pub use aligner::{lockstep_predictor, LockstepAligner, LockstepPredictor, PerUser, UserContext};
 pub use ranking::{Ranking, TOP_K};
 // What the base station receives per probed beam.
 pub use rsrp::{

@@ -521,3 +521,99 @@ fn aligner_settings_out_of_range_name_field_value_and_range() {
     let e = bad_report.validate().unwrap_err().to_string();
     assert!(e.contains("report.resource_elements"), "{e}");
 }
+
+#[test]
+fn lockstep_runs_give_every_trajectory_its_per_user_record() {
+    // Users at different rates, one with fades and one shorter than the rest, under
+    // every switching rule and with the genie ablations: the lockstep aligner must give
+    // each the record BeamAligner gives it alone, whatever shares its batch.
+    let users = || -> Vec<Linear> {
+        let mut v = vec![
+            Linear::new(0.1, 0.9),
+            Linear::with_fade(-0.3, -1.4, vec![2, 5]),
+            Linear::new(0.5, 0.0),
+        ];
+        let mut short = Linear::new(-0.6, 0.4);
+        Rc::get_mut(&mut short.t).unwrap().periods = 6;
+        v.push(short);
+        v
+    };
+    let rules = [
+        SwitchingRule::Periodic { every: 3 },
+        SwitchingRule::AlwaysScan,
+        SwitchingRule::None,
+        SwitchingRule::Adaptive {
+            gain: GainSource::Measured,
+        },
+        SwitchingRule::Adaptive {
+            gain: GainSource::Genie,
+        },
+        SwitchingRule::Triggered {
+            drop_db: 3.0,
+            edge: true,
+            max_track: 4,
+        },
+    ];
+    let cb = Codebook::dft(CodebookKind::Centered, 64, 64).unwrap();
+    let ekf = EkfPredictor::new(cb, Ula::default(), EkfConfig::default());
+    type Make = Box<dyn Fn() -> Box<dyn BeamPredictor>>;
+    let makers: Vec<(&str, Make)> = vec![
+        ("hold", Box::new(|| Box::new(HoldLastBeam))),
+        ("drift", Box::new(|| Box::new(DriftTracker))),
+        ("oracle", Box::new(|| Box::new(Oracle))),
+        ("ekf", Box::new(move || Box::new(ekf.clone()))),
+    ];
+    let mut compared = 0;
+    for rule in rules {
+        for genie_candidates in [false, true] {
+            let cfg = AlignerConfig {
+                switching: rule,
+                genie_candidates,
+                ..AlignerConfig::default()
+            };
+            for (name, make) in &makers {
+                // The EKF is slow in the test profile: two rules are enough for it.
+                let ekf_rule = matches!(
+                    rule,
+                    SwitchingRule::Periodic { .. } | SwitchingRule::Triggered { .. }
+                );
+                if (*name == "ekf" && (!ekf_rule || genie_candidates))
+                    || (*name == "oracle" && genie_candidates)
+                {
+                    continue;
+                }
+                let genie = cfg.needs_genie() || make().needs_genie();
+                let alone: Vec<RunRecord> = users()
+                    .iter_mut()
+                    .map(|env| run(cfg.clone(), make().as_mut(), env, genie).unwrap())
+                    .collect();
+                let mut envs = users();
+                let truths: Vec<Rc<Truth>> = envs.iter().map(|e| e.t.clone()).collect();
+                let genies: Vec<&dyn Genie> = truths.iter().map(|t| &**t as &dyn Genie).collect();
+                let mut batched = PerUser::new(make);
+                let together = LockstepAligner::new(cfg.clone(), &mut batched)
+                    .run(&mut envs, if genie { &genies } else { &[] })
+                    .unwrap();
+                // Debug text, not ==: the switching gain is NaN under most rules.
+                assert_eq!(
+                    format!("{together:?}"),
+                    format!("{alone:?}"),
+                    "{name} under {rule:?}, genie {genie_candidates}"
+                );
+                assert_eq!(together[3].periods.len(), 6);
+                compared += 1;
+            }
+        }
+    }
+    assert_eq!(compared, 32);
+}
+
+#[test]
+fn a_lockstep_run_without_the_genies_it_needs_is_refused() {
+    let mut envs = vec![Linear::new(0.1, 0.9)];
+    let mut oracle = PerUser::new(|| Box::new(Oracle) as Box<dyn BeamPredictor>);
+    let err = LockstepAligner::new(AlignerConfig::default(), &mut oracle)
+        .run(&mut envs, &[])
+        .unwrap_err();
+    assert!(matches!(err, AlignError::GenieRequired(_)), "{err}");
+}

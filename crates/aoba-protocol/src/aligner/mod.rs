@@ -18,18 +18,20 @@ mod direction;
 mod error;
 mod gain;
 mod predictor;
+mod lockstep;
 mod record;
+mod run;
 
 pub use config::{AlignerConfig, CentreRule, KEEP_PATHS_DB, KEEP_PATHS_MAX_DB};
 pub use error::AlignError;
+pub use lockstep::{lockstep_predictor, LockstepAligner, LockstepPredictor, PerUser, UserContext};
 pub use predictor::{BeamPredictor, PredictionContext};
 pub use record::{PeriodRecord, RunRecord};
 
 use crate::ranking::{Ranking, TOP_K};
-use crate::stage::{Environment, Genie, Mode, Stage};
-use crate::switching::{Switcher, SwitchingRule};
+use crate::stage::{Environment, Genie, Stage};
 use direction::DirectionTracker;
-use gain::{observation, switching_gain, LastInstant};
+use run::UserRun;
 
 /// Runs trajectories through the protocol with one predictor.
 pub struct BeamAligner<'a> {
@@ -70,76 +72,16 @@ impl<'a> BeamAligner<'a> {
         let genie = if needs { genie } else { None };
         self.predictor.reset();
         let q = env.beams();
-        let mut switcher = Switcher::new();
-        let mut stages: Vec<Stage> = Vec::new();
-        let mut periods = Vec::new();
-        let mut direction = DirectionTracker::default();
+        let mut run = UserRun::new(q);
         for n in 0..env.periods() {
-            // 1. The mode of the stage and the beams it probes.
-            let mode = switcher.decide(&cfg.switching, n);
-            let probed: Vec<usize> = match mode {
-                Mode::Scan => (0..q).collect(),
-                Mode::Track => cfg.tracking_candidates(
-                    n,
-                    genie.filter(|_| cfg.genie_candidates),
-                    &stages,
-                    &periods,
-                    direction,
-                    q,
-                ),
-            };
-            // 2. The pilots of the stage.
-            let pilots = cfg.report.apply(env.pilots(n, &probed));
-            let stage = Stage {
-                period: n,
-                mode,
-                probed,
-                pilots,
-                noise_variance: env.noise_variance(n),
-            };
-            // Reference of the measured gain: the strongest pilot of this stage
-            // (the best beam when tracking keeps it inside the candidate set).
-            let stage_power = stage.strongest_power();
-            // 3. The direction of motion from measured beams...
-            if let Some(prev) = stages.last() {
-                direction.measured(prev.strongest_beam(), stage.strongest_beam());
-            }
-            stages.push(stage);
+            run.open(cfg, n, env, genie);
             // 4. The predictor's beams for the query instants.
-            let taus = env.query_taus(n);
             let predictor_genie = genie.filter(|_| self.predictor.needs_genie());
-            let (beams, ranked) =
-                predict_period(self.predictor, &stages, &taus, q, predictor_genie, n)?;
-            // ...and, failing that, from the predictions.
-            if let (Some(first), Some(last)) = (beams.first(), beams.last()) {
-                direction.predicted(*first, *last);
-            }
-            // 5. What the switching rule learns at the last instant.
-            let at = LastInstant {
-                n,
-                beams: &beams,
-                stage_power,
-            };
-            let switching_gain = switching_gain(&cfg.switching, genie, env, at);
-            switcher.record(switching_gain);
-            let stage = stages.last().expect("pushed");
-            if let SwitchingRule::Triggered { .. } = cfg.switching {
-                switcher.observe(observation(mode, stage, env, at));
-            }
-            periods.push(PeriodRecord {
-                mode,
-                probed: stage.probed.clone(),
-                taus,
-                beams,
-                ranked,
-                switching_gain,
-            });
+            let predicted =
+                predict_period(self.predictor, run.stages(), run.taus(), q, predictor_genie, n)?;
+            run.close(cfg, n, env, genie, predicted);
         }
-        Ok(RunRecord {
-            codebook_beams: q,
-            used_genie: genie.is_some(),
-            periods,
-        })
+        Ok(run.finish(genie.is_some()))
     }
 }
 
@@ -162,22 +104,43 @@ fn predict_period(
         },
         genie,
     );
-    if let Some(message) = predictor.failure() {
+    checked(
+        rankings,
+        predictor.failure(),
+        || predictor.name(),
+        taus.len(),
+        q,
+        n,
+    )
+}
+
+/// `rankings` of period `n` checked, as the beam at each of `want` instants and
+/// the top [`TOP_K`] beams: a `failure` of the predictor (named by `name`), a
+/// missing instant or a beam outside the `q` of the codebook is an error.
+fn checked(
+    rankings: Vec<Ranking>,
+    failure: Option<String>,
+    name: impl Fn() -> String,
+    want: usize,
+    q: usize,
+    n: usize,
+) -> Result<(Vec<usize>, Vec<Vec<usize>>), AlignError> {
+    if let Some(message) = failure {
         return Err(AlignError::PredictorFailed {
-            name: predictor.name(),
+            name: name(),
             period: n,
             message,
         });
     }
     let beams: Vec<usize> = rankings.iter().filter_map(Ranking::best).collect();
-    if beams.len() != taus.len()
-        || rankings.len() != taus.len()
+    if beams.len() != want
+        || rankings.len() != want
         || rankings.iter().any(|r| r.beams().iter().any(|&b| b >= q))
     {
         return Err(AlignError::BadPrediction {
-            name: predictor.name(),
+            name: name(),
             got: beams.len(),
-            want: taus.len(),
+            want,
             q,
         });
     }

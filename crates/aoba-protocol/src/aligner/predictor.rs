@@ -3,7 +3,7 @@
 //! to use at each query instant of the current period, or the beams ranked
 //! best first.
 
-use super::AlignerConfig;
+use super::{AlignerConfig, LockstepPredictor};
 use crate::ranking::Ranking;
 use crate::stage::{Genie, Stage};
 
@@ -57,6 +57,14 @@ pub trait BeamPredictor {
     /// silently falls back to something else. `None` by default.
     fn unfit(&self, config: &AlignerConfig, beams: usize) -> Option<String> {
         let _ = (config, beams);
+        None
+    }
+    /// The same predictor for many trajectories at once, when it has a
+    /// batched form (a learned model whose engine runs its users as one batch),
+    /// fresh as after [`BeamPredictor::reset`]; it must answer each user
+    /// exactly as this predictor would alone. `None` by default: the lockstep
+    /// aligner then runs one instance per trajectory ([`crate::PerUser`]).
+    fn lockstep(&self) -> Option<Box<dyn LockstepPredictor>> {
         None
     }
 }
