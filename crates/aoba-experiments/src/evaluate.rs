@@ -1,37 +1,81 @@
-//! Run a method over every trajectory of a data set (in parallel) through
-//! the protocol, and reduce the runs against ground truth: the accumulated
-//! [`Metrics`], or the mean normalised gain of each period.
+//! Run a method over every trajectory of a data set through the protocol, and
+//! reduce the runs against ground truth: the accumulated [`Metrics`], or the
+//! mean normalised gain of each period. The trajectories run in lockstep, in
+//! batches spread over the threads (a learned model then runs each period's
+//! users as one batch); [`evaluate_one_by_one`] runs them one at a time, the
+//! reference that gives the same numbers.
 
 use crate::methods::Method;
 use anyhow::Result;
 use aoba_dataset::Dataset;
-use aoba_protocol::{BeamAligner, Genie, Metrics, RunRecord, SampleEnvironment, SampleGenie};
+use aoba_protocol::{
+    lockstep_predictor, BeamAligner, Genie, LockstepAligner, Metrics, RunRecord, SampleEnvironment,
+    SampleGenie,
+};
 use rayon::prelude::*;
 
-/// Run `method` on every trajectory of `set` (in parallel; `seed` drives the
+/// The most trajectories of one lockstep batch.
+const MAX_BATCH: usize = 64;
+
+/// Run `method` on every trajectory of `set` (`seed` drives the
 /// power-measurement noise) and return `reduce` of each run and its ground
-/// truth, in trajectory order. A method that cannot run as made is refused
-/// before the first trajectory ([`Method::check`]).
+/// truth, in trajectory order: in lockstep batches, or `one_by_one`. A method
+/// that cannot run as made is refused before the first trajectory
+/// ([`Method::check`]).
 fn each_run<T: Send>(
     method: &Method,
     set: &Dataset,
     seed: u64,
+    one_by_one: bool,
     reduce: impl Fn(&RunRecord, &SampleGenie) -> T + Sync,
 ) -> Result<Vec<T>> {
     method.check(set.spec.beams)?;
     let genie_needed = method.uses_genie();
-    set.samples
-        .par_iter()
-        .map(|s| -> Result<T> {
-            let mut predictor = (method.factory)();
-            let mut env = SampleEnvironment::new(s, seed);
-            let genie = SampleGenie(s);
-            let g: Option<&dyn Genie> = if genie_needed { Some(&genie) } else { None };
-            let run =
-                BeamAligner::new(method.aligner.clone(), predictor.as_mut()).run(&mut env, g)?;
-            Ok(reduce(&run, &genie))
+    if one_by_one {
+        return set
+            .samples
+            .par_iter()
+            .map(|s| -> Result<T> {
+                let mut predictor = (method.factory)();
+                let mut env = SampleEnvironment::new(s, seed);
+                let genie = SampleGenie(s);
+                let g: Option<&dyn Genie> = if genie_needed { Some(&genie) } else { None };
+                let run = BeamAligner::new(method.aligner.clone(), predictor.as_mut())
+                    .run(&mut env, g)?;
+                Ok(reduce(&run, &genie))
+            })
+            .collect();
+    }
+    // Batches small enough that every thread gets a few, large enough for the
+    // engine's products; a trajectory's record does not depend on its batch.
+    let threads = rayon::current_num_threads().max(1);
+    let batch = set.samples.len().div_ceil(4 * threads).clamp(1, MAX_BATCH);
+    let parts: Vec<Vec<T>> = set
+        .samples
+        .par_chunks(batch)
+        .map(|chunk| -> Result<Vec<T>> {
+            let factory = method.factory.clone();
+            let mut predictor = lockstep_predictor(move || factory());
+            let mut envs: Vec<SampleEnvironment> = chunk
+                .iter()
+                .map(|s| SampleEnvironment::new(s, seed))
+                .collect();
+            let truths: Vec<SampleGenie> = chunk.iter().map(SampleGenie).collect();
+            let genies: Vec<&dyn Genie> = if genie_needed {
+                truths.iter().map(|g| g as &dyn Genie).collect()
+            } else {
+                Vec::new()
+            };
+            let runs = LockstepAligner::new(method.aligner.clone(), predictor.as_mut())
+                .run(&mut envs, &genies)?;
+            Ok(runs
+                .iter()
+                .zip(&truths)
+                .map(|(r, g)| reduce(r, g))
+                .collect())
         })
-        .collect()
+        .collect::<Result<_>>()?;
+    Ok(parts.into_iter().flatten().collect())
 }
 
 /// Metrics of `method` on `set`; `seed` drives the power-measurement noise.
@@ -42,11 +86,20 @@ pub fn evaluate(method: &Method, set: &Dataset, seed: u64) -> Result<Metrics> {
 /// The [`Metrics`] of `method` on each trajectory of `set`, in the set's order
 /// (`seed` as in [`evaluate`]); [`merge_all`] of them is [`evaluate`]'s, to the bit.
 pub fn evaluate_per_trajectory(method: &Method, set: &Dataset, seed: u64) -> Result<Vec<Metrics>> {
-    each_run(method, set, seed, |run, genie| {
-        let mut m = Metrics::default();
-        m.add(run, genie);
-        m
-    })
+    each_run(method, set, seed, false, metrics_of)
+}
+
+/// [`evaluate_per_trajectory`] with the trajectories run one at a time through
+/// [`BeamAligner`], each with its own predictor: the reference the lockstep
+/// batches must equal (`tests/lockstep.rs`).
+pub fn evaluate_one_by_one(method: &Method, set: &Dataset, seed: u64) -> Result<Vec<Metrics>> {
+    each_run(method, set, seed, true, metrics_of)
+}
+
+fn metrics_of(run: &RunRecord, genie: &SampleGenie) -> Metrics {
+    let mut m = Metrics::default();
+    m.add(run, genie);
+    m
 }
 
 /// `parts` merged in order into one accumulator.
@@ -63,7 +116,7 @@ pub fn merge_all(parts: &[Metrics]) -> Metrics {
 pub fn gain_per_period(method: &Method, set: &Dataset, seed: u64) -> Result<Vec<f64>> {
     // Per run, the gains of each period's instants; summed below in
     // trajectory, then instant order.
-    let runs = each_run(method, set, seed, |run, genie| {
+    let runs = each_run(method, set, seed, false, |run, genie| {
         run.periods
             .iter()
             .enumerate()

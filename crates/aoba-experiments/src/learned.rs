@@ -486,13 +486,18 @@ fn train_one(
         m.reused,
         t0.elapsed().as_secs_f64(),
     ));
-    // Evaluation runs one user at a time: the native engine computes the same
-    // function as the burn model, several times faster (aoba-predict tests/native.rs).
+    // The native engine computes the same function as the burn model, several
+    // times faster (aoba-predict tests/native.rs); evaluation hands it the users of
+    // a period as one batch (`batched`), each answered as alone.
     let native = m.model.native().map_err(|e| anyhow!("{name}: {e}"))?;
     let view = recipe.view();
     let dir = dir.to_path_buf();
     Ok(Arc::new(move || {
-        Box::new(protocol_predictor(native.clone(), view, label).from_folder(&dir))
+        Box::new(
+            protocol_predictor(native.clone(), view, label)
+                .from_folder(&dir)
+                .batched(),
+        )
     }))
 }
 

@@ -81,7 +81,9 @@ pub use bench::{dataset_generation_time, trace_throughput, TraceBench};
 pub use benchmark::{benchmark, default_suites, BenchmarkConfig, Suite, SuiteResults};
 pub use cache_key::cache_key;
 pub use dataset_options::{DatasetOptions, ProfileChoice};
-pub use evaluate::{evaluate, evaluate_per_trajectory, gain_per_period, merge_all};
+pub use evaluate::{
+    evaluate, evaluate_one_by_one, evaluate_per_trajectory, gain_per_period, merge_all,
+};
 pub use kpi_files::{evaluate_method, write_kpi_files, Evaluation, KpiFile};
 pub use kpis::{bpd_cdf, legend, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
 pub use learned::{models_dir, train_models, training_seed, Recipe, TrainPlan, TrainedModels};

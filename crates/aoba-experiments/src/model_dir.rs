@@ -68,7 +68,11 @@ pub fn native_method(
     Method::new(
         name.clone(),
         Arc::new(move || {
-            Box::new(protocol_predictor(native.clone(), view, name.clone()).from_folder(&folder))
+            Box::new(
+                protocol_predictor(native.clone(), view, name.clone())
+                    .from_folder(&folder)
+                    .batched(),
+            )
         }),
         aligner,
     )

@@ -9,6 +9,8 @@ mod config;
 mod figures;
 mod headline;
 mod lineup;
+#[cfg(test)]
+mod lockstep_tests;
 mod long;
 mod models;
 mod one_second;

@@ -20,17 +20,44 @@ use aoba_protocol::{
 /// A model inside the protocol.
 pub struct ProtocolPredictor<P: UserPredictor> {
     inner: P,
-    view: PilotView,
-    window: usize,
-    name: String,
-    /// Probabilities over the view's beams at every instant, per period run so far.
-    history: Vec<Vec<Vec<f32>>>,
-    /// Global beam of each view position of the last period the model ran on.
-    last_view_beams: Vec<usize>,
+    harness: Harness,
+    user: UserState,
+    /// How to copy the engine for the lockstep twin, when it can be copied.
+    copy: Option<fn(&P) -> P>,
+}
+
+/// How a model sits in the protocol, whoever it predicts for: its view, its
+/// window of stages, its name and folder.
+#[derive(Clone)]
+pub(super) struct Harness {
+    pub view: PilotView,
+    pub window: usize,
+    pub name: String,
     /// Where the model came from (its folder), for failure messages.
-    origin: Option<String>,
+    pub origin: Option<String>,
+}
+
+/// What the model has said to one user since the user's trajectory began.
+#[derive(Default)]
+pub(super) struct UserState {
+    /// Probabilities over the view's beams at every instant, per period run so far.
+    pub history: Vec<Vec<Vec<f32>>>,
+    /// Global beam of each view position of the last period the model ran on.
+    pub last_view_beams: Vec<usize>,
     /// Why the last prediction failed, if it did.
-    failure: Option<String>,
+    pub failure: Option<String>,
+}
+
+/// A period's request to the engine for one user, and the beam held if it fails.
+pub(super) struct Ask {
+    /// The window `[channels, P, beams]`.
+    pub pilots: Vec<f32>,
+    /// P.
+    pub num_pilots: usize,
+    /// Query instants as the engine takes them.
+    pub taus: Vec<f32>,
+    /// Global beam of every column of the window.
+    pub seen: Vec<usize>,
 }
 
 impl<P: UserPredictor> ProtocolPredictor<P> {
@@ -38,24 +65,57 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
     pub fn new(inner: P, view: PilotView, window: usize, name: impl Into<String>) -> Self {
         Self {
             inner,
-            view,
-            window,
-            name: name.into(),
-            history: Vec::new(),
-            last_view_beams: Vec::new(),
-            origin: None,
-            failure: None,
+            harness: Harness {
+                view,
+                window,
+                name: name.into(),
+                origin: None,
+            },
+            user: UserState::default(),
+            copy: None,
         }
     }
 
     /// The same predictor, naming `folder` (the model's) in its failures.
     pub fn from_folder(mut self, folder: &std::path::Path) -> Self {
-        self.origin = Some(folder.display().to_string());
+        self.harness.origin = Some(folder.display().to_string());
         self
     }
 
+    /// Probability of the chosen beam at every query instant of every
+    /// period since the last reset (0 where the model could not run).
+    pub fn chosen_probabilities(&self) -> Vec<Vec<f32>> {
+        self.user
+            .history
+            .iter()
+            .map(|p| {
+                p.iter()
+                    .map(|row| row.iter().cloned().fold(0.0, f32::max))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Full probability rows per period and instant since the last reset.
+    pub fn probabilities(&self) -> &[Vec<Vec<f32>>] {
+        &self.user.history
+    }
+}
+
+impl<P: UserPredictor + Clone + 'static> ProtocolPredictor<P> {
+    /// The same predictor with a lockstep twin
+    /// ([`aoba_protocol::BeamPredictor::lockstep`]) that hands the engine the
+    /// windows of all users of a period as one batch
+    /// ([`UserPredictor::predict_batch`]).
+    pub fn batched(mut self) -> Self {
+        self.copy = Some(P::clone);
+        self
+    }
+}
+
+impl Harness {
     /// Why a codebook of `q` beams cannot give this model its view, if it cannot.
-    fn codebook_misfit(&self, q: usize) -> Option<String> {
+    pub fn codebook_misfit(&self, q: usize) -> Option<String> {
         let need = self.view.beams();
         let fits = match self.view {
             PilotView::Scanning { .. } => q == need,
@@ -68,45 +128,55 @@ impl<P: UserPredictor> ProtocolPredictor<P> {
         })
     }
 
-    fn fail(&mut self, message: String) {
-        self.failure = Some(match &self.origin {
+    /// `message` with the model's folder in front.
+    pub fn failure(&self, message: String) -> String {
+        match &self.origin {
             Some(dir) => format!("the model in {dir}: {message}"),
             None => message,
-        });
-    }
-
-    /// Probability of the chosen beam at every query instant of every
-    /// period since the last reset (0 where the model could not run).
-    pub fn chosen_probabilities(&self) -> Vec<Vec<f32>> {
-        self.history
-            .iter()
-            .map(|p| {
-                p.iter()
-                    .map(|row| row.iter().cloned().fold(0.0, f32::max))
-                    .collect()
-            })
-            .collect()
-    }
-
-    /// Full probability rows per period and instant since the last reset.
-    pub fn probabilities(&self) -> &[Vec<Vec<f32>>] {
-        &self.history
+        }
     }
 }
 
-impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
+impl<P: UserPredictor + 'static> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
     fn name(&self) -> String {
-        self.name.clone()
+        self.harness.name.clone()
     }
     fn reset(&mut self) {
-        self.history.clear();
-        self.failure = None;
+        self.user = UserState::default();
         self.inner.reset();
     }
     fn failure(&self) -> Option<String> {
-        self.failure.clone()
+        self.user.failure.clone()
     }
     fn unfit(&self, config: &AlignerConfig, q: usize) -> Option<String> {
+        self.harness.unfit(config, q)
+    }
+    fn rank(&mut self, ctx: &PredictionContext, g: Option<&dyn Genie>) -> Vec<Ranking> {
+        let predicted = self.predict(ctx, g);
+        self.user.rankings(&predicted, ctx.beams)
+    }
+    fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
+        match self.harness.ask(ctx) {
+            Ok(ask) => {
+                let answer =
+                    self.inner
+                        .predict_in_view(&ask.pilots, ask.num_pilots, &ask.taus, &ask.seen);
+                self.user.accept(&self.harness, ctx, &ask, answer)
+            }
+            Err(why) => self.user.refuse(&self.harness, ctx, why),
+        }
+    }
+    fn lockstep(&self) -> Option<Box<dyn aoba_protocol::LockstepPredictor>> {
+        let copy = self.copy?;
+        Some(Box::new(super::lockstep::LockstepModel::new(
+            copy(&self.inner),
+            self.harness.clone(),
+        )))
+    }
+}
+
+impl Harness {
+    pub fn unfit(&self, config: &AlignerConfig, q: usize) -> Option<String> {
         let who = match &self.origin {
             Some(dir) => format!("the model in {dir}"),
             None => "the model".to_string(),
@@ -142,18 +212,14 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             _ => None,
         }
     }
-    fn rank(&mut self, ctx: &PredictionContext, g: Option<&dyn Genie>) -> Vec<Ranking> {
-        let predicted = self.predict(ctx, g);
-        self.rankings(&predicted, ctx.beams)
-    }
-    fn predict(&mut self, ctx: &PredictionContext, _: Option<&dyn Genie>) -> Vec<usize> {
+
+    /// What the engine gets for the period of `ctx`: the usable stages of the
+    /// window through the view; or why the model cannot run.
+    pub fn ask(&self, ctx: &PredictionContext) -> Result<Ask, String> {
         let last = ctx.stages.last().expect("a stage");
-        let hold = vec![last.strongest_beam(); ctx.taus.len()];
         let need = self.view.beams();
         if let Some(why) = self.codebook_misfit(ctx.beams) {
-            self.fail(why);
-            self.history.push(vec![Vec::new(); ctx.taus.len()]);
-            return hold;
+            return Err(why);
         }
         // Stages the view cannot use (a tracking stage for a scanning model)
         // end the window; with no usable stage the model cannot run, which
@@ -178,53 +244,75 @@ impl<P: UserPredictor> aoba_protocol::BeamPredictor for ProtocolPredictor<P> {
             .view
             .window(&ctx.stages[start..], prev(start), ctx.beams)
         else {
-            self.fail(format!(
+            return Err(format!(
                 "no stage of this period gives the model its view ({need} beams per \
                  stage, the last stage probed {})",
                 last.probed.len()
             ));
-            self.history.push(vec![Vec::new(); ctx.taus.len()]);
-            return hold;
         };
-        let taus: Vec<f32> = ctx.taus.iter().map(|&t| t as f32).collect();
-        let beams = &seen[seen.len() - need..];
+        Ok(Ask {
+            pilots,
+            num_pilots: ctx.stages.len() - start,
+            taus: ctx.taus.iter().map(|&t| t as f32).collect(),
+            seen,
+        })
+    }
+}
+
+impl UserState {
+    /// The beams of the period the engine answered `answer` for `ask`: its
+    /// probabilities recorded; a failed or non-finite answer, or a beam outside
+    /// the view, is recorded as the failure and the last stage's strongest
+    /// beam is held (the aligner then stops the run).
+    pub fn accept(
+        &mut self,
+        harness: &Harness,
+        ctx: &PredictionContext,
+        ask: &Ask,
+        answer: Result<crate::Prediction, crate::PredictError>,
+    ) -> Vec<usize> {
+        let need = harness.view.beams();
+        let beams = &ask.seen[ask.seen.len() - need..];
         self.last_view_beams = beams.to_vec();
-        let result = self
-            .inner
-            .predict_in_view(&pilots, ctx.stages.len() - start, &taus, &seen)
-            .map_err(|e| e.to_string())
-            .and_then(|p| {
-                if p.probabilities.iter().flatten().any(|v| !v.is_finite()) {
-                    return Err("the model produced non-finite probabilities".into());
-                }
-                let out = p.global_beams(beams).ok_or_else(|| {
-                    format!(
-                        "a predicted beam lies outside the {} beams seen",
-                        beams.len()
-                    )
-                })?;
-                Ok((out, p.probabilities))
-            });
+        let result = answer.map_err(|e| e.to_string()).and_then(|p| {
+            if p.probabilities.iter().flatten().any(|v| !v.is_finite()) {
+                return Err("the model produced non-finite probabilities".into());
+            }
+            let out = p.global_beams(beams).ok_or_else(|| {
+                format!(
+                    "a predicted beam lies outside the {} beams seen",
+                    beams.len()
+                )
+            })?;
+            Ok((out, p.probabilities))
+        });
         match result {
             Ok((out, probabilities)) => {
                 self.history.push(probabilities);
                 out
             }
-            Err(e) => {
-                self.fail(e);
-                self.history.push(vec![Vec::new(); ctx.taus.len()]);
-                hold
-            }
+            Err(e) => self.refuse(harness, ctx, e),
         }
     }
-}
 
-impl<P: UserPredictor> ProtocolPredictor<P> {
+    /// Records `why` the model gave no prediction this period, and holds the
+    /// last stage's strongest beam.
+    pub fn refuse(
+        &mut self,
+        harness: &Harness,
+        ctx: &PredictionContext,
+        why: String,
+    ) -> Vec<usize> {
+        self.failure = Some(harness.failure(why));
+        self.history.push(vec![Vec::new(); ctx.taus.len()]);
+        let last = ctx.stages.last().expect("a stage");
+        vec![last.strongest_beam(); ctx.taus.len()]
+    }
     /// The ranking at each instant of the period `predict` just ran: the view's beams by
     /// the model's probability, then the unprobed beams by their distance to the top beam;
     /// led by the predicted beam. Where the model did not run, the distance ranking
     /// around the beam held.
-    fn rankings(&self, predicted: &[usize], q: usize) -> Vec<Ranking> {
+    pub fn rankings(&self, predicted: &[usize], q: usize) -> Vec<Ranking> {
         let rows = self.history.last().map_or(&[][..], Vec::as_slice);
         predicted
             .iter()

@@ -206,9 +206,6 @@ impl<'a> LockstepAligner<'a> {
                 runs[u].close(cfg, n, &mut envs[u], genie(u), predicted);
             }
         }
-        Ok(runs
-            .into_iter()
-            .map(|r| r.finish(needs))
-            .collect())
+        Ok(runs.into_iter().map(|r| r.finish(needs)).collect())
     }
 }

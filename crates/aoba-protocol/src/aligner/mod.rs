@@ -17,8 +17,8 @@ mod config;
 mod direction;
 mod error;
 mod gain;
-mod predictor;
 mod lockstep;
+mod predictor;
 mod record;
 mod run;
 
@@ -77,8 +77,14 @@ impl<'a> BeamAligner<'a> {
             run.open(cfg, n, env, genie);
             // 4. The predictor's beams for the query instants.
             let predictor_genie = genie.filter(|_| self.predictor.needs_genie());
-            let predicted =
-                predict_period(self.predictor, run.stages(), run.taus(), q, predictor_genie, n)?;
+            let predicted = predict_period(
+                self.predictor,
+                run.stages(),
+                run.taus(),
+                q,
+                predictor_genie,
+                n,
+            )?;
             run.close(cfg, n, env, genie, predicted);
         }
         Ok(run.finish(genie.is_some()))
