@@ -2,7 +2,7 @@
 //! reduce the runs against ground truth: the accumulated [`Metrics`], or the
 //! mean normalised gain of each period. The trajectories run in lockstep, in
 //! batches spread over the threads (a learned model then runs each period's
-//! users as one batch); [`evaluate_one_by_one`] runs them one at a time, the
+//! users as one batch); [`RunOrder::OneByOne`] runs them one at a time, the
 //! reference that gives the same numbers.
 
 use crate::methods::Method;
@@ -14,24 +14,36 @@ use aoba_protocol::{
 };
 use rayon::prelude::*;
 
+/// How the trajectories of a set go through the protocol; both give the same
+/// numbers, to the bit.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RunOrder {
+    /// In lockstep batches spread over the threads (the default).
+    #[default]
+    Lockstep,
+    /// One at a time through [`BeamAligner`], each with its own predictor: the
+    /// reference.
+    OneByOne,
+}
+
 /// The most trajectories of one lockstep batch.
 const MAX_BATCH: usize = 64;
 
 /// Run `method` on every trajectory of `set` (`seed` drives the
 /// power-measurement noise) and return `reduce` of each run and its ground
-/// truth, in trajectory order: in lockstep batches, or `one_by_one`. A method
+/// truth, in trajectory order, run in `order`. A method
 /// that cannot run as made is refused before the first trajectory
 /// ([`Method::check`]).
 fn each_run<T: Send>(
     method: &Method,
     set: &Dataset,
     seed: u64,
-    one_by_one: bool,
+    order: RunOrder,
     reduce: impl Fn(&RunRecord, &SampleGenie) -> T + Sync,
 ) -> Result<Vec<T>> {
     method.check(set.spec.beams)?;
     let genie_needed = method.uses_genie();
-    if one_by_one {
+    if order == RunOrder::OneByOne {
         return set
             .samples
             .par_iter()
@@ -86,14 +98,17 @@ pub fn evaluate(method: &Method, set: &Dataset, seed: u64) -> Result<Metrics> {
 /// The [`Metrics`] of `method` on each trajectory of `set`, in the set's order
 /// (`seed` as in [`evaluate`]); [`merge_all`] of them is [`evaluate`]'s, to the bit.
 pub fn evaluate_per_trajectory(method: &Method, set: &Dataset, seed: u64) -> Result<Vec<Metrics>> {
-    each_run(method, set, seed, false, metrics_of)
+    evaluate_in_order(method, set, seed, RunOrder::Lockstep)
 }
 
-/// [`evaluate_per_trajectory`] with the trajectories run one at a time through
-/// [`BeamAligner`], each with its own predictor: the reference the lockstep
-/// batches must equal (`tests/lockstep.rs`).
-pub fn evaluate_one_by_one(method: &Method, set: &Dataset, seed: u64) -> Result<Vec<Metrics>> {
-    each_run(method, set, seed, true, metrics_of)
+/// [`evaluate_per_trajectory`] with the trajectories run in `order`.
+pub fn evaluate_in_order(
+    method: &Method,
+    set: &Dataset,
+    seed: u64,
+    order: RunOrder,
+) -> Result<Vec<Metrics>> {
+    each_run(method, set, seed, order, metrics_of)
 }
 
 fn metrics_of(run: &RunRecord, genie: &SampleGenie) -> Metrics {
@@ -114,9 +129,19 @@ pub fn merge_all(parts: &[Metrics]) -> Metrics {
 /// Mean normalised gain of each period of `method` on `set` (averaged over
 /// the period's instants and the trajectories); `seed` as in [`evaluate`].
 pub fn gain_per_period(method: &Method, set: &Dataset, seed: u64) -> Result<Vec<f64>> {
+    gain_per_period_in_order(method, set, seed, RunOrder::Lockstep)
+}
+
+/// [`gain_per_period`] with the trajectories run in `order`.
+pub fn gain_per_period_in_order(
+    method: &Method,
+    set: &Dataset,
+    seed: u64,
+    order: RunOrder,
+) -> Result<Vec<f64>> {
     // Per run, the gains of each period's instants; summed below in
     // trajectory, then instant order.
-    let runs = each_run(method, set, seed, false, |run, genie| {
+    let runs = each_run(method, set, seed, order, |run, genie| {
         run.periods
             .iter()
             .enumerate()

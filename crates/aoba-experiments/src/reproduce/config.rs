@@ -45,6 +45,38 @@ pub struct ReproduceConfig {
     /// older files: 2,000).
     #[serde(default = "default_resamples")]
     pub bootstrap_resamples: usize,
+    /// How the trajectories of each set run (the same numbers either way; the
+    /// one-by-one reference is there to time and check the lockstep batches).
+    /// Written only when not the default.
+    #[serde(default, skip_serializing_if = "is_lockstep", with = "run_order")]
+    pub run_order: crate::RunOrder,
+}
+
+fn is_lockstep(order: &crate::RunOrder) -> bool {
+    *order == crate::RunOrder::Lockstep
+}
+
+/// `run_order` as `"lockstep"` or `"one_by_one"`.
+mod run_order {
+    use crate::RunOrder;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(order: &RunOrder, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(match order {
+            RunOrder::Lockstep => "lockstep",
+            RunOrder::OneByOne => "one_by_one",
+        })
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<RunOrder, D::Error> {
+        match String::deserialize(d)?.as_str() {
+            "lockstep" => Ok(RunOrder::Lockstep),
+            "one_by_one" => Ok(RunOrder::OneByOne),
+            other => Err(serde::de::Error::custom(format!(
+                "run_order `{other}`: expected `lockstep` or `one_by_one`"
+            ))),
+        }
+    }
 }
 
 fn default_resamples() -> usize {
@@ -64,6 +96,7 @@ impl ReproduceConfig {
             tracking_beams: aoba_protocol::PAPER_TRACKING_BEAMS,
             periodic_every: aoba_protocol::PAPER_SCAN_EVERY,
             bootstrap_resamples: default_resamples(),
+            run_order: crate::RunOrder::Lockstep,
         }
     }
     /// The paper's scale (2,560 test trajectories per speed).
@@ -107,5 +140,18 @@ mod tests {
         old.as_object_mut().unwrap().remove("bootstrap_resamples");
         let back: ReproduceConfig = serde_json::from_value(old).unwrap();
         assert_eq!(back.bootstrap_resamples, 2000);
+        // The run order is written only when it is the reference's, and read back.
+        assert!(quick.get("run_order").is_none());
+        let one = ReproduceConfig {
+            run_order: crate::RunOrder::OneByOne,
+            ..ReproduceConfig::quick()
+        };
+        let v = serde_json::to_value(&one).unwrap();
+        assert_eq!(v["run_order"], "one_by_one");
+        assert_eq!(serde_json::from_value::<ReproduceConfig>(v).unwrap(), one);
+        let mut bad = serde_json::to_value(&one).unwrap();
+        bad["run_order"] = "sideways".into();
+        let e = serde_json::from_value::<ReproduceConfig>(bad).unwrap_err();
+        assert!(e.to_string().contains("run_order `sideways`"), "{e}");
     }
 }

@@ -7,7 +7,7 @@ use super::lineup::{Lineup, Row};
 use super::models::LearnedModels;
 use super::ReproduceConfig;
 use crate::methods::Factory;
-use crate::{evaluate_one_by_one, evaluate_per_trajectory, KpiSummary};
+use crate::{evaluate_in_order, evaluate_per_trajectory, KpiSummary, RunOrder};
 use aoba_channel::{Scene, TraceConfig, Tracer};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bridge::{protocol_predictor, ModelConfig, ModelKind, ModelRecipe, Preset};
@@ -97,7 +97,7 @@ fn same(rows: &[Row], set: &Dataset) -> usize {
     for row in rows {
         let m = row.method();
         let lockstep = evaluate_per_trajectory(m, set, 5).unwrap();
-        let alone = evaluate_one_by_one(m, set, 5).unwrap();
+        let alone = evaluate_in_order(m, set, 5, RunOrder::OneByOne).unwrap();
         assert_eq!(lockstep.len(), set.samples.len(), "{}", m.name);
         assert!(
             key(&lockstep) == key(&alone),

@@ -5,7 +5,7 @@
 use super::lineup::{Lineup, Row};
 use super::results::Recorder;
 use super::sets::test_set;
-use crate::evaluate::gain_per_period;
+use crate::evaluate::gain_per_period_in_order;
 use crate::setting::Setting;
 use anyhow::Result;
 use aoba_dataset::{Dataset, DatasetKind, DatasetSpec};
@@ -49,7 +49,7 @@ pub(super) fn run(
                 .or_default()
                 .push((v, metrics.overhead()));
             if v == cfg.focus_speed_mps {
-                let gains = mean_gain_per_period(row, &set, cfg.seed)?;
+                let gains = mean_gain_per_period(row, &set, cfg.seed, cfg.run_order)?;
                 out.per_period
                     .insert(m.name.clone(), gain_vs_time(&set.spec, &gains));
             }
@@ -60,10 +60,18 @@ pub(super) fn run(
 
 /// The mean gain of each period of `row` ([`gain_per_period`]), averaged over
 /// its training seeds.
-fn mean_gain_per_period(row: &Row, set: &Dataset, seed: u64) -> Result<Vec<f64>> {
+fn mean_gain_per_period(
+    row: &Row,
+    set: &Dataset,
+    seed: u64,
+    order: crate::RunOrder,
+) -> Result<Vec<f64>> {
     let mut mean = vec![0.0; set.spec.periods];
     for m in &row.seeds {
-        for (a, g) in mean.iter_mut().zip(gain_per_period(m, set, seed)?) {
+        for (a, g) in mean
+            .iter_mut()
+            .zip(gain_per_period_in_order(m, set, seed, order)?)
+        {
             *a += g;
         }
     }

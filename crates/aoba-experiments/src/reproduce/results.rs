@@ -5,7 +5,7 @@
 
 use super::config::ReproduceConfig;
 use super::lineup::Row;
-use crate::evaluate::{evaluate_per_trajectory, merge_all};
+use crate::evaluate::{evaluate_in_order, merge_all, RunOrder};
 use crate::kpis::KpiSummary;
 use crate::stats::{Interval, TrajectoryValues};
 use anyhow::{ensure, Context, Result};
@@ -85,7 +85,7 @@ impl Recorder<'_> {
         set: &Dataset,
         speed: f64,
     ) -> Result<Measured> {
-        let measured = measure(row, set, self.cfg.seed)?;
+        let measured = measure(row, set, self.cfg.seed, self.cfg.run_order)?;
         self.record(exp, row, speed, &measured)?;
         Ok(measured)
     }
@@ -161,12 +161,12 @@ impl Recorder<'_> {
 
 /// Evaluate each seed's method of `row` on `set` (`seed` drives the measurement
 /// noise, the same for every seed) and pool them.
-pub(super) fn measure(row: &Row, set: &Dataset, seed: u64) -> Result<Measured> {
+pub(super) fn measure(row: &Row, set: &Dataset, seed: u64, order: RunOrder) -> Result<Measured> {
     let mut per_seed = Vec::with_capacity(row.seeds.len());
     let mut seed_gains = Vec::with_capacity(row.seeds.len());
     let mut metrics = Metrics::default();
     for (k, m) in row.seeds.iter().enumerate() {
-        let runs = evaluate_per_trajectory(m, set, seed)
+        let runs = evaluate_in_order(m, set, seed, order)
             .with_context(|| format!("{} (training seed {k})", m.name))?;
         let total = merge_all(&runs);
         seed_gains.push(total.mean_gain());
