@@ -45,7 +45,11 @@ fn args() -> Result<Args> {
             "--speeds" => {
                 a.speeds = value()?
                     .split(',')
-                    .map(|s| s.trim().parse::<f64>().with_context(|| format!("--speeds: `{s}`")))
+                    .map(|s| {
+                        s.trim()
+                            .parse::<f64>()
+                            .with_context(|| format!("--speeds: `{s}`"))
+                    })
                     .collect::<Result<_>>()?
             }
             "--trajectories" => a.trajectories = value()?.parse().context("--trajectories")?,
@@ -81,7 +85,13 @@ fn main() -> Result<()> {
     let say = |s: &str| eprintln!("{s}");
     let quick = ReproduceConfig::quick();
     let plan = TrainPlan::for_run(&quick);
-    let models = train_models(&setting, &plan, &a.out.join("models"), Default::default(), &say)?;
+    let models = train_models(
+        &setting,
+        &plan,
+        &a.out.join("models"),
+        Default::default(),
+        &say,
+    )?;
     let cfg = |order| ReproduceConfig {
         speeds_mps: a.speeds.clone(),
         test_trajectories: a.trajectories,
@@ -95,11 +105,17 @@ fn main() -> Result<()> {
     let mut times = [Vec::new(), Vec::new()];
     let mut rows: [Option<String>; 2] = [None, None];
     for round in 0..a.rounds {
-        for (i, order) in [RunOrder::Lockstep, RunOrder::OneByOne].into_iter().enumerate() {
+        for (i, order) in [RunOrder::Lockstep, RunOrder::OneByOne]
+            .into_iter()
+            .enumerate()
+        {
             let t0 = Instant::now();
             let out = reproduce(&setting, &models, &cfg(order), &a.out, &quiet)?;
             let s = t0.elapsed().as_secs_f64();
-            println!("round {round} {order:?}: {s:.1} s ({} rows)", out.results.len());
+            println!(
+                "round {round} {order:?}: {s:.1} s ({} rows)",
+                out.results.len()
+            );
             times[i].push(s);
             rows[i] = Some(serde_json::to_string(&out.results)?);
         }

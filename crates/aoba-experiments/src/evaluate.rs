@@ -141,23 +141,46 @@ pub fn gain_per_period_in_order(
 ) -> Result<Vec<f64>> {
     // Per run, the gains of each period's instants; summed below in
     // trajectory, then instant order.
-    let runs = each_run(method, set, seed, order, |run, genie| {
-        run.periods
-            .iter()
-            .enumerate()
-            .map(|(n, per)| {
-                per.beams
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &b)| genie.normalized_gain(n, k, b))
-                    .collect::<Vec<f64>>()
-            })
-            .collect::<Vec<_>>()
+    let runs = each_run(method, set, seed, order, instant_gains)?;
+    Ok(mean_per_period(&runs, set.spec.periods))
+}
+
+/// [`evaluate_in_order`] and [`gain_per_period_in_order`] from the same runs
+/// (one evaluation instead of two), with the same numbers as each.
+pub fn evaluate_with_periods_in_order(
+    method: &Method,
+    set: &Dataset,
+    seed: u64,
+    order: RunOrder,
+) -> Result<(Vec<Metrics>, Vec<f64>)> {
+    let both = each_run(method, set, seed, order, |run, genie| {
+        (metrics_of(run, genie), instant_gains(run, genie))
     })?;
-    let p = set.spec.periods;
-    let mut sums = vec![0.0; p];
-    let mut count = vec![0usize; p];
-    for run in &runs {
+    let (metrics, gains): (Vec<Metrics>, Vec<_>) = both.into_iter().unzip();
+    Ok((metrics, mean_per_period(&gains, set.spec.periods)))
+}
+
+/// The normalised gain of every instant of every period of `run`.
+fn instant_gains(run: &RunRecord, genie: &SampleGenie) -> Vec<Vec<f64>> {
+    run.periods
+        .iter()
+        .enumerate()
+        .map(|(n, per)| {
+            per.beams
+                .iter()
+                .enumerate()
+                .map(|(k, &b)| genie.normalized_gain(n, k, b))
+                .collect::<Vec<f64>>()
+        })
+        .collect()
+}
+
+/// The mean over runs and instants of each of `periods` periods, summed in
+/// trajectory, then instant order.
+fn mean_per_period(runs: &[Vec<Vec<f64>>], periods: usize) -> Vec<f64> {
+    let mut sums = vec![0.0; periods];
+    let mut count = vec![0usize; periods];
+    for run in runs {
         for (n, gains) in run.iter().enumerate() {
             for g in gains {
                 sums[n] += g;
@@ -165,9 +188,8 @@ pub fn gain_per_period_in_order(
             }
         }
     }
-    Ok(sums
-        .iter()
+    sums.iter()
         .zip(&count)
         .map(|(s, &c)| s / c.max(1) as f64)
-        .collect())
+        .collect()
 }

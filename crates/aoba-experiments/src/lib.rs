@@ -82,8 +82,8 @@ pub use benchmark::{benchmark, default_suites, BenchmarkConfig, Suite, SuiteResu
 pub use cache_key::cache_key;
 pub use dataset_options::{DatasetOptions, ProfileChoice};
 pub use evaluate::{
-    evaluate, evaluate_in_order, evaluate_per_trajectory, gain_per_period,
-    gain_per_period_in_order, merge_all, RunOrder,
+    evaluate, evaluate_in_order, evaluate_per_trajectory, evaluate_with_periods_in_order,
+    gain_per_period, gain_per_period_in_order, merge_all, RunOrder,
 };
 pub use kpi_files::{evaluate_method, write_kpi_files, Evaluation, KpiFile};
 pub use kpis::{bpd_cdf, legend, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};

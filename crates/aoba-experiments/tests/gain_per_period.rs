@@ -3,7 +3,10 @@
 
 use aoba_channel::{Scene, TraceConfig, Tracer, Ula};
 use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
-use aoba_experiments::{ekf, gain_per_period, Method};
+use aoba_experiments::{
+    ekf, evaluate_in_order, evaluate_with_periods_in_order, gain_per_period, merge_all, Method,
+    RunOrder,
+};
 use aoba_protocol::{
     AlignerConfig, BeamAligner, Genie, SampleEnvironment, SampleGenie, SwitchingRule,
 };
@@ -62,4 +65,15 @@ fn gain_per_period_equals_the_sequential_loop_bit_for_bit() {
         shared.iter().all(|g| *g > 0.0 && *g <= 1.0 + 1e-12),
         "{shared:?}"
     );
+    // One evaluation for both (what the 4 s experiment does at the focus speed):
+    // the same metrics and gains as the two separate ones, in either run order.
+    for order in [RunOrder::Lockstep, RunOrder::OneByOne] {
+        let (metrics, gains) = evaluate_with_periods_in_order(&m, &set, 7, order).unwrap();
+        assert_eq!(bits(&gains), bits(&former), "{order:?}");
+        let alone = merge_all(&evaluate_in_order(&m, &set, 7, order).unwrap());
+        let both = merge_all(&metrics);
+        assert_eq!(both.mean_gain().to_bits(), alone.mean_gain().to_bits());
+        assert_eq!(both.overhead().to_bits(), alone.overhead().to_bits());
+        assert_eq!(both.accuracy().to_bits(), alone.accuracy().to_bits());
+    }
 }

@@ -2,13 +2,12 @@
 //! set of each speed, collected into the series of Fig. 6 (gain per period and
 //! per speed, gain against overhead) and Table II (overhead).
 
-use super::lineup::{Lineup, Row};
+use super::lineup::Lineup;
 use super::results::Recorder;
 use super::sets::test_set;
-use crate::evaluate::gain_per_period_in_order;
 use crate::setting::Setting;
 use anyhow::Result;
-use aoba_dataset::{Dataset, DatasetKind, DatasetSpec};
+use aoba_dataset::{DatasetKind, DatasetSpec};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -39,7 +38,9 @@ pub(super) fn run(
         let set = test_set(setting, cfg, DatasetKind::Long, v, cache)?;
         for row in &rules {
             let m = row.method();
-            let metrics = rec.eval("4s", row, &set, v)?.metrics;
+            let focus = v == cfg.focus_speed_mps;
+            let measured = rec.eval_as("4s", row, &set, v, focus)?;
+            let metrics = measured.metrics;
             out.by_speed
                 .entry(m.name.clone())
                 .or_default()
@@ -48,35 +49,13 @@ pub(super) fn run(
                 .entry(m.name.clone())
                 .or_default()
                 .push((v, metrics.overhead()));
-            if v == cfg.focus_speed_mps {
-                let gains = mean_gain_per_period(row, &set, cfg.seed, cfg.run_order)?;
+            if let Some(gains) = measured.period_gains {
                 out.per_period
                     .insert(m.name.clone(), gain_vs_time(&set.spec, &gains));
             }
         }
     }
     Ok(out)
-}
-
-/// The mean gain of each period of `row` ([`gain_per_period`]), averaged over
-/// its training seeds.
-fn mean_gain_per_period(
-    row: &Row,
-    set: &Dataset,
-    seed: u64,
-    order: crate::RunOrder,
-) -> Result<Vec<f64>> {
-    let mut mean = vec![0.0; set.spec.periods];
-    for m in &row.seeds {
-        for (a, g) in mean
-            .iter_mut()
-            .zip(gain_per_period_in_order(m, set, seed, order)?)
-        {
-            *a += g;
-        }
-    }
-    let n = row.seeds.len() as f64;
-    Ok(mean.into_iter().map(|a| a / n).collect())
 }
 
 /// The mean gain of each period against the time its pilot is sent, `n T`.

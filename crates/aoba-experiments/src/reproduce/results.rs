@@ -5,7 +5,7 @@
 
 use super::config::ReproduceConfig;
 use super::lineup::Row;
-use crate::evaluate::{evaluate_in_order, merge_all, RunOrder};
+use crate::evaluate::{evaluate_in_order, evaluate_with_periods_in_order, merge_all, RunOrder};
 use crate::kpis::KpiSummary;
 use crate::stats::{Interval, TrajectoryValues};
 use anyhow::{ensure, Context, Result};
@@ -66,6 +66,8 @@ pub(super) struct Measured {
     pub(super) metrics: Metrics,
     pub(super) trajectories: TrajectoryValues,
     pub(super) seed_gains: Vec<f64>,
+    /// The mean gain of each period, averaged over the seeds (when asked for).
+    pub(super) period_gains: Option<Vec<f64>>,
 }
 
 /// Evaluates methods and keeps a [`ResultRow`] of each, in evaluation order.
@@ -85,7 +87,20 @@ impl Recorder<'_> {
         set: &Dataset,
         speed: f64,
     ) -> Result<Measured> {
-        let measured = measure(row, set, self.cfg.seed, self.cfg.run_order)?;
+        self.eval_as(exp, row, set, speed, false)
+    }
+
+    /// [`Recorder::eval`], with the mean gain of each period as well when
+    /// `periods` (from the same runs).
+    pub(super) fn eval_as(
+        &mut self,
+        exp: &str,
+        row: &Row,
+        set: &Dataset,
+        speed: f64,
+        periods: bool,
+    ) -> Result<Measured> {
+        let measured = measure(row, set, self.cfg.seed, self.cfg.run_order, periods)?;
         self.record(exp, row, speed, &measured)?;
         Ok(measured)
     }
@@ -160,14 +175,31 @@ impl Recorder<'_> {
 }
 
 /// Evaluate each seed's method of `row` on `set` (`seed` drives the measurement
-/// noise, the same for every seed) and pool them.
-pub(super) fn measure(row: &Row, set: &Dataset, seed: u64, order: RunOrder) -> Result<Measured> {
+/// noise, the same for every seed) and pool them; with `periods`, also the mean
+/// gain of each period, averaged over the seeds.
+pub(super) fn measure(
+    row: &Row,
+    set: &Dataset,
+    seed: u64,
+    order: RunOrder,
+    periods: bool,
+) -> Result<Measured> {
     let mut per_seed = Vec::with_capacity(row.seeds.len());
     let mut seed_gains = Vec::with_capacity(row.seeds.len());
     let mut metrics = Metrics::default();
+    let mut period_sums = vec![0.0; set.spec.periods];
     for (k, m) in row.seeds.iter().enumerate() {
-        let runs = evaluate_in_order(m, set, seed, order)
-            .with_context(|| format!("{} (training seed {k})", m.name))?;
+        let runs = if periods {
+            evaluate_with_periods_in_order(m, set, seed, order).map(|(runs, gains)| {
+                for (a, g) in period_sums.iter_mut().zip(gains) {
+                    *a += g;
+                }
+                runs
+            })
+        } else {
+            evaluate_in_order(m, set, seed, order)
+        }
+        .with_context(|| format!("{} (training seed {k})", m.name))?;
         let total = merge_all(&runs);
         seed_gains.push(total.mean_gain());
         metrics.merge(&total);
@@ -178,10 +210,12 @@ pub(super) fn measure(row: &Row, set: &Dataset, seed: u64, order: RunOrder) -> R
         _ => TrajectoryValues::mean_over_seeds(&per_seed)
             .with_context(|| row.method().name.clone())?,
     };
+    let n = row.seeds.len() as f64;
     Ok(Measured {
         metrics,
         trajectories,
         seed_gains,
+        period_gains: periods.then(|| period_sums.into_iter().map(|a| a / n).collect()),
     })
 }
 
