@@ -221,6 +221,8 @@ struct SeedModels {
     lstm_track: Option<Factory>,
     paper_track: Option<Factory>,
     notes: Vec<String>,
+    /// `folder: CRC-32 of weights.bpk` of every model, in training order.
+    weights: Vec<String>,
 }
 
 impl LearnedModels for TrainedModels {
@@ -247,6 +249,14 @@ impl LearnedModels for TrainedModels {
     }
     fn seeds(&self) -> usize {
         self.per_seed.len()
+    }
+    fn fingerprint(&self) -> Option<String> {
+        let all: Vec<&str> = self
+            .per_seed
+            .iter()
+            .flat_map(|m| m.weights.iter().map(String::as_str))
+            .collect();
+        Some(all.join("; "))
     }
     fn seed(&self, k: usize) -> Option<&dyn LearnedModels> {
         match k {
@@ -397,18 +407,22 @@ fn train_seed(
         ..ModelRecipe::new(kind, Preset::Paper)
     };
     let mut notes = Vec::new();
+    let mut weights = Vec::new();
     let mut train = |r: ModelRecipe, label, path: std::path::PathBuf, tc: &TrainConfig| {
-        train_one(
+        let folder = seed_folder(&path, k);
+        let f = train_one(
             &r,
             label,
-            &seed_folder(&path, k),
+            &folder,
             tc.clone(),
             sets,
             plan,
             device,
             log,
             &mut notes,
-        )
+        )?;
+        weights.push(weights_checksum(&folder)?);
+        Ok::<_, anyhow::Error>(f)
     };
     for &st in &plan.strategies {
         let r = recipe(ModelKind::Track).with_strategy(st);
@@ -443,7 +457,24 @@ fn train_seed(
         out.lstm = Some(train(r, "LSTM", dir.join("lstm_scan"), &tc)?);
     }
     out.notes = notes;
+    out.weights = weights;
     Ok(out)
+}
+
+/// `folder: CRC-32` of the model's weights file, which tells its training apart.
+fn weights_checksum(folder: &Path) -> Result<String> {
+    let path = folder.join(aoba_predict::WEIGHTS_FILE);
+    let bytes = aoba_channel::limits::read_capped(
+        &path,
+        aoba_predict::MAX_WEIGHTS_BYTES,
+        "a model's weights",
+    )
+    .map_err(|e| anyhow!("reading {}: {e}", path.display()))?;
+    Ok(format!(
+        "{}: {:08x}",
+        folder.display(),
+        crc32fast::hash(&bytes)
+    ))
 }
 
 /// The folder, inside its design's, of the tracking ODE-LSTM for `strategy`.

@@ -56,7 +56,7 @@ pub fn dba_distance(ranked: &[usize], best: usize, k: usize) -> f64 {
 
 /// Counts of beam-power differences in bins of [`BPD_BIN_DB`] over `[0, BPD_RANGE_DB)`,
 /// plus an overflow bin, and their exact sum (for the mean).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BpdHistogram {
     counts: Vec<u64>,
     sum_db: f64,

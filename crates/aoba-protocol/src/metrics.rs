@@ -9,10 +9,10 @@ use crate::kpi::{
 };
 use crate::ranking::TOP_K;
 use crate::stage::Genie;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// The KPI counts of one query-instant index.
-#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct InstantKpis {
     /// Predictions counted.
     pub count: usize,
@@ -57,7 +57,7 @@ impl InstantKpis {
 }
 
 /// Accumulated metrics over runs.
-#[derive(Debug, Clone, Default, Serialize)]
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub struct Metrics {
     /// Sum of normalised gains per query-instant index.
     pub gain_sum_per_instant: Vec<f64>,
@@ -85,7 +85,6 @@ pub struct Metrics {
     /// KPI counts per query-instant index.
     pub kpis_per_instant: Vec<InstantKpis>,
     /// Beam-power differences of every prediction.
-    #[serde(skip)]
     pub power_differences: BpdHistogram,
 }
 

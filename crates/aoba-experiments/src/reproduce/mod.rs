@@ -3,9 +3,11 @@
 //! [`LearnedModels`] provider, runs every method on the same trajectories
 //! through the protocol, and writes figures (PNG + SVG), the numbers behind
 //! them (CSV), `results.json` and `report.md` into the output folder.
-//! Finished steps are cached in `OUT/cache` so an interrupted run resumes.
+//! Finished steps (sets, models, each row's evaluation on each set) are cached
+//! in `OUT/cache` so an interrupted run resumes.
 
 mod config;
+mod eval_cache;
 mod figures;
 mod headline;
 mod lineup;
@@ -54,9 +56,20 @@ pub fn reproduce(
         cfg,
         results: Vec::new(),
         log,
+        setting,
+        cache: Some(eval_cache::EvalCache::new(&cache, models.fingerprint())),
+        resumed: 0,
     };
     let one = one_second::run(&mut rec, setting, &lineup, &cache)?;
     let long = long::run(&mut rec, setting, &lineup, &cache)?;
+    if rec.resumed > 0 {
+        log(&format!(
+            "{} of {} evaluations were an interrupted run's, taken from {}",
+            rec.resumed,
+            rec.results.len(),
+            cache.join("eval").display()
+        ));
+    }
 
     let figures = figures::draw_all(&out.join("figures"), cfg, &one, &long, &rec)?;
     let sov = figures::table2_overhead(&out.join("table2_overhead.csv"), &long)?;
@@ -72,6 +85,12 @@ pub fn reproduce(
         &report,
         report::report_md(cfg, setting, models, &figures, &sov, &rec.results)?.as_bytes(),
     )?;
+    // The finished evaluations served a resumed run; a run started afresh after
+    // this one (a newer aoba, other models) evaluates again.
+    let done = cache.join("eval");
+    if done.exists() {
+        std::fs::remove_dir_all(&done).with_context(|| format!("removing {}", done.display()))?;
+    }
     Ok(ReproduceOutput {
         results: rec.results,
         report,

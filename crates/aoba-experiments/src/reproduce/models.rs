@@ -47,6 +47,12 @@ pub trait LearnedModels: Sync {
         let _ = k;
         None
     }
+    /// What tells these models apart from other trainings of them (checksums
+    /// of every seed's weights), for resuming an interrupted run's
+    /// evaluations; `None` (the default): learned rows are evaluated afresh.
+    fn fingerprint(&self) -> Option<String> {
+        None
+    }
 }
 
 /// No learned models: only the classical baselines run.

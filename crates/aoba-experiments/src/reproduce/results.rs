@@ -61,7 +61,7 @@ pub struct ResultRow {
 /// What evaluating a row measured: the metrics pooled over seeds (of equal
 /// weight, so every ratio is the mean over seeds), the seed-averaged values per
 /// trajectory, and the mean gain of each seed.
-#[derive(Clone)]
+#[derive(Clone, serde::Serialize, serde::Deserialize)]
 pub(super) struct Measured {
     pub(super) metrics: Metrics,
     pub(super) trajectories: TrajectoryValues,
@@ -70,11 +70,16 @@ pub(super) struct Measured {
     pub(super) period_gains: Option<Vec<f64>>,
 }
 
-/// Evaluates methods and keeps a [`ResultRow`] of each, in evaluation order.
+/// Evaluates methods and keeps a [`ResultRow`] of each, in evaluation order;
+/// evaluations finished by an earlier, interrupted run come from `cache`.
 pub(super) struct Recorder<'a> {
     pub(super) cfg: &'a ReproduceConfig,
     pub(super) results: Vec<ResultRow>,
     pub(super) log: &'a (dyn Fn(&str) + Sync),
+    pub(super) setting: &'a crate::setting::Setting,
+    pub(super) cache: Option<super::eval_cache::EvalCache>,
+    /// Evaluations taken from `cache` (an interrupted run's).
+    pub(super) resumed: usize,
 }
 
 impl Recorder<'_> {
@@ -100,7 +105,24 @@ impl Recorder<'_> {
         speed: f64,
         periods: bool,
     ) -> Result<Measured> {
-        let measured = measure(row, set, self.cfg.seed, self.cfg.run_order, periods)?;
+        let seed = self.cfg.seed;
+        let slot = self
+            .cache
+            .as_ref()
+            .and_then(|c| c.slot(self.setting, exp, row, set, speed, seed, periods));
+        let measured = match slot.as_ref().and_then(|s| s.load(self.log)) {
+            Some(m) => {
+                self.resumed += 1;
+                m
+            }
+            None => {
+                let m = measure(row, set, seed, self.cfg.run_order, periods)?;
+                if let Some(s) = &slot {
+                    s.store(&m)?;
+                }
+                m
+            }
+        };
         self.record(exp, row, speed, &measured)?;
         Ok(measured)
     }

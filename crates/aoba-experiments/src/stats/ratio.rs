@@ -7,7 +7,7 @@ use anyhow::{bail, ensure, Result};
 /// a mean gain is (gain summed over the trajectory's instants, its instants),
 /// an accuracy (hits, instants), an overhead (beams probed, Q x periods). A plain
 /// per-trajectory mean has denominators 1.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RatioSamples {
     /// Numerator of each trajectory.
     pub num: Vec<f64>,

@@ -10,7 +10,7 @@ use aoba_protocol::{Metrics, TOP_K};
 
 /// The metrics of a row, trajectory by trajectory, in the test set's order: what
 /// the bootstrap resamples and what pairs two rows on the same trajectories.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TrajectoryValues {
     /// Normalised gain summed over the instants, over the instants.
     pub mean_gain: RatioSamples,
