@@ -21,6 +21,7 @@ mod numpy_in;
 mod predictor;
 mod samples;
 mod scene;
+mod train;
 
 use pyo3::prelude::*;
 
@@ -39,6 +40,7 @@ fn _aoba(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate::run, m)?)?;
     m.add_function(wrap_pyfunction!(samples::samples, m)?)?;
     m.add_function(wrap_pyfunction!(samples::_trainer_samples, m)?)?;
+    m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

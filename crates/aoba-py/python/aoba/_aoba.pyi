@@ -209,6 +209,34 @@ def run(
     """One row per period and query instant, the columns of ``aoba predict --out``."""
     ...
 
+def train(
+    train_set: Union[Dataset, PathLike],
+    valid_set: Union[Dataset, PathLike],
+    out_dir: PathLike,
+    *,
+    kind: str = "track",
+    strategy: str = "uneven",
+    preset: str = "refined",
+    seed: int = 1,
+    epochs: int = 60,
+    lr: float = 3e-5,
+    batch: int = 32,
+    early_stop: int = 10,
+    device: str = "cpu",
+    engine: Optional[str] = None,
+    resume: bool = False,
+    progress: bool = False,
+) -> Model:
+    """Train a model on ``train_set`` (validated on ``valid_set``) into the model
+    folder ``out_dir``, as ``aoba train`` does with the same settings (its
+    defaults; ``kind``: ``track``, ``scan``, ``lstm`` or ``lstm-track``;
+    ``preset``: ``refined`` or ``paper``; ``early_stop=0`` runs every epoch), and
+    load it. The folder must not hold a model or checkpoint unless
+    ``resume=True``. Ctrl-C stops it at the next batch (``KeyboardInterrupt``;
+    the last epoch's checkpoint stays); ``progress=True`` prints a line per epoch
+    on stderr."""
+    ...
+
 def samples(
     dataset: Union[Dataset, PathLike],
     *,
