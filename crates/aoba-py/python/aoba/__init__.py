@@ -18,7 +18,7 @@ gains the Rust trainer trains its models on, to train it with.
 
 from typing import Any, Protocol, runtime_checkable
 
-from . import baselines
+from . import baselines, sweep
 from ._aoba import (
     Baseline,
     Dataset,
@@ -30,6 +30,7 @@ from ._aoba import (
     evaluate,
     load_model,
     run,
+    train,
 )
 from ._samples import Samples, samples
 
@@ -76,4 +77,6 @@ __all__ = [
     "load_model",
     "run",
     "samples",
+    "sweep",
+    "train",
 ]
