@@ -331,6 +331,11 @@ def _run_ray(plan: _Plan, num_cpus: float) -> List[Dict[str, Any]]:
     ray = _import_ray()
     if not ray.is_initialized():
         ray.init()  # RAY_ADDRESS, when set, names the cluster to join
+    # Rust's thread pool (rayon) in each task's worker as wide as the task's
+    # CPUs: otherwise every task spreads over every core of its node and the
+    # tasks running beside each other fight for them.
+    threads = str(max(1, int(num_cpus)))
+    env = {"env_vars": {"RAYON_NUM_THREADS": threads}}
     remotes: Dict[Any, Any] = {}
     refs: List[Any] = []
     for name, fn, args, deps in plan.tasks:
@@ -340,7 +345,7 @@ def _run_ray(plan: _Plan, num_cpus: float) -> List[Dict[str, Any]]:
         # ObjectRefs as arguments: Ray runs the task once its inputs exist and
         # passes their values.
         call_args = _Plan.fill(args, deps, refs)
-        refs.append(remote.options(num_cpus=num_cpus, name=name, max_retries=0).remote(name, *call_args))
+        refs.append(remote.options(num_cpus=num_cpus, name=name, max_retries=0, runtime_env=env).remote(name, *call_args))
     out = []
     for i in plan.evaluations:
         try:
