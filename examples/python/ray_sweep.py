@@ -46,7 +46,9 @@ def main() -> None:
     if a.executor == "ray":
         import ray
 
-        ray.init(address=a.address)  # address=None: RAY_ADDRESS if set, else a local Ray
+        # address=None: RAY_ADDRESS if set, else a local Ray. The sweep's runtime
+        # environment for the whole job: its tasks use the workers Ray starts.
+        ray.init(address=a.address, runtime_env=sweep.ray_runtime_env(a.num_cpus))
     t0 = time.perf_counter()
     results = sweep.run(grid(a.quick), a.out, executor=a.executor, num_cpus=a.num_cpus, share=a.share)
     seconds = time.perf_counter() - t0

@@ -39,7 +39,7 @@ def local_ray():
     ray = pytest.importorskip(
         "ray", reason='Ray is not installed (pip install "aoba[ray]"): the Ray sweep is not tested'
     )
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, runtime_env=sweep.ray_runtime_env())
     yield ray
     ray.shutdown()
 
@@ -121,3 +121,47 @@ def test_bad_run_arguments(tmp_path):
         sweep.run(TINY, tmp_path, executor="dask")
     with pytest.raises(ValueError, match="num_cpus=0"):
         sweep.run(TINY, tmp_path, executor="ray", num_cpus=0)
+
+
+def test_each_set_is_built_once_and_each_task_has_its_inputs(tmp_path):
+    plan = sweep._Plan(TINY, str(tmp_path), "folder")
+    names = [t[0] for t in plan.tasks]
+    assert names == [
+        "dataset train suite=o1 speed=10",
+        "dataset val suite=o1 speed=10",
+        "dataset test suite=o1 speed=10",
+        "evaluate hold suite=o1 speed=10",
+        "evaluate ekf suite=o1 speed=10",
+        "train track seed=1 suite=o1 speed=10",
+        "evaluate track seed=1 suite=o1 speed=10",
+        "train track seed=2 suite=o1 speed=10",
+        "evaluate track seed=2 suite=o1 speed=10",
+    ]
+    inputs = {t[0]: [names[d] for _, d in t[3]] for t in plan.tasks}
+    assert inputs["train track seed=2 suite=o1 speed=10"] == [
+        "dataset train suite=o1 speed=10", "dataset val suite=o1 speed=10"
+    ]
+    assert inputs["evaluate track seed=2 suite=o1 speed=10"] == [
+        "dataset test suite=o1 speed=10", "train track seed=2 suite=o1 speed=10"
+    ]
+    assert inputs["evaluate ekf suite=o1 speed=10"] == ["dataset test suite=o1 speed=10"]
+    assert [names[i] for i in plan.evaluations] == [n for n in names if n.startswith("evaluate")]
+
+
+def test_object_store_files_are_written_where_missing(serial, tmp_path):
+    """With share="object-store" a task's files travel as bytes, and a node
+    without them (here: another out_dir) writes them before using them."""
+    out, _ = serial
+    for rel in ("sets/o1-10-test.npz", "models/o1-10-track-seed1"):
+        art = sweep._artifact(str(out), rel, "object-store")
+        assert art["files"]
+        there = sweep._local(str(tmp_path), art)
+        src = out / rel
+        if src.is_dir():
+            for name in art["files"]:
+                assert (tmp_path / rel / name).read_bytes() == (src / name).read_bytes()
+            assert "weights.bpk" in art["files"]
+            aoba.load_model(there)
+        else:
+            assert (tmp_path / rel).read_bytes() == src.read_bytes()
+    assert sweep._artifact(str(out), "sets/o1-10-test.npz", "folder")["files"] is None

@@ -327,15 +327,25 @@ def _import_ray():
     return ray
 
 
+def ray_runtime_env(num_cpus: float = 1) -> Dict[str, Any]:
+    """The runtime environment of the sweep's Ray tasks that ask for
+    ``num_cpus`` CPUs: Rust's thread pool (rayon) in their workers as wide as
+    that (``RAYON_NUM_THREADS``), so that tasks running side by side do not
+    each spread over every core of the node and fight for them.
+
+    :func:`run` gives it to each task; passing it to ``ray.init`` too
+    (``ray.init(runtime_env=sweep.ray_runtime_env())``, as :func:`run` does
+    when it starts Ray itself) lets the tasks use the workers Ray starts with
+    the job instead of starting their own.
+    """
+    return {"env_vars": {"RAYON_NUM_THREADS": str(max(1, int(num_cpus)))}}
+
+
 def _run_ray(plan: _Plan, num_cpus: float) -> List[Dict[str, Any]]:
     ray = _import_ray()
+    env = ray_runtime_env(num_cpus)
     if not ray.is_initialized():
-        ray.init()  # RAY_ADDRESS, when set, names the cluster to join
-    # Rust's thread pool (rayon) in each task's worker as wide as the task's
-    # CPUs: otherwise every task spreads over every core of its node and the
-    # tasks running beside each other fight for them.
-    threads = str(max(1, int(num_cpus)))
-    env = {"env_vars": {"RAYON_NUM_THREADS": threads}}
+        ray.init(runtime_env=env)  # RAY_ADDRESS, when set, names the cluster to join
     remotes: Dict[Any, Any] = {}
     refs: List[Any] = []
     for name, fn, args, deps in plan.tasks:
@@ -404,4 +414,4 @@ def run(grid: Grid, out_dir: "os.PathLike[str] | str", executor: str = "serial",
     return results
 
 
-__all__ = ["BASELINES", "Grid", "MODEL_KINDS", "RESULTS_FILE", "SweepError", "run"]
+__all__ = ["BASELINES", "Grid", "MODEL_KINDS", "RESULTS_FILE", "SweepError", "ray_runtime_env", "run"]
