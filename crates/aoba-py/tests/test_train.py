@@ -92,3 +92,34 @@ def test_a_missing_set_file_is_refused(sets, tmp_path):
     with pytest.raises(FileNotFoundError, match="missing.npz"):
         aoba.train(tmp_path / "missing.npz", sets[1], tmp_path / "m", **TINY)
     assert not (tmp_path / "m").exists()
+
+
+@pytest.fixture
+def sigint_raises():
+    """Ctrl-C raising KeyboardInterrupt (a background job inherits SIGINT ignored)."""
+    import signal
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_stops_training(sets, tmp_path, sigint_raises):
+    import _thread
+    import threading
+    import time
+
+    start = time.monotonic()
+    aoba.train(*sets, tmp_path / "one", **TINY)
+    one_epoch = time.monotonic() - start
+    # 300 epochs take about 300 times as long; Ctrl-C comes after about two.
+    timer = threading.Timer(2 * one_epoch, _thread.interrupt_main)  # as Ctrl-C does
+    out = tmp_path / "long"
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            aoba.train(*sets, out, **dict(TINY, epochs=300, early_stop=0))
+    finally:
+        timer.cancel()
+    assert not (out / "curve.csv").exists()  # written once training ends
+    assert not (out / ".aoba.lock").exists()  # the lock is released
