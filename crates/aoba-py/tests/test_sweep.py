@@ -165,3 +165,11 @@ def test_object_store_files_are_written_where_missing(serial, tmp_path):
         else:
             assert (tmp_path / rel).read_bytes() == src.read_bytes()
     assert sweep._artifact(str(out), "sets/o1-10-test.npz", "folder")["files"] is None
+
+
+def test_import_aoba_does_not_import_ray():
+    import subprocess
+
+    code = "import sys, aoba, aoba.sweep; assert 'ray' not in sys.modules, 'ray imported'"
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
