@@ -36,9 +36,12 @@ def serial(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def local_ray():
-    ray = pytest.importorskip(
-        "ray", reason='Ray is not installed (pip install "aoba[ray]"): the Ray sweep is not tested'
-    )
+    # pytest.importorskip, but for any ImportError (a Ray that is installed
+    # and does not import skips too, saying why).
+    try:
+        import ray
+    except ImportError as e:
+        pytest.skip(f'Ray cannot be imported ({e}; pip install "aoba[ray]"): the Ray sweep is not tested')
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, runtime_env=sweep.ray_runtime_env())
     yield ray
     ray.shutdown()
