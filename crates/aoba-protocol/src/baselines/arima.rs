@@ -8,10 +8,48 @@
 //! at the pilot rate and interpolate within the period.) A series shorter
 //! than 3 pilots, or constant, holds the current beam: pmdarima fits a
 //! zero-mean (0,0,0) model to a constant series and would forecast beam 0.
+//!
+//! The forecast is a pure function of the series, and trajectories share
+//! short series often (a user's first pilots, users on the same street at the
+//! same speed), so the forecasts are kept in one table per process
+//! (`forecast_of`): a fit is done once per distinct series, and the beams are
+//! those of a fresh fit, bit for bit.
 
 use crate::aligner::{BeamPredictor, PredictionContext};
 use crate::stage::Genie;
 use aoba_arima::AutoArima;
+use std::collections::HashMap;
+use std::sync::{Mutex, OnceLock};
+
+/// Distinct series whose forecasts are kept (each at most the window's 10
+/// beams: a few hundred bytes), after which new ones are fitted but not kept.
+const MAX_KEPT_FORECASTS: usize = 1 << 20;
+
+/// The one-step forecast of `y` (the beams of `series`), or `now` where the
+/// fit fails or is not finite: from the table when this series was fitted
+/// before in this process.
+fn forecast_of(series: &[usize], y: &[f64], now: f64) -> f64 {
+    static KEPT: OnceLock<Mutex<HashMap<Vec<usize>, f64>>> = OnceLock::new();
+    let kept = KEPT.get_or_init(|| Mutex::new(HashMap::new()));
+    if let Some(next) = kept.lock().ok().and_then(|m| m.get(series).copied()) {
+        return next;
+    }
+    let next = match AutoArima::default().fit(y) {
+        Ok(fit) => fit
+            .forecast(1)
+            .first()
+            .copied()
+            .filter(|v| v.is_finite())
+            .unwrap_or(now),
+        Err(_) => now,
+    };
+    if let Ok(mut m) = kept.lock() {
+        if m.len() < MAX_KEPT_FORECASTS {
+            m.insert(series.to_vec(), next);
+        }
+    }
+    next
+}
 
 /// The ARIMA predictor.
 #[derive(Debug, Clone)]
@@ -33,15 +71,7 @@ pub fn arima_beams(series: &[usize], taus: &[f64], q: usize) -> Vec<usize> {
     if y.len() < 3 || y.iter().all(|&v| v == now) {
         return vec![now as usize; taus.len()];
     }
-    let next = match AutoArima::default().fit(&y) {
-        Ok(fit) => fit
-            .forecast(1)
-            .first()
-            .copied()
-            .filter(|v| v.is_finite())
-            .unwrap_or(now),
-        Err(_) => now,
-    };
+    let next = forecast_of(series, &y, now);
     taus.iter()
         .map(|&t| (now + t * (next - now)).round().clamp(0.0, (q - 1) as f64) as usize)
         .collect()
@@ -74,5 +104,21 @@ mod tests {
         assert_eq!(arima_beams(&[7], &[0.5], 64), vec![7]);
         // Never outside the codebook.
         assert!(arima_beams(&[60, 61, 62, 63, 63, 63, 63, 63, 63, 63], &[0.99], 64)[0] <= 63);
+    }
+
+    #[test]
+    fn a_kept_forecast_is_the_fresh_fits_to_the_bit() {
+        let series = [5usize, 9, 12, 14, 19, 21, 26];
+        let y: Vec<f64> = series.iter().map(|&b| b as f64).collect();
+        let fresh = AutoArima::default().fit(&y).unwrap().forecast(1)[0];
+        let first = forecast_of(&series, &y, 26.0);
+        let again = forecast_of(&series, &y, 26.0);
+        assert_eq!(first.to_bits(), fresh.to_bits());
+        assert_eq!(again.to_bits(), fresh.to_bits());
+        // Another series is fitted for itself.
+        let other = [5usize, 9, 12, 14, 19, 21, 25];
+        let yo: Vec<f64> = other.iter().map(|&b| b as f64).collect();
+        let fo = AutoArima::default().fit(&yo).unwrap().forecast(1)[0];
+        assert_eq!(forecast_of(&other, &yo, 25.0).to_bits(), fo.to_bits());
     }
 }
