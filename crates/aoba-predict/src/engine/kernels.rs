@@ -32,7 +32,9 @@ impl Dense {
         }
     }
 
-    /// `y = x W + b` on instruction set `ISA` (see [`Dense::accumulate`]).
+    /// `y = x W + b` on instruction set `ISA` (see [`Dense::accumulate`]): one user's
+    /// `Dense::forward_many`, the reference the tests check that against.
+    #[cfg(test)]
     #[inline(always)]
     pub(crate) fn forward<const ISA: u8>(&self, x: &[f32], y: &mut [f32]) {
         y.copy_from_slice(&self.bias);
@@ -78,7 +80,13 @@ pub(crate) const AVX512: u8 = 2;
 
 /// `y += x W[:, from..]` for a row-major `W` with `n` columns, four rows per pass.
 #[inline(always)]
-fn accumulate_rows<const ISA: u8>(w: &[f32], n: usize, from: usize, x: &[f32], y: &mut [f32]) {
+pub(super) fn accumulate_rows<const ISA: u8>(
+    w: &[f32],
+    n: usize,
+    from: usize,
+    x: &[f32],
+    y: &mut [f32],
+) {
     let fma = ISA > PORTABLE;
     let mut blocks = w.chunks_exact(4 * n);
     let mut xs = x.chunks_exact(4);
