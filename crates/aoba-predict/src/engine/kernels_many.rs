@@ -159,8 +159,8 @@ mod x86 {
                 let mut acc = [[[_mm512_setzero_ps(); 2]; G]; R];
                 let mut i = 0;
                 while i < quads {
-                    for r in 0..R {
-                        input!(acc[r], i + first + r);
+                    for (r, a) in acc.iter_mut().enumerate() {
+                        input!(a, i + first + r);
                     }
                     i += 4;
                 }
@@ -171,12 +171,11 @@ mod x86 {
                 }
                 chains[first..first + R].copy_from_slice(&acc);
             }
-            for g in 0..G {
-                for half in 0..2 {
-                    let sum = _mm512_add_ps(
-                        _mm512_add_ps(chains[0][g][half], chains[1][g][half]),
-                        _mm512_add_ps(chains[2][g][half], chains[3][g][half]),
-                    );
+            // y += (c0 + c1) + (c2 + c3), per user and half.
+            let [c0, c1, c2, c3] = &chains;
+            for (g, (((a, b), c), d)) in c0.iter().zip(c1).zip(c2).zip(c3).enumerate() {
+                for (half, (((&a, &b), &c), &d)) in a.iter().zip(b).zip(c).zip(d).enumerate() {
+                    let sum = _mm512_add_ps(_mm512_add_ps(a, b), _mm512_add_ps(c, d));
                     let out = yp.add(g * n + j0 + 16 * half);
                     _mm512_storeu_ps(out, _mm512_add_ps(_mm512_loadu_ps(out), sum));
                 }
@@ -242,8 +241,8 @@ mod x86 {
                 let mut acc = [[[_mm256_setzero_ps(); 2]; G]; R];
                 let mut i = 0;
                 while i < quads {
-                    for r in 0..R {
-                        input!(acc[r], i + first + r);
+                    for (r, a) in acc.iter_mut().enumerate() {
+                        input!(a, i + first + r);
                     }
                     i += 4;
                 }
@@ -254,12 +253,11 @@ mod x86 {
                 }
                 chains[first..first + R].copy_from_slice(&acc);
             }
-            for g in 0..G {
-                for half in 0..2 {
-                    let sum = _mm256_add_ps(
-                        _mm256_add_ps(chains[0][g][half], chains[1][g][half]),
-                        _mm256_add_ps(chains[2][g][half], chains[3][g][half]),
-                    );
+            // y += (c0 + c1) + (c2 + c3), per user and half.
+            let [c0, c1, c2, c3] = &chains;
+            for (g, (((a, b), c), d)) in c0.iter().zip(c1).zip(c2).zip(c3).enumerate() {
+                for (half, (((&a, &b), &c), &d)) in a.iter().zip(b).zip(c).zip(d).enumerate() {
+                    let sum = _mm256_add_ps(_mm256_add_ps(a, b), _mm256_add_ps(c, d));
                     let out = yp.add(g * n + j0 + 8 * half);
                     _mm256_storeu_ps(out, _mm256_add_ps(_mm256_loadu_ps(out), sum));
                 }
