@@ -294,3 +294,40 @@ fn a_non_finite_output_is_that_users_error_only() {
     }
     assert!(model.predict_batch(&[]).is_empty());
 }
+
+/// A quick look, not a test: users per second of the scanning-refined preset, one by
+/// one against batches of 64 (`cargo test --release -p aoba-predict --test native_batch
+/// -- --ignored --nocapture` on a quiet machine). Asserts only that the answers agree.
+#[test]
+#[ignore]
+fn users_per_second_alone_and_in_batches() {
+    let model = native(&OdeLstmConfig::scanning_refined(), 40);
+    let offsets: Vec<f32> = (1..=99).map(|i| i as f32 / 100.0).collect();
+    let windows: Vec<Vec<f32>> = (0..128).map(|s| user_pilots(5, 64, 3, 4000 + s)).collect();
+    let view: Vec<usize> = (0..3 * 64).collect();
+    let reqs: Vec<WindowRequest<'_>> = windows
+        .iter()
+        .map(|w| WindowRequest {
+            pilots: w,
+            num_pilots: 3,
+            offsets: &offsets,
+            view_beams: &view,
+        })
+        .collect();
+    let start = std::time::Instant::now();
+    let alone: Vec<_> = reqs
+        .iter()
+        .map(|r| model.predict(r.pilots, 3, &offsets))
+        .collect();
+    let t1 = start.elapsed().as_secs_f64();
+    let start = std::time::Instant::now();
+    let batch = model.predict_batch(&reqs);
+    let t64 = start.elapsed().as_secs_f64();
+    println!(
+        "{:?}: {:.0} users/s alone, {:.0} users/s in batches of 64",
+        model.simd(),
+        reqs.len() as f64 / t1,
+        reqs.len() as f64 / t64
+    );
+    assert_eq!(alone, batch);
+}
