@@ -194,11 +194,13 @@ impl NativeModel {
         let mut answers: Vec<Result<Prediction, PredictError>> = requests
             .iter()
             .map(|r| {
+                // A valid request's placeholder, replaced by its pass's answer below.
                 self.check(r.pilots, r.num_pilots, r.offsets)
                     .map(|()| Prediction::from_probabilities(&[], Vec::new(), self.num_beams))
             })
             .collect();
-        // Valid requests by (pilots, offsets' bits), in the order of their first request.
+        // Valid requests by (number of pilots, offsets' bits), in the order of their first
+        // request: offsets equal but for the sign of a zero may step the ODE to other bits.
         let mut groups: Vec<Vec<usize>> = Vec::new();
         let mut group_of: HashMap<(usize, Vec<u32>), usize> = HashMap::new();
         for (i, r) in requests.iter().enumerate() {
@@ -231,6 +233,7 @@ impl NativeModel {
         answers
     }
 
+    /// The request checks of [`NativeModel::predict`].
     fn check(
         &self,
         pilots: &[f32],
