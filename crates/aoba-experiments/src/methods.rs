@@ -116,11 +116,14 @@ pub fn drift(aligner: AlignerConfig) -> Method {
     )
 }
 
-/// The ARIMA baseline with the given protocol.
+/// The ARIMA baseline with the given protocol. Every trajectory's predictor
+/// shares one table of the forecasts fitted so far (a fit is a pure function
+/// of its series, so a series is fitted once per method).
 pub fn arima(aligner: AlignerConfig) -> Method {
+    let shared = ArimaPredictor::default();
     Method::new(
         "ARIMA",
-        Arc::new(|| Box::new(ArimaPredictor::default())),
+        Arc::new(move || Box::new(shared.clone())),
         aligner,
     )
 }

@@ -11,26 +11,29 @@
 //!
 //! The forecast is a pure function of the series, and trajectories share
 //! short series often (a user's first pilots, users on the same street at the
-//! same speed), so the forecasts are kept in one table per process
-//! (`forecast_of`): a fit is done once per distinct series, and the beams are
+//! same speed), so a predictor and its clones keep the forecasts in one table
+//! (`Forecasts`): a fit is done once per distinct series, and the beams are
 //! those of a fresh fit, bit for bit.
 
 use crate::aligner::{BeamPredictor, PredictionContext};
 use crate::stage::Genie;
 use aoba_arima::AutoArima;
 use std::collections::HashMap;
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex};
 
 /// Distinct series whose forecasts are kept (each at most the window's 10
 /// beams: a few hundred bytes), after which new ones are fitted but not kept.
 const MAX_KEPT_FORECASTS: usize = 1 << 20;
 
+/// The one-step forecasts of the series fitted so far, shared by a predictor
+/// and its clones.
+#[derive(Debug, Default)]
+struct Forecasts(Mutex<HashMap<Vec<usize>, f64>>);
+
 /// The one-step forecast of `y` (the beams of `series`), or `now` where the
-/// fit fails or is not finite: from the table when this series was fitted
-/// before in this process.
-fn forecast_of(series: &[usize], y: &[f64], now: f64) -> f64 {
-    static KEPT: OnceLock<Mutex<HashMap<Vec<usize>, f64>>> = OnceLock::new();
-    let kept = KEPT.get_or_init(|| Mutex::new(HashMap::new()));
+/// fit fails or is not finite: from `kept` when this series was fitted before.
+fn forecast_of(kept: &Forecasts, series: &[usize], y: &[f64], now: f64) -> f64 {
+    let kept = &kept.0;
     if let Some(next) = kept.lock().ok().and_then(|m| m.get(series).copied()) {
         return next;
     }
@@ -51,27 +54,36 @@ fn forecast_of(series: &[usize], y: &[f64], now: f64) -> f64 {
     next
 }
 
-/// The ARIMA predictor.
+/// The ARIMA predictor. Its clones share the forecasts fitted so far.
 #[derive(Debug, Clone)]
 pub struct ArimaPredictor {
     /// Pilots in the series (the paper's window: 10).
     pub window: usize,
+    kept: Arc<Forecasts>,
 }
 
 impl Default for ArimaPredictor {
     fn default() -> Self {
-        Self { window: 10 }
+        Self {
+            window: 10,
+            kept: Arc::default(),
+        }
     }
 }
 
 /// Beams at offsets `taus` from a series of past beams (last = now).
 pub fn arima_beams(series: &[usize], taus: &[f64], q: usize) -> Vec<usize> {
+    beams_with(&Forecasts::default(), series, taus, q)
+}
+
+/// [`arima_beams`], with the forecasts in `kept`.
+fn beams_with(kept: &Forecasts, series: &[usize], taus: &[f64], q: usize) -> Vec<usize> {
     let now = *series.last().expect("non-empty series") as f64;
     let y: Vec<f64> = series.iter().map(|&b| b as f64).collect();
     if y.len() < 3 || y.iter().all(|&v| v == now) {
         return vec![now as usize; taus.len()];
     }
-    let next = forecast_of(series, &y, now);
+    let next = forecast_of(kept, series, &y, now);
     taus.iter()
         .map(|&t| (now + t * (next - now)).round().clamp(0.0, (q - 1) as f64) as usize)
         .collect()
@@ -87,7 +99,7 @@ impl BeamPredictor for ArimaPredictor {
             .iter()
             .map(|s| s.strongest_beam())
             .collect();
-        arima_beams(&series, ctx.taus, ctx.beams)
+        beams_with(&self.kept, &series, ctx.taus, ctx.beams)
     }
 }
 
@@ -111,14 +123,17 @@ mod tests {
         let series = [5usize, 9, 12, 14, 19, 21, 26];
         let y: Vec<f64> = series.iter().map(|&b| b as f64).collect();
         let fresh = AutoArima::default().fit(&y).unwrap().forecast(1)[0];
-        let first = forecast_of(&series, &y, 26.0);
-        let again = forecast_of(&series, &y, 26.0);
+        let kept = Forecasts::default();
+        let first = forecast_of(&kept, &series, &y, 26.0);
+        let again = forecast_of(&kept, &series, &y, 26.0);
+        assert_eq!(kept.0.lock().unwrap().len(), 1);
         assert_eq!(first.to_bits(), fresh.to_bits());
         assert_eq!(again.to_bits(), fresh.to_bits());
         // Another series is fitted for itself.
         let other = [5usize, 9, 12, 14, 19, 21, 25];
         let yo: Vec<f64> = other.iter().map(|&b| b as f64).collect();
         let fo = AutoArima::default().fit(&yo).unwrap().forecast(1)[0];
-        assert_eq!(forecast_of(&other, &yo, 25.0).to_bits(), fo.to_bits());
+        assert_eq!(forecast_of(&kept, &other, &yo, 25.0).to_bits(), fo.to_bits());
+        assert_eq!(kept.0.lock().unwrap().len(), 2);
     }
 }
