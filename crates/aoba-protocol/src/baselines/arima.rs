@@ -71,12 +71,8 @@ impl Default for ArimaPredictor {
     }
 }
 
-/// Beams at offsets `taus` from a series of past beams (last = now).
-pub fn arima_beams(series: &[usize], taus: &[f64], q: usize) -> Vec<usize> {
-    beams_with(&Forecasts::default(), series, taus, q)
-}
-
-/// [`arima_beams`], with the forecasts in `kept`.
+/// Beams at offsets `taus` from a series of past beams (last = now), with the
+/// forecasts in `kept`.
 fn beams_with(kept: &Forecasts, series: &[usize], taus: &[f64], q: usize) -> Vec<usize> {
     let now = *series.last().expect("non-empty series") as f64;
     let y: Vec<f64> = series.iter().map(|&b| b as f64).collect();
@@ -106,6 +102,10 @@ impl BeamPredictor for ArimaPredictor {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn arima_beams(series: &[usize], taus: &[f64], q: usize) -> Vec<usize> {
+        beams_with(&Forecasts::default(), series, taus, q)
+    }
 
     #[test]
     fn extrapolates_a_steady_climb_and_holds_a_single_point() {
