@@ -64,6 +64,10 @@ struct GridTable {
     response: Vec<Complex64>,
     /// The beam with the largest array gain at each grid point.
     best: Vec<usize>,
+    /// Every beam ranked by its array gain at each grid point, made the first
+    /// time a tracker reads it (a pure function of the point, shared by every
+    /// trajectory's tracker).
+    ranked: Vec<std::sync::OnceLock<Ranking>>,
 }
 
 fn beam_response(codebook: &Codebook, spacing: f64, q: usize, u: f64) -> (Complex64, Complex64) {
@@ -153,6 +157,7 @@ impl EkfPredictor {
             spacing: ula.spacing_wavelengths,
             codebook,
             grid: Arc::new(GridTable {
+                ranked: (0..grid.len()).map(|_| std::sync::OnceLock::new()).collect(),
                 u: grid,
                 response: table,
                 best: best_on_grid,
@@ -178,11 +183,15 @@ impl EkfPredictor {
     pub fn ranking_for(&self, u: f64) -> Ranking {
         let q = self.codebook.beams();
         let i = self.grid_index(u);
-        let gains: Vec<f32> = self.grid.response[i * q..(i + 1) * q]
-            .iter()
-            .map(|r| r.norm_sqr() as f32)
-            .collect();
-        Ranking::from_scores(&gains).led_by(self.grid.best[i])
+        self.grid.ranked[i]
+            .get_or_init(|| {
+                let gains: Vec<f32> = self.grid.response[i * q..(i + 1) * q]
+                    .iter()
+                    .map(|r| r.norm_sqr() as f32)
+                    .collect();
+                Ranking::from_scores(&gains).led_by(self.grid.best[i])
+            })
+            .clone()
     }
 
     /// Current estimate `(u, u', u'')`, if tracking.
