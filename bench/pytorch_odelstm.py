@@ -40,6 +40,12 @@ Run:
     /work/torch-venv/bin/python bench/pytorch_odelstm.py train|infer   # one half only
     /work/torch-venv/bin/python bench/pytorch_odelstm.py split         # fwd/bwd/Adam ms
     /work/torch-venv/bin/python bench/pytorch_odelstm.py profile       # op table, scanning
+    /work/torch-venv/bin/python bench/pytorch_odelstm.py --autocast [train|infer]
+
+--autocast runs the same measurements with the forward pass (training: forward and loss;
+the backward follows autocast's casts; inference: the whole call) under
+torch.autocast("cpu", dtype=torch.bfloat16), PyTorch's own BF16 CPU setting; its lines
+are tagged `train-autocast` and `infer-autocast`.
 
 Output lines have the same format as the Rust bench (`train  <name> <ms> ms/step <n>
 samples/s`, `infer  <name> <ms> ms / 99 instants (median of 50)`), so bench/compare.sh
@@ -195,7 +201,12 @@ def host_batch(beams, b, p, k, seed):
     return pilots, offsets, labels
 
 
-def train_speed(name, make, beams, steps, warmup=2):
+def autocast(enabled):
+    """torch.autocast("cpu", dtype=torch.bfloat16) when `enabled` (--autocast), else a no-op."""
+    return torch.autocast("cpu", dtype=torch.bfloat16, enabled=enabled)
+
+
+def train_speed(name, make, beams, steps, warmup=2, amp=False):
     torch.manual_seed(1)
     model = make()
     model.train()
@@ -207,7 +218,8 @@ def train_speed(name, make, beams, steps, warmup=2):
         x = torch.from_numpy(pilots.copy())
         o = torch.from_numpy(offsets.copy())
         y = torch.from_numpy(labels.copy())
-        loss = query_cross_entropy(model.forward_queries(x, o), y)
+        with autocast(amp):
+            loss = query_cross_entropy(model.forward_queries(x, o).float(), y)
         _ = loss.item()
         optim.zero_grad(set_to_none=True)
         loss.backward()
@@ -215,7 +227,8 @@ def train_speed(name, make, beams, steps, warmup=2):
         if step >= warmup:
             times.append(time.perf_counter() - t0)
     m = float(np.median(times))
-    print(f"train  {name:<22} {m * 1e3:>8.1f} ms/step  {32.0 / m:>8.0f} samples/s", flush=True)
+    tag = "train-autocast" if amp else "train"
+    print(f"{tag:<6} {name:<22} {m * 1e3:>8.1f} ms/step  {32.0 / m:>8.0f} samples/s", flush=True)
 
 
 def train_split(name, make, beams, steps, warmup=2):
@@ -270,7 +283,7 @@ def profile_ops(name, make, beams, steps=5):
     print(prof.key_averages().table(sort_by="self_cpu_time_total", row_limit=20), flush=True)
 
 
-def infer_latency(name, make, beams, runs, warmup=3):
+def infer_latency(name, make, beams, runs, warmup=3, amp=False):
     torch.manual_seed(1)
     model = make()
     model.eval()
@@ -278,28 +291,31 @@ def infer_latency(name, make, beams, runs, warmup=3):
     pilots = pilots.reshape(-1)  # one user's window, [2, P, beams] row-major
     offsets = np.arange(1, 100, dtype=np.float32) / 100.0
     times = []
-    with torch.no_grad():
+    with torch.no_grad(), autocast(amp):
         for r in range(runs + warmup):
             t0 = time.perf_counter()
             x = torch.from_numpy(pilots.copy()).reshape(1, 2, 10, beams)
             o = torch.from_numpy(offsets.copy()).reshape(1, 99)
-            logits = model.forward_last_period(x, o)  # [1, 99, beams]
+            logits = model.forward_last_period(x, o).float()  # [1, 99, beams]
             probs = torch.softmax(logits, dim=-1).reshape(99, beams).numpy()
             best = probs.argmax(axis=1)
             assert len(best) == 99
             if r >= warmup:
                 times.append(time.perf_counter() - t0)
     m = float(np.median(times))
-    print(f"infer  {name:<22} {m * 1e3:>8.3f} ms / 99 instants (median of {runs})", flush=True)
+    tag = "infer-autocast" if amp else "infer"
+    print(f"{tag:<6} {name:<22} {m * 1e3:>8.3f} ms / 99 instants (median of {runs})", flush=True)
 
 
 def main():
     threads = int(os.environ.get("BENCH_THREADS", "2"))
     steps = int(os.environ.get("BENCH_STEPS", "15"))
     torch.set_num_threads(threads)
+    args = [a for a in sys.argv[1:] if a != "--autocast"]
+    amp = "--autocast" in sys.argv[1:]
+    only = args[0] if args else "all"
     print(f"# torch {torch.__version__}, threads {torch.get_num_threads()}, "
-          f"python {sys.version.split()[0]}", flush=True)
-    only = sys.argv[1] if len(sys.argv) > 1 else "all"
+          f"python {sys.version.split()[0]}, autocast {'bf16' if amp else 'off'}", flush=True)
     cases = [
         ("ode-lstm tracking S=11", lambda: OdeLstm(**TRACKING), 11),
         ("ode-lstm scanning Q=64", lambda: OdeLstm(**SCANNING), 64),
@@ -308,10 +324,10 @@ def main():
     ]
     if only in ("all", "train"):
         for name, make, beams in cases:
-            train_speed(name, make, beams, steps)
+            train_speed(name, make, beams, steps, amp=amp)
     if only in ("all", "infer"):
         for name, make, beams in cases:
-            infer_latency(name, make, beams, 50)
+            infer_latency(name, make, beams, 50, amp=amp)
     if only == "split":
         for name, make, beams in cases:
             train_split(name, make, beams, steps)

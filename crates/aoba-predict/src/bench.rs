@@ -1,7 +1,7 @@
 //! Speed measurements of the predictors, behind `aoba bench train` and `aoba bench infer`:
 //! training samples per second (forward, loss, backward and Adam step on random batches)
 //! and the latency of one user's prediction at 99 instants after a 10-pilot window, with
-//! burn or with the native engine. Figures are medians over timed repetitions after two
+//! burn or with the native engine (training: FP32 or BF16 products). Figures are medians over timed repetitions after two
 //! warm-up runs.
 
 use crate::batch::HostBatch;
@@ -10,6 +10,7 @@ use crate::engine::{init_native, Adam, BatchView, Mode};
 use crate::error::BenchError;
 use crate::prediction::UserPredictor;
 use crate::spec::{LstmBaselineConfig, OdeLstmConfig};
+use crate::TrainPrecision;
 use std::fmt;
 use std::time::Instant;
 
@@ -152,29 +153,33 @@ fn train_config<C: crate::BeamModelConfig>(
 
 /// [`train_speed`] on the native engine (the step [`crate::Trainer`] runs with
 /// [`crate::TrainEngine::Native`]: dropout mask, forward, loss, backward, running
-/// statistics, Adam) from the same initial weights and batch.
+/// statistics, Adam) from the same initial weights and batch, its products at
+/// `precision` ([`crate::NativeError::Bf16Unsupported`] for BF16 on a CPU without
+/// AVX512_BF16).
 pub fn train_speed_native(
     model: BenchModel,
     batch: usize,
     steps: usize,
+    precision: TrainPrecision,
 ) -> Result<TrainSpeed, BenchError> {
+    if precision == TrainPrecision::Bf16 && !crate::engine::bf16_supported() {
+        return Err(crate::error::NativeError::Bf16Unsupported.into());
+    }
+    let run = (model, batch, steps, precision);
     match model {
-        BenchModel::OdeTrack => native_config(&OdeLstmConfig::tracking(), model, batch, steps),
-        BenchModel::OdeScan => native_config(&OdeLstmConfig::scanning(), model, batch, steps),
-        BenchModel::LstmTrack => {
-            native_config(&LstmBaselineConfig::tracking(), model, batch, steps)
-        }
-        BenchModel::LstmScan => native_config(&LstmBaselineConfig::scanning(), model, batch, steps),
+        BenchModel::OdeTrack => native_config(&OdeLstmConfig::tracking(), run),
+        BenchModel::OdeScan => native_config(&OdeLstmConfig::scanning(), run),
+        BenchModel::LstmTrack => native_config(&LstmBaselineConfig::tracking(), run),
+        BenchModel::LstmScan => native_config(&LstmBaselineConfig::scanning(), run),
     }
 }
 
 fn native_config<C: crate::NetConfig>(
     cfg: &C,
-    model: BenchModel,
-    batch: usize,
-    steps: usize,
+    (model, batch, steps, precision): (BenchModel, usize, usize, TrainPrecision),
 ) -> Result<TrainSpeed, BenchError> {
     let mut net = init_native(cfg, 1);
+    net.net.precision = precision;
     let tc = crate::TrainConfig::default();
     let mut adam = Adam::new(tc.native_adam(), net.params.data.len());
     let hb = random_batch(model.beams(), batch, 10, 9, 2);

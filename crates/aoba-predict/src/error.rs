@@ -241,6 +241,12 @@ pub enum NativeError {
     /// A convolution padding other than symmetric zero padding.
     #[error("native inference: unsupported conv padding {0}")]
     ConvPadding(String),
+    /// BF16 training products were asked for on a CPU without AVX512_BF16.
+    #[error(
+        "training precision `bf16` needs a CPU with AVX512_BF16 (the `vdpbf16ps` \
+         instruction; this one lacks it, and it is not emulated): train with `--precision fp32`"
+    )]
+    Bf16Unsupported,
     /// The projection does not take the flattened convolution map.
     #[error("projection takes {inputs} inputs, the conv map has {channels} x {width}")]
     Projection {

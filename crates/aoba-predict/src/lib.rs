@@ -64,7 +64,8 @@ pub use device::Device;
 pub use train::{
     check_checkpoint_file, evaluate_network, BatchProgress, CheckpointError, EarlyStopConfig,
     EarlyStopState, EpochStats, EvalStats, GradClip, OnEpoch, PlateauConfig, PlateauState,
-    TrainConfig, TrainEngine, TrainError, TrainObserver, TrainState, CHECKPOINT_FILE,
+    TrainConfig, TrainEngine, TrainError, TrainObserver, TrainPrecision, TrainState,
+    CHECKPOINT_FILE,
 };
 pub use trainer::{Trainable, Trainer};
 // The native engine's view of a configuration.

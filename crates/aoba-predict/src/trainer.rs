@@ -189,9 +189,11 @@ impl<C: Trainable> Trainer<C> {
 
     /// The engine of the next epoch, from the state after the last one.
     fn start_run(&self) -> Result<Run<C>, TrainError> {
+        self.config.check_precision()?;
         match self.config.engine {
             TrainEngine::Native => {
-                let net = self.net.state.clone();
+                let mut net = self.net.state.clone();
+                net.net.precision = self.config.precision;
                 let adam = self
                     .native_adam
                     .clone()

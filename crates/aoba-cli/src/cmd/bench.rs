@@ -8,7 +8,7 @@ use anyhow::{bail, Result};
 use aoba_dataset::{DatasetKind, DatasetSpec};
 use aoba_experiments::{dataset_generation_time, trace_throughput, Motion};
 use aoba_predict::bench::{infer_latency, train_speed, train_speed_native, Engine};
-use aoba_predict::Device;
+use aoba_predict::{Device, TrainPrecision};
 use clap::{Args, Subcommand, ValueEnum};
 
 /// Most positions of `aoba bench trace`.
@@ -71,6 +71,10 @@ enum BenchWhat {
         /// Training engine (`both`: each one this build has; burn needs `--features burn`).
         #[arg(long, value_enum, default_value = "both")]
         engine: EngineArg,
+        /// Products of the native engine: `fp32`, or `bf16` (bf16 operands, FP32 sums;
+        /// needs AVX512_BF16). Rows at bf16 are tagged `train-native-bf16`.
+        #[arg(long, default_value = "fp32")]
+        precision: TrainPrecision,
     },
     /// Latency of one user's prediction at the instants of a period.
     Infer {
@@ -129,9 +133,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
             batch,
             steps,
             engine,
+            precision,
         } => {
             if batch == 0 {
                 bail!("--batch must be at least 1");
+            }
+            if precision == TrainPrecision::Bf16 && matches!(engine, EngineArg::Burn) {
+                bail!("--precision bf16 is an option of the native engine: measure it with `--engine native`");
             }
             println!(
                 "aoba bench train: batch {batch}, 10 pilots x 9 queries, median of {steps} steps, {} threads",
@@ -145,7 +153,13 @@ pub fn run(a: BenchArgs) -> Result<()> {
                     runs.push(("train ", train_speed(m, batch, steps, Device::Cpu)?));
                 }
                 if !matches!(engine, EngineArg::Burn) {
-                    runs.push(("train-native", train_speed_native(m, batch, steps)?));
+                    let tag = match precision {
+                        TrainPrecision::Fp32 => "train-native",
+                        TrainPrecision::Bf16 => "train-native-bf16",
+                    };
+                    let t = train_speed_native(m, batch, steps, precision)
+                        .map_err(|e| anyhow::anyhow!("--precision {precision}: {e}"))?;
+                    runs.push((tag, t));
                 }
                 for (tag, t) in runs {
                     println!(

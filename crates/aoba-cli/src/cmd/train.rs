@@ -11,7 +11,7 @@ use anyhow::{bail, Context, Result};
 use aoba_experiments::{training_sets, write_curve, TrainingSets};
 use aoba_predict::bridge::{train_recipe, ModelRecipe, Preset, TrainJob};
 use aoba_predict::{EarlyStopConfig, TrainConfig};
-use aoba_predict::{TrainEngine, CHECKPOINT_FILE, WEIGHTS_FILE};
+use aoba_predict::{TrainEngine, TrainPrecision, CHECKPOINT_FILE, WEIGHTS_FILE};
 use aoba_protocol::CandidateStrategy;
 use clap::Args;
 use std::path::PathBuf;
@@ -78,11 +78,24 @@ pub struct TrainArgs {
     /// checkpoint resumes only on the engine that wrote it.
     #[arg(long)]
     engine: Option<TrainEngine>,
+    /// Products of the native engine's training steps: `fp32` (the default) or `bf16`
+    /// (operands rounded to bf16, sums in FP32; needs a CPU with AVX512_BF16). Weights,
+    /// gradients, Adam's state and validation stay FP32; recorded with the run (a
+    /// checkpoint resumes only at its own precision).
+    #[arg(long, default_value = "fp32")]
+    precision: TrainPrecision,
 }
 
 /// The settings that need no data, checked before any is made.
 fn check_settings(a: &TrainArgs) -> Result<()> {
-    engine_for(a.engine, &a.device)?;
+    let engine = engine_for(a.engine, &a.device)?;
+    TrainConfig {
+        engine,
+        precision: a.precision,
+        ..TrainConfig::default()
+    }
+    .check_precision()
+    .map_err(|e| anyhow::anyhow!("--precision {}: {e}", a.precision))?;
     if !(a.lr.is_finite() && a.lr > 0.0 && a.lr <= 1.0) {
         bail!(
             "--lr {}: the learning rate must be finite and in (0, 1]",
@@ -161,6 +174,7 @@ fn train(a: &TrainArgs, device: aoba_predict::Device) -> Result<()> {
         seed: a.seed,
         early_stop: (a.early_stop > 0).then(|| EarlyStopConfig::new(a.early_stop)),
         engine: engine_for(a.engine, &a.device)?,
+        precision: a.precision,
         ..TrainConfig::default()
     };
     let recipe = ModelRecipe {

@@ -17,5 +17,5 @@ pub(crate) mod train;
 
 pub use infer::{detect_simd, NativeModel, Simd};
 pub(crate) use infer::{NativeBump, NativeConv, NativeOde};
+pub(crate) use train::{bf16_supported, Adam, AdamSettings, BatchView, Clip, Mode, NetState};
 pub use train::{init_native, NetConfig};
-pub(crate) use train::{Adam, AdamSettings, BatchView, Clip, Mode, NetState};

@@ -58,6 +58,44 @@ impl std::str::FromStr for TrainEngine {
     }
 }
 
+/// The arithmetic of the native engine's matrix products in training steps (weights,
+/// gradients and Adam's state are FP32 either way; evaluation takes FP32 products).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrainPrecision {
+    /// FP32 operands and sums (the `gemm` crate's kernels).
+    #[default]
+    Fp32,
+    /// Operands rounded to bf16 (to nearest even), products summed in FP32 by
+    /// AVX512_BF16's `vdpbf16ps`: the forward and backward products of the convolutions,
+    /// the projection, the LSTM, the ODE and the head. Native engine only, on a CPU with
+    /// AVX512_BF16 (refused elsewhere, never emulated).
+    Bf16,
+}
+
+impl std::fmt::Display for TrainPrecision {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Fp32 => "fp32",
+            Self::Bf16 => "bf16",
+        })
+    }
+}
+
+impl std::str::FromStr for TrainPrecision {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "fp32" => Ok(Self::Fp32),
+            "bf16" => Ok(Self::Bf16),
+            other => Err(format!(
+                "unknown precision `{other}` (expected `fp32` or `bf16`)"
+            )),
+        }
+    }
+}
+
 /// Training hyper-parameters (defaults: the authors' values).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct TrainConfig {
@@ -85,6 +123,10 @@ pub struct TrainConfig {
     /// the engine that started it.
     #[serde(default = "TrainEngine::of_older_files")]
     pub engine: TrainEngine,
+    /// The native engine's products in training steps (absent in older files: FP32).
+    /// Part of the run's settings: a checkpoint resumes only at its own precision.
+    #[serde(default)]
+    pub precision: TrainPrecision,
 }
 
 impl Default for TrainConfig {
@@ -100,11 +142,30 @@ impl Default for TrainConfig {
             seed: 0,
             early_stop: None,
             engine: TrainEngine::Native,
+            precision: TrainPrecision::Fp32,
         }
     }
 }
 
 impl TrainConfig {
+    /// Checks that this build and CPU can train at [`TrainConfig::precision`]: BF16 is a
+    /// native-engine option and needs AVX512_BF16.
+    pub fn check_precision(&self) -> Result<(), super::TrainError> {
+        if self.precision == TrainPrecision::Fp32 {
+            return Ok(());
+        }
+        if self.engine != TrainEngine::Native {
+            return Err(super::TrainError::PrecisionEngine {
+                precision: self.precision,
+                engine: self.engine,
+            });
+        }
+        if !crate::engine::bf16_supported() {
+            return Err(crate::error::NativeError::Bf16Unsupported.into());
+        }
+        Ok(())
+    }
+
     /// The native engine's Adam with these settings and the gradient clipping.
     pub(crate) fn native_adam(&self) -> crate::engine::AdamSettings {
         use crate::engine::Clip;

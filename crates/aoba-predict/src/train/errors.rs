@@ -82,6 +82,18 @@ pub enum TrainError {
          rebuild with the `burn` cargo feature (`cargo build --release -p aoba-cli --features burn`)"
     )]
     NoBurn,
+    /// A precision other than FP32 was asked of the burn engine.
+    #[error(
+        "training precision `{precision}` is an option of the native engine, not of \
+         `{engine}`: train with `--engine native --precision {precision}`, or with \
+         `--precision fp32`"
+    )]
+    PrecisionEngine {
+        /// The precision asked for.
+        precision: crate::TrainPrecision,
+        /// The engine asked for.
+        engine: crate::TrainEngine,
+    },
     /// The native engine could not read the model.
     #[error("native training engine: {0}")]
     Native(#[from] crate::error::NativeError),

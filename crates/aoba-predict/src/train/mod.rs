@@ -48,7 +48,7 @@ pub(crate) mod schedule;
 pub(crate) mod state;
 
 pub use checkpoint::{check_checkpoint_file, CHECKPOINT_FILE};
-pub use config::{GradClip, TrainConfig, TrainEngine};
+pub use config::{GradClip, TrainConfig, TrainEngine, TrainPrecision};
 pub use errors::{CheckpointError, TrainError};
 pub use observe::{BatchProgress, EpochStats, EvalStats, OnEpoch, TrainObserver};
 pub use pass::evaluate_network;

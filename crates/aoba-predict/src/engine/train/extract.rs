@@ -2,7 +2,7 @@
 //! products, BatchNorm in training mode (statistics of the whole batch, summed chunk by
 //! chunk in order) or with running statistics, ReLU, and the backward pass through them.
 
-use super::gemm::{add_bias, add_col_sums, mm, Op, Out};
+use super::gemm::{add_bias, add_col_sums, Op, Out};
 use super::net::{Bn, Conv, NetState, Running};
 use super::step::{BatchView, Chunk};
 use rayon::prelude::*;
@@ -190,7 +190,7 @@ impl NetState {
         }
         let m = c.rows * wout;
         let mut out = vec![0.0f32; m * conv.cout];
-        mm(
+        self.mm(
             Out::Set(&mut out),
             [m, conv.cout, cols],
             Op::N(&patches),
@@ -313,7 +313,7 @@ impl NetState {
         let cols = cin * k;
         let m = c.rows * wout;
         let patches = &c.patches[l];
-        mm(
+        self.mm(
             Out::Add(self.params.of_mut(&mut c.grads, conv.w)),
             [conv.cout, cols, m],
             Op::T(du),
@@ -326,7 +326,7 @@ impl NetState {
             return;
         }
         let mut dp = vec![0.0f32; m * cols];
-        mm(
+        self.mm(
             Out::Set(&mut dp),
             [m, cols, conv.cout],
             Op::N(du),

@@ -3,7 +3,8 @@
 //! extractor, the LSTM cell through time, the ODE through every Euler, Heun or RK4
 //! stage, dropout, the head, the pilot skip, the anchor gate, the bump head, the
 //! cross-entropy summed over query instants), Adam with burn's clipping, on plain `f32`
-//! arrays with the `gemm` crate's kernels and rayon threads over fixed chunks of the
+//! arrays with the `gemm` crate's kernels (or, with [`crate::TrainPrecision::Bf16`], bf16
+//! products summed in FP32: `gemm_bf16.rs`) and rayon threads over fixed chunks of the
 //! batch. [`crate::Trainer`] runs it when [`crate::TrainConfig::engine`] is
 //! [`crate::TrainEngine::Native`]. The network is built from its configuration with
 //! burn's initial weights (`init.rs`) and saved as burn's burnpack file (`pack.rs`); with
@@ -13,6 +14,7 @@
 mod adam;
 mod extract;
 mod gemm;
+mod gemm_bf16;
 mod init;
 pub(crate) mod net;
 mod pack;
@@ -20,6 +22,7 @@ mod sequence;
 mod step;
 
 pub(crate) use adam::{Adam, AdamSettings, Clip};
+pub(crate) use gemm_bf16::bf16_supported;
 pub(crate) use init::dropout_seed;
 pub use init::{init_native, NetConfig};
 pub(crate) use net::NetState;

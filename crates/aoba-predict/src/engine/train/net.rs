@@ -127,6 +127,11 @@ pub(crate) struct Net {
     pub bump: Option<Bump>,
     pub anchor: Option<usize>,
     pub dropout: f64,
+    /// The products of a training step: FP32, or bf16 operands with FP32 sums
+    /// (evaluation always takes FP32).
+    pub precision: crate::TrainPrecision,
+    /// The packed weights of a BF16 training step in progress.
+    pub bf16: super::gemm_bf16::StepWeights,
 }
 
 /// A network, its parameters and running statistics, as the native training engine
@@ -166,6 +171,8 @@ impl Net {
             bump: None,
             anchor: None,
             dropout,
+            precision: crate::TrainPrecision::Fp32,
+            bf16: super::gemm_bf16::StepWeights::default(),
         }
     }
 }

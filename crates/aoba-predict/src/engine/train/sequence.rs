@@ -8,7 +8,7 @@
 //! one-step LSTM's `held_part`), whose forward steps leave their tapes in `OdeForward`
 //! and `HeadForward` for the backward steps.
 
-use super::gemm::{add_bias, add_col_sums, mm, Op, Out};
+use super::gemm::{add_bias, add_col_sums, Op, Out};
 use super::net::{Bump, Lin, NetState, Ode};
 use super::step::{BatchView, Chunk};
 use crate::engine::kernels::{sigmoid, tanh};
@@ -18,7 +18,7 @@ use crate::spec::OdeSolver;
 /// `y[rows][out] = x[rows][in] W + b`.
 fn lin_forward(p: &NetState, l: &Lin, x: &[f32], rows: usize) -> Vec<f32> {
     let mut y = vec![0.0f32; rows * l.outputs];
-    mm(
+    p.mm(
         Out::Set(&mut y),
         [rows, l.outputs, l.inputs],
         Op::N(x),
@@ -41,7 +41,7 @@ fn lin_backward(
     grads: &mut [f32],
     input: bool,
 ) -> Option<Vec<f32>> {
-    mm(
+    p.mm(
         Out::Add(p.params.of_mut(grads, l.w)),
         [l.inputs, l.outputs, rows],
         Op::T(x),
@@ -52,7 +52,7 @@ fn lin_backward(
     }
     input.then(|| {
         let mut dx = vec![0.0f32; rows * l.inputs];
-        mm(
+        p.mm(
             Out::Set(&mut dx),
             [rows, l.inputs, l.outputs],
             Op::N(dy),
@@ -184,14 +184,14 @@ impl NetState {
         let act = &tape.acts[e * rows * hi..][..rows * hi];
         let du = &mut tape.d_inner[e * rows * hi..][..rows * hi];
         let outer_w = self.params.get(ode.outer.w);
-        mm(Out::Set(du), [rows, hi, h], Op::N(gk), Op::T(outer_w));
+        self.mm(Out::Set(du), [rows, hi, h], Op::N(gk), Op::T(outer_w));
         for (d, &a) in du.iter_mut().zip(act) {
             *d *= 1.0 - a * a;
         }
         tape.d_outer[e * rows * h..][..rows * h].copy_from_slice(gk);
         let mut gp = vec![0.0f32; rows * h];
         let inner_w = self.params.get(ode.inner.w);
-        mm(Out::Set(&mut gp), [rows, h, hi], Op::N(du), Op::T(inner_w));
+        self.mm(Out::Set(&mut gp), [rows, h, hi], Op::N(du), Op::T(inner_w));
         gp
     }
 
@@ -200,7 +200,7 @@ impl NetState {
     fn ode_weight_grads(&self, ode: &Ode, tape: &OdeTape<'_>, grads: &mut [f32]) {
         let n = tape.acts.len() / ode.inner.outputs;
         let (outer, inner) = (&ode.outer, &ode.inner);
-        mm(
+        self.mm(
             Out::Add(self.params.of_mut(grads, outer.w)),
             [outer.inputs, outer.outputs, n],
             Op::T(tape.acts),
@@ -209,7 +209,7 @@ impl NetState {
         if let Some(b) = outer.b {
             add_col_sums(self.params.of_mut(grads, b), &tape.d_outer);
         }
-        mm(
+        self.mm(
             Out::Add(self.params.of_mut(grads, inner.w)),
             [inner.inputs, inner.outputs, n],
             Op::T(tape.ins),
@@ -335,7 +335,7 @@ impl NetState {
         let w = self.params.get(net.lstm.w);
         let (wx, wh) = w.split_at(f * 4 * h);
         let mut zx = vec![0.0f32; rows * 4 * h];
-        mm(
+        self.mm(
             Out::Set(&mut zx),
             [rows, 4 * h, f],
             Op::N(&c.feats),
@@ -356,7 +356,7 @@ impl NetState {
             }
             if t > 0 {
                 let prev = &c.hid[(t - 1) * samples * h..][..samples * h];
-                mm(
+                self.mm(
                     Out::Add(&mut z),
                     [samples, 4 * h, h],
                     Op::N(prev),
@@ -418,8 +418,8 @@ impl NetState {
             if t > 0 {
                 let prev = &c.hid[(t - 1) * samples * h..][..samples * h];
                 let gw_h = &mut self.params.of_mut(&mut c.grads, net.lstm.w)[f * 4 * h..];
-                mm(Out::Add(gw_h), [h, 4 * h, samples], Op::T(prev), Op::N(&dz));
-                mm(
+                self.mm(Out::Add(gw_h), [h, 4 * h, samples], Op::T(prev), Op::N(&dz));
+                self.mm(
                     Out::Set(&mut bptt.dh_next),
                     [samples, h, 4 * h],
                     Op::N(&dz),
@@ -430,7 +430,7 @@ impl NetState {
         let dzx = &bptt.dzx;
         let wx = &self.params.get(net.lstm.w)[..f * 4 * h];
         let gw_x = &mut self.params.of_mut(&mut c.grads, net.lstm.w)[..f * 4 * h];
-        mm(
+        self.mm(
             Out::Add(gw_x),
             [f, 4 * h, rows],
             Op::T(&c.feats),
@@ -440,7 +440,7 @@ impl NetState {
             add_col_sums(self.params.of_mut(&mut c.grads, b), dzx);
         }
         let mut dfeats = vec![0.0f32; rows * f];
-        mm(
+        self.mm(
             Out::Set(&mut dfeats),
             [rows, f, 4 * h],
             Op::N(dzx),

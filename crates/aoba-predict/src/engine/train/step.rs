@@ -104,9 +104,13 @@ pub(crate) struct Chunk {
 }
 
 impl NetState {
-    /// Runs `mode` on `batch`.
+    /// Runs `mode` on `batch`: a training step with [`crate::TrainPrecision::Bf16`] takes
+    /// bf16 products (its weights packed once for the step), evaluation FP32 ones.
     pub(crate) fn step(&self, batch: &BatchView<'_>, mode: Mode<'_>) -> StepOut {
         let train = matches!(mode, Mode::Train(_));
+        if train && self.net.precision == crate::TrainPrecision::Bf16 && self.net.bf16.0.is_none() {
+            return self.for_bf16_step().step(batch, mode);
+        }
         let mut chunks: Vec<Chunk> = (0..batch.batch)
             .step_by(CHUNK_SAMPLES)
             .map(|first| {
