@@ -150,6 +150,9 @@ fn pack_a(a: Op<'_>, m: usize, k: usize) -> Vec<u32> {
     out
 }
 
+/// A packed right operand's address, `k`, reading (transposed or not) and `n`.
+type PackKey = (usize, usize, bool, usize);
+
 /// The rounded, packed weights of one training step, made the first time a product
 /// reads them as its right operand; the parameters do not change during a step, so a
 /// slice of them is known by its address, length and reading.
@@ -158,7 +161,7 @@ pub(crate) struct Bf16Weights {
     /// Address range of the parameter vector.
     lo: usize,
     hi: usize,
-    packed: Mutex<Vec<((usize, usize, bool, usize), Arc<PackedB>)>>,
+    packed: Mutex<Vec<(PackKey, Arc<PackedB>)>>,
 }
 
 impl Bf16Weights {
