@@ -100,21 +100,39 @@ pub(crate) struct PackedB {
 impl PackedB {
     pub(crate) fn new(b: Op<'_>, k: usize, n: usize) -> Self {
         let kp = k.div_ceil(2);
-        let at = |l: usize, j: usize| -> f32 {
-            if l >= k || j >= n {
-                return 0.0;
-            }
-            match b {
-                Op::N(b) => b[l * n + j],
-                Op::T(b) => b[j * k + l],
-            }
-        };
-        let mut data = Vec::with_capacity(kp * n.next_multiple_of(16));
+        let mut data = vec![0u32; kp * n.next_multiple_of(16)];
+        let mut off = 0;
         for j0 in (0..n).step_by(BLOCK) {
-            let width = (n - j0).min(BLOCK).next_multiple_of(16);
-            for p in 0..kp {
-                for j in j0..j0 + width {
-                    data.push(pair(at(2 * p, j), at(2 * p + 1, j)));
+            let cols = (n - j0).min(BLOCK);
+            let width = cols.next_multiple_of(16);
+            let block = &mut data[off..off + kp * width];
+            off += kp * width;
+            match b {
+                // Rows 2p and 2p + 1 read along j: contiguous.
+                Op::N(b) => {
+                    for (p, out) in block.chunks_exact_mut(width).enumerate() {
+                        let lo = &b[2 * p * n + j0..][..cols];
+                        if 2 * p + 1 < k {
+                            let hi = &b[(2 * p + 1) * n + j0..][..cols];
+                            for ((o, &x), &y) in out.iter_mut().zip(lo).zip(hi) {
+                                *o = pair(x, y);
+                            }
+                        } else {
+                            for (o, &x) in out.iter_mut().zip(lo) {
+                                *o = pair(x, 0.0);
+                            }
+                        }
+                    }
+                }
+                // Column j of `op(b)` is row j of the stored array: read it along l.
+                Op::T(b) => {
+                    for jj in 0..cols {
+                        let row = &b[(j0 + jj) * k..][..k];
+                        for p in 0..kp {
+                            let hi = if 2 * p + 1 < k { row[2 * p + 1] } else { 0.0 };
+                            block[p * width + jj] = pair(row[2 * p], hi);
+                        }
+                    }
                 }
             }
         }
@@ -134,15 +152,15 @@ fn pack_a(a: Op<'_>, m: usize, k: usize) -> Vec<u32> {
                 out.extend(rest.iter().map(|&x| pair(x, 0.0)));
             }
         }
+        // Rows 2p and 2p + 1 of the stored array read along i (contiguous); the writes
+        // walk the `m` packed rows, each along its pairs.
         Op::T(a) => {
-            for i in 0..m {
-                for p in 0..kp {
-                    let hi = if 2 * p + 1 < k {
-                        a[(2 * p + 1) * m + i]
-                    } else {
-                        0.0
-                    };
-                    out.push(pair(a[2 * p * m + i], hi));
+            out.resize(m * kp, 0);
+            for p in 0..kp {
+                let lo = &a[2 * p * m..][..m];
+                let hi = (2 * p + 1 < k).then(|| &a[(2 * p + 1) * m..][..m]);
+                for i in 0..m {
+                    out[i * kp + p] = pair(lo[i], hi.map_or(0.0, |h| h[i]));
                 }
             }
         }
