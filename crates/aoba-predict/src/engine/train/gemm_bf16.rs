@@ -82,7 +82,26 @@ pub(crate) fn from_bf16(h: u16) -> f32 {
 
 /// Two bf16 values in one 32-bit word, `lo` first (the pair `vdpbf16ps` multiplies).
 fn pair(lo: f32, hi: f32) -> u32 {
-    u32::from(to_bf16(lo)) | (u32::from(to_bf16(hi)) << 16)
+    join(to_bf16(lo), to_bf16(hi))
+}
+
+/// Two bf16 values in one 32-bit word, `lo` first.
+fn join(lo: u16, hi: u16) -> u32 {
+    u32::from(lo) | (u32::from(hi) << 16)
+}
+
+/// `dst[i] = to_bf16(src[i])`, 16 at a time by `vcvtneps2bf16` (the same bits: tested).
+fn round_row(src: &[f32], dst: &mut [u16]) {
+    assert_eq!(src.len(), dst.len(), "round_row: lengths");
+    #[cfg(target_arch = "x86_64")]
+    if bf16_supported() {
+        // SAFETY: the features are present; the lengths are equal.
+        unsafe { avx::round_row(src, dst) };
+        return;
+    }
+    for (d, &x) in dst.iter_mut().zip(src) {
+        *d = to_bf16(x);
+    }
 }
 
 /// `op(b)` (`[k x n]`) rounded and packed: column blocks of [`BLOCK`] (the last one
@@ -101,37 +120,38 @@ impl PackedB {
     pub(crate) fn new(b: Op<'_>, k: usize, n: usize) -> Self {
         let kp = k.div_ceil(2);
         let mut data = vec![0u32; kp * n.next_multiple_of(16)];
-        let mut off = 0;
-        for j0 in (0..n).step_by(BLOCK) {
-            let cols = (n - j0).min(BLOCK);
-            let width = cols.next_multiple_of(16);
-            let block = &mut data[off..off + kp * width];
-            off += kp * width;
-            match b {
-                // Rows 2p and 2p + 1 read along j: contiguous.
-                Op::N(b) => {
-                    for (p, out) in block.chunks_exact_mut(width).enumerate() {
-                        let lo = &b[2 * p * n + j0..][..cols];
-                        if 2 * p + 1 < k {
-                            let hi = &b[(2 * p + 1) * n + j0..][..cols];
-                            for ((o, &x), &y) in out.iter_mut().zip(lo).zip(hi) {
-                                *o = pair(x, y);
-                            }
-                        } else {
-                            for (o, &x) in out.iter_mut().zip(lo) {
-                                *o = pair(x, 0.0);
-                            }
+        // Block `j0 / BLOCK` starts at `j0 * kp`: every block before it is BLOCK wide.
+        let width = |j0: usize| (n - j0).min(BLOCK).next_multiple_of(16);
+        match b {
+            // Rows 2p and 2p + 1, rounded along j (contiguous), then cut into the blocks.
+            Op::N(b) => {
+                let (mut lo, mut hi) = (vec![0u16; n], vec![0u16; n]);
+                for p in 0..kp {
+                    round_row(&b[2 * p * n..][..n], &mut lo);
+                    if 2 * p + 1 < k {
+                        round_row(&b[(2 * p + 1) * n..][..n], &mut hi);
+                    } else {
+                        hi.fill(0);
+                    }
+                    for j0 in (0..n).step_by(BLOCK) {
+                        let w = width(j0);
+                        let out = &mut data[j0 * kp + p * w..][..w];
+                        for ((o, &x), &y) in out.iter_mut().zip(&lo[j0..]).zip(&hi[j0..]) {
+                            *o = join(x, y);
                         }
                     }
                 }
-                // Column j of `op(b)` is row j of the stored array: read it along l.
-                Op::T(b) => {
-                    for jj in 0..cols {
-                        let row = &b[(j0 + jj) * k..][..k];
-                        for p in 0..kp {
-                            let hi = if 2 * p + 1 < k { row[2 * p + 1] } else { 0.0 };
-                            block[p * width + jj] = pair(row[2 * p], hi);
-                        }
+            }
+            // Column j of `op(b)` is row j of the stored array: read along l (the
+            // weights, packed once a step).
+            Op::T(b) => {
+                for j in 0..n {
+                    let (j0, jj) = (j - j % BLOCK, j % BLOCK);
+                    let w = width(j0);
+                    let row = &b[j * k..][..k];
+                    for p in 0..kp {
+                        let hi = if 2 * p + 1 < k { row[2 * p + 1] } else { 0.0 };
+                        data[j0 * kp + p * w + jj] = pair(row[2 * p], hi);
                     }
                 }
             }
@@ -143,24 +163,30 @@ impl PackedB {
 /// `op(a)` (`[m x k]`) rounded and packed: `[m][k / 2 rounded up]` pairs.
 fn pack_a(a: Op<'_>, m: usize, k: usize) -> Vec<u32> {
     let kp = k.div_ceil(2);
-    let mut out = Vec::with_capacity(m * kp);
+    let mut out = vec![0u32; m * kp];
     match a {
         Op::N(a) => {
-            for row in a[..m * k].chunks_exact(k) {
-                let (pairs, rest) = row.split_at(k - k % 2);
-                out.extend(pairs.chunks_exact(2).map(|p| pair(p[0], p[1])));
-                out.extend(rest.iter().map(|&x| pair(x, 0.0)));
+            let mut t = vec![0u16; 2 * kp];
+            for (row, o) in a[..m * k].chunks_exact(k).zip(out.chunks_exact_mut(kp)) {
+                round_row(row, &mut t[..k]);
+                for (o, q) in o.iter_mut().zip(t.chunks_exact(2)) {
+                    *o = join(q[0], q[1]);
+                }
             }
         }
-        // Rows 2p and 2p + 1 of the stored array read along i (contiguous); the writes
-        // walk the `m` packed rows, each along its pairs.
+        // Rows 2p and 2p + 1 of the stored array, rounded along i (contiguous); the
+        // writes walk the `m` packed rows, each along its pairs.
         Op::T(a) => {
-            out.resize(m * kp, 0);
+            let (mut lo, mut hi) = (vec![0u16; m], vec![0u16; m]);
             for p in 0..kp {
-                let lo = &a[2 * p * m..][..m];
-                let hi = (2 * p + 1 < k).then(|| &a[(2 * p + 1) * m..][..m]);
-                for i in 0..m {
-                    out[i * kp + p] = pair(lo[i], hi.map_or(0.0, |h| h[i]));
+                round_row(&a[2 * p * m..][..m], &mut lo);
+                if 2 * p + 1 < k {
+                    round_row(&a[(2 * p + 1) * m..][..m], &mut hi);
+                } else {
+                    hi.fill(0);
+                }
+                for (i, (&x, &y)) in lo.iter().zip(&hi).enumerate() {
+                    out[i * kp + p] = join(x, y);
                 }
             }
         }
@@ -266,6 +292,27 @@ pub(crate) fn mm_bf16(
 mod avx {
     use super::{PackedB, BLOCK, ROWS};
     use std::arch::x86_64::*;
+
+    /// [`super::round_row`]: 16 values per `vcvtneps2bf16`, the tail by
+    /// [`super::to_bf16`].
+    #[target_feature(enable = "avx512f,avx512bf16")]
+    pub(super) unsafe fn round_row(src: &[f32], dst: &mut [u16]) {
+        let full = src.len() / 16 * 16;
+        for (s, d) in src[..full]
+            .chunks_exact(16)
+            .zip(dst[..full].chunks_exact_mut(16))
+        {
+            // SAFETY: 16 values read, 16 written.
+            unsafe {
+                let v = _mm512_loadu_ps(s.as_ptr());
+                let h: __m256i = std::mem::transmute(_mm512_cvtneps_pbh(v));
+                _mm256_storeu_si256(d.as_mut_ptr().cast(), h);
+            }
+        }
+        for (d, &x) in dst[full..].iter_mut().zip(&src[full..]) {
+            *d = super::to_bf16(x);
+        }
+    }
 
     /// `c (+)= a b` from the packed operands, block by block of columns, [`ROWS`] rows
     /// at a time.
@@ -462,6 +509,45 @@ mod tests {
         assert_eq!(to_bf16(f32::MAX), 0x7f80, "rounds up to infinity");
         assert_eq!(to_bf16(-1e-40), 0x8000);
         assert_eq!(to_bf16(f32::MIN_POSITIVE), 0x0080);
+    }
+
+    #[test]
+    fn the_hardware_rounding_gives_the_bits_of_to_bf16() {
+        if !bf16_supported() {
+            eprintln!("no AVX512_BF16 on this CPU: the BF16 product is refused, not tested");
+            return;
+        }
+        let mut src: Vec<f32> = [
+            0.0,
+            -0.0,
+            1.0,
+            1.0 + 2f32.powi(-8),
+            1.0 + 3.0 * 2f32.powi(-8),
+            -2.5,
+            f32::NAN,
+            -f32::NAN,
+            f32::from_bits(0x7f80_0001),
+            f32::from_bits(0xffc1_2345),
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MAX,
+            f32::MIN_POSITIVE,
+            1e-40,
+            -1e-40,
+            f32::from_bits(1),
+        ]
+        .to_vec();
+        src.extend(data(47, 8).iter().map(|x| x * 1e-3));
+        let mut hw = vec![0u16; src.len()];
+        round_row(&src, &mut hw);
+        for (x, h) in src.iter().zip(&hw) {
+            let want = to_bf16(*x);
+            if x.is_nan() {
+                assert!(from_bf16(*h).is_nan(), "{x}: {h:#06x}");
+            } else {
+                assert_eq!(*h, want, "{x} ({:#010x})", x.to_bits());
+            }
+        }
     }
 
     #[test]
