@@ -1,7 +1,7 @@
 //! `TrainPrecision::Bf16` against FP32 on a small model: the same seed, data and
 //! schedule, the validation accuracies close, the BF16 losses finite and falling; the
 //! option refused where the engine or the CPU cannot honour it; the precision recorded
-//! in the checkpoint.
+//! in the checkpoint; the same bits on 1 and 2 threads.
 
 mod common;
 
@@ -122,4 +122,30 @@ fn bf16_is_refused_on_burn_and_recorded_in_the_checkpoint() {
         .to_string();
     assert!(err.contains("precision"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bf16_training_gives_the_same_weights_on_1_and_2_threads() {
+    if !bf16_cpu() {
+        return;
+    }
+    let data = synthetic(80, 3, 4, 24);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let cfg = TrainConfig {
+                    epochs: 2,
+                    ..config(TrainPrecision::Bf16)
+                };
+                let mut t = Trainer::<OdeLstmConfig>::new(&small_ode(), cfg);
+                t.fit(&mut data.source(24), None, &mut ()).unwrap();
+                let losses: Vec<u64> = t.history().iter().map(|e| e.train.loss.to_bits()).collect();
+                let weights = t.into_network().to_bytes().unwrap();
+                (losses, weights)
+            })
+    };
+    assert_eq!(run(1), run(2));
 }
