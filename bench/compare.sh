@@ -172,6 +172,7 @@ nan = float("nan")
 med = lambda k: statistics.median(data[k]) if k in data else nan
 spread = lambda k: (f"{min(data[k]):.4g}-{max(data[k]):.4g}" if k in data else "-")
 cell = lambda k, f: (f"{f.format(med(k))} ({spread(k)})" if k in data else "-")
+ratio = lambda a, b, f="{:.2f}": ("-" if a != a or b != b else f.format(a / b) + "x")
 
 
 def mflop(name):
@@ -206,7 +207,7 @@ for n in names:
     v = {s: med(("train", s, n)) for s in sides}
     best = max((x for x in (v["torch"], v["torch autocast"]) if x == x), default=nan)
     print(f"| {n} | " + " | ".join(cell(("train", s, n), "{:.0f}") for s in sides)
-          + f" | {v['native'] / best:.2f}x | {v['native bf16'] / best:.2f}x | {v['native bf16'] / v['native']:.2f}x |")
+          + f" | {ratio(v['native'], best)} | {ratio(v['native bf16'], best)} | {ratio(v['native bf16'], v['native'])} |")
 print("(PyTorch best: the faster of its fp32 and autocast medians, per model.)")
 print()
 print("Achieved GFLOP/s (samples/s x GEMM MFLOP per sample, forward + backward) and share of the peak")
@@ -235,5 +236,5 @@ print("|---|---:|---:|---:|---:|---:|")
 for n in names:
     b, v, t = med(("infer", "burn", n)), med(("infer", "native", n)), med(("infer", "torch", n))
     print(f"| {n} | {cell(('infer','burn',n), '{:.3f}')} | {cell(('infer','native',n), '{:.4f}')} "
-          f"| {cell(('infer','torch',n), '{:.3f}')} | {t / b:.2f}x | {t / v:.1f}x |")
+          f"| {cell(('infer','torch',n), '{:.3f}')} | {ratio(t, b)} | {ratio(t, v, '{:.1f}')} |")
 EOF
