@@ -13,12 +13,15 @@
 //!     --out /tmp/bench-eval --speeds 10 --trajectories 640 --long 128 --rounds 2
 //! ```
 //! It prints, per round and order, the evaluation's wall time and, at the end,
-//! the medians, their ratio and whether every result row agreed.
+//! each row's median seconds both ways, the medians of the totals, their ratio
+//! and whether every result row agreed.
 
 use anyhow::{bail, Context, Result};
 use aoba_experiments::{
     reproduce, train_models, ReproduceConfig, RunOrder, ScenarioOptions, SourceChoice, TrainPlan,
 };
+use std::collections::BTreeMap;
+use std::sync::Mutex;
 use std::time::Instant;
 
 struct Args {
@@ -69,7 +72,12 @@ fn args() -> Result<Args> {
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
 }
 
 fn main() -> Result<()> {
@@ -104,21 +112,48 @@ fn main() -> Result<()> {
     reproduce(&setting, &models, &cfg(RunOrder::Lockstep), &a.out, &quiet)?;
     let mut times = [Vec::new(), Vec::new()];
     let mut rows: [Option<String>; 2] = [None, None];
+    // Seconds of each row (experiment, speed and name), per order, over the rounds.
+    let mut per_row: BTreeMap<String, [Vec<f64>; 2]> = BTreeMap::new();
     for round in 0..a.rounds {
         for (i, order) in [RunOrder::Lockstep, RunOrder::OneByOne]
             .into_iter()
             .enumerate()
         {
             let t0 = Instant::now();
-            let out = reproduce(&setting, &models, &cfg(order), &a.out, &quiet)?;
+            let last = Mutex::new(t0);
+            let lines = Mutex::new(Vec::<(String, f64)>::new());
+            // A row's line comes when its evaluation ends: it took the time since
+            // the line before it.
+            let timer = |line: &str| {
+                let now = Instant::now();
+                let mut last = last.lock().expect("timer");
+                if let Some(at) = line.find(" gain ") {
+                    let name = line[..at].split_whitespace().collect::<Vec<_>>().join(" ");
+                    let took = now.duration_since(*last).as_secs_f64();
+                    lines.lock().expect("rows").push((name, took));
+                }
+                *last = now;
+            };
+            let out = reproduce(&setting, &models, &cfg(order), &a.out, &timer)?;
             let s = t0.elapsed().as_secs_f64();
             println!(
                 "round {round} {order:?}: {s:.1} s ({} rows)",
                 out.results.len()
             );
+            for (name, took) in lines.into_inner().expect("rows") {
+                per_row.entry(name).or_default()[i].push(took);
+            }
             times[i].push(s);
             rows[i] = Some(serde_json::to_string(&out.results)?);
         }
+    }
+    println!(
+        "{:<70} {:>9} {:>9} {:>6}",
+        "row (median s)", "lockstep", "1-by-1", "ratio"
+    );
+    for (name, [lock, one]) in &per_row {
+        let (l, o) = (median(lock.clone()), median(one.clone()));
+        println!("{name:<70} {l:>9.2} {o:>9.2} {:>6.2}", o / l.max(1e-9));
     }
     let (lock, one) = (median(times[0].clone()), median(times[1].clone()));
     println!(

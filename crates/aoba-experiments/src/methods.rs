@@ -121,11 +121,7 @@ pub fn drift(aligner: AlignerConfig) -> Method {
 /// of its series, so a series is fitted once per method).
 pub fn arima(aligner: AlignerConfig) -> Method {
     let shared = ArimaPredictor::default();
-    Method::new(
-        "ARIMA",
-        Arc::new(move || Box::new(shared.clone())),
-        aligner,
-    )
+    Method::new("ARIMA", Arc::new(move || Box::new(shared.clone())), aligner)
 }
 
 #[cfg(test)]

@@ -15,23 +15,35 @@ pub struct Ranking {
     scores: Vec<f32>,
 }
 
+/// `x`'s bits as an unsigned integer that sorts as [`f32::total_cmp`] orders.
+fn total_order_bits(x: f32) -> u32 {
+    let b = x.to_bits();
+    if b >> 31 == 1 {
+        !b
+    } else {
+        b | 0x8000_0000
+    }
+}
+
 impl Ranking {
     /// All `scores.len()` beams ordered by descending score; ties go to the lower
     /// beam index, so the first beam is the arg-max that takes the first maximum.
     /// A NaN score ranks last.
     pub fn from_scores(scores: &[f32]) -> Self {
-        let mut beams: Vec<usize> = (0..scores.len()).collect();
-        let key = |b: usize| {
-            let s = scores[b];
-            if s.is_nan() {
-                f32::NEG_INFINITY
-            } else {
-                s
-            }
-        };
-        // A total order (ties broken by index), so the unstable sort, which allocates
-        // nothing, gives the same order as a stable one.
-        beams.sort_unstable_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
+        // One integer per beam, ordered as (score descending in `f32::total_cmp`'s
+        // order, NaN as -inf; then beam ascending), so that a plain integer sort
+        // gives the order: the one of the comparison sort it replaces, several
+        // times faster on the 64 beams of every query instant.
+        let mut keys: Vec<u64> = scores
+            .iter()
+            .enumerate()
+            .map(|(b, &s)| {
+                let s = if s.is_nan() { f32::NEG_INFINITY } else { s };
+                (u64::from(!total_order_bits(s)) << 32) | b as u64
+            })
+            .collect();
+        keys.sort_unstable();
+        let beams: Vec<usize> = keys.iter().map(|k| (k & 0xFFFF_FFFF) as usize).collect();
         let scores = beams.iter().map(|&b| scores[b]).collect();
         Self { beams, scores }
     }
@@ -155,6 +167,57 @@ impl Ranking {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integer_keys_give_the_comparison_sorts_order() {
+        // The comparison sort `from_scores` used before: descending total order,
+        // NaN as -inf, ties to the lower beam.
+        let reference = |scores: &[f32]| -> Vec<usize> {
+            let key = |b: usize| {
+                let s = scores[b];
+                if s.is_nan() {
+                    f32::NEG_INFINITY
+                } else {
+                    s
+                }
+            };
+            let mut beams: Vec<usize> = (0..scores.len()).collect();
+            beams.sort_by(|&a, &b| key(b).total_cmp(&key(a)).then(a.cmp(&b)));
+            beams
+        };
+        let specials = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ];
+        let mut state = 7u64;
+        for case in 0..500 {
+            let n = 1 + case % 70;
+            let scores: Vec<f32> = (0..n)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let r = (state >> 33) as u32;
+                    match r % 10 {
+                        0 => specials[(r as usize / 10) % specials.len()],
+                        // Repeated values, so that ties are common.
+                        1..=3 => ((r / 10) % 4) as f32 * 0.25,
+                        _ => f32::from_bits(r).clamp(-1e30, 1e30),
+                    }
+                })
+                .collect();
+            assert_eq!(
+                Ranking::from_scores(&scores).beams(),
+                &reference(&scores)[..],
+                "{scores:?}"
+            );
+        }
+    }
 
     #[test]
     fn scores_rank_descending_with_ties_to_the_lower_beam() {

@@ -14,6 +14,22 @@ use crate::spec::OdeSolver;
 /// chunks of at most this many values, at least one row).
 const PATCH_VALUES: usize = 1 << 16;
 
+/// What the head reads besides the states: the users' windows, the skip's
+/// logits and the bump's displacement at the pilot, and the query count K.
+struct HeadInputs<'a> {
+    windows: &'a [&'a [f32]],
+    num_pilots: usize,
+    prior: &'a [f32],
+    at_pilot: &'a [f32],
+    queries: usize,
+}
+
+/// The head's work arrays: every user's logits, and the bump's displacement.
+struct HeadScratch {
+    logits: Vec<f32>,
+    delta: Vec<f32>,
+}
+
 impl NativeModel {
     /// Probabilities `[user][K][beams]` at `offsets` for the users' `windows` (each
     /// `[channels, P, beams]`, checked by `check_request`).
@@ -29,53 +45,30 @@ impl NativeModel {
         let h = self.hidden_size();
         let k = offsets.len();
         let (mut hidden, prior) = self.encode::<ISA>(windows, num_pilots);
-        // Channel `c` of user `u`'s last pilot, `[beams]`.
-        let last = num_pilots - 1;
-        let channel = |u: usize, c: usize| &windows[u][(c * num_pilots + last) * n..][..n];
         // The bump's displacement at the pilot instant, subtracted at every query.
         let mut at_pilot = vec![0.0f32; users];
         if let Some(b) = &self.bump {
             b.shift.forward_many::<ISA>(&hidden, &mut at_pilot);
         }
         let mut out = vec![0.0f32; users * k * n];
-        let mut logits = vec![0.0f32; users * n];
-        let mut delta = vec![0.0f32; users];
-        // Every user's probabilities at query `q` (offset `t`) from its state.
-        let mut head = |hidden: &[f32], t: f32, q: usize, out: &mut [f32]| {
-            self.head.forward_many::<ISA>(hidden, &mut logits);
-            if let Some(b) = &self.bump {
-                b.shift.forward_many::<ISA>(hidden, &mut delta);
-            }
-            for (u, row) in logits.chunks_exact_mut(n).enumerate() {
-                for (r, &b) in row.iter_mut().zip(&prior[u * n..][..n]) {
-                    *r += b;
-                }
-                if let Some(inv_tau0) = self.anchor {
-                    let g = 1.0 - (-(t * inv_tau0)).exp();
-                    for r in row.iter_mut() {
-                        *r *= g;
-                    }
-                }
-                if let Some(b) = &self.bump {
-                    use crate::spec::bump::{
-                        DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL,
-                    };
-                    let velocity = channel(u, DRIFT_CHANNEL)[0] * (b.gamma / DRIFT_GAIN);
-                    let centre =
-                        channel(u, PEAK_CHANNEL)[0] + t * velocity + (delta[u] - at_pilot[u]);
-                    for (r, &pos) in row.iter_mut().zip(channel(u, POSITION_CHANNEL)) {
-                        let d = pos - centre;
-                        *r -= b.alpha * (1.0 + b.kappa * d * d).ln();
-                    }
-                }
-                softmax(row);
-                out[(u * k + q) * n..][..n].copy_from_slice(row);
-            }
+        let mut scratch = HeadScratch {
+            logits: vec![0.0f32; users * n],
+            delta: vec![0.0f32; users],
         };
+        let at = HeadInputs {
+            windows,
+            num_pilots,
+            prior: &prior,
+            at_pilot: &at_pilot,
+            queries: k,
+        };
+        // Every user's probabilities at a query come from `head_all`: a method,
+        // not a closure, so that it is compiled with this function's CPU features
+        // (a closure is not, and its `mul_add`s were calls to `fmaf`).
         match &self.ode {
             None => {
                 // One output, held over the period.
-                head(&hidden, 0.0, 0, &mut out);
+                self.head_all::<ISA>(&at, &mut scratch, &hidden, 0.0, 0, &mut out);
                 for user in out.chunks_exact_mut(k * n) {
                     let (first, rest) = user.split_at_mut(n);
                     for row in rest.chunks_exact_mut(n) {
@@ -97,11 +90,59 @@ impl NativeModel {
                     for _ in 0..ode.sub_steps {
                         ode.step::<ISA>(&mut hidden, step, &mut work);
                     }
-                    head(&hidden, t, q, &mut out);
+                    self.head_all::<ISA>(&at, &mut scratch, &hidden, t, q, &mut out);
                 }
             }
         }
         out
+    }
+
+    /// The probabilities of every user at query `q` (offset `t`) from the
+    /// states `hidden`, into `out` `[user][K][beams]`.
+    #[inline(always)]
+    fn head_all<const ISA: u8>(
+        &self,
+        at: &HeadInputs<'_>,
+        scratch: &mut HeadScratch,
+        hidden: &[f32],
+        t: f32,
+        q: usize,
+        out: &mut [f32],
+    ) {
+        let n = self.num_beams;
+        let (k, last) = (at.queries, at.num_pilots - 1);
+        // Channel `c` of user `u`'s last pilot, `[beams]`.
+        let channel = |u: usize, c: usize| &at.windows[u][(c * at.num_pilots + last) * n..][..n];
+        let HeadScratch { logits, delta } = scratch;
+        self.head.forward_many::<ISA>(hidden, logits);
+        if let Some(b) = &self.bump {
+            b.shift.forward_many::<ISA>(hidden, delta);
+        }
+        for (u, row) in logits.chunks_exact_mut(n).enumerate() {
+            for (r, &b) in row.iter_mut().zip(&at.prior[u * n..][..n]) {
+                *r += b;
+            }
+            if let Some(inv_tau0) = self.anchor {
+                let g = 1.0 - (-(t * inv_tau0)).exp();
+                for r in row.iter_mut() {
+                    *r *= g;
+                }
+            }
+            if let Some(b) = &self.bump {
+                use crate::spec::bump::{
+                    DRIFT_CHANNEL, DRIFT_GAIN, PEAK_CHANNEL, POSITION_CHANNEL,
+                };
+                let velocity = channel(u, DRIFT_CHANNEL)[0] * (b.gamma / DRIFT_GAIN);
+                let centre =
+                    channel(u, PEAK_CHANNEL)[0] + t * velocity + (delta[u] - at.at_pilot[u]);
+                for (r, &pos) in row.iter_mut().zip(channel(u, POSITION_CHANNEL)) {
+                    let d = pos - centre;
+                    *r -= b.alpha * (1.0 + b.kappa * d * d).ln();
+                }
+            }
+            softmax(row);
+            out[(u * k + q) * n..][..n].copy_from_slice(row);
+        }
     }
 
     /// The LSTM's last hidden state `[user][hidden]` after all pilots, and the skip's

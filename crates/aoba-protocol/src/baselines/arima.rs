@@ -133,7 +133,10 @@ mod tests {
         let other = [5usize, 9, 12, 14, 19, 21, 25];
         let yo: Vec<f64> = other.iter().map(|&b| b as f64).collect();
         let fo = AutoArima::default().fit(&yo).unwrap().forecast(1)[0];
-        assert_eq!(forecast_of(&kept, &other, &yo, 25.0).to_bits(), fo.to_bits());
+        assert_eq!(
+            forecast_of(&kept, &other, &yo, 25.0).to_bits(),
+            fo.to_bits()
+        );
         assert_eq!(kept.0.lock().unwrap().len(), 2);
     }
 }

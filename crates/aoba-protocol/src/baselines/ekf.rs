@@ -157,7 +157,9 @@ impl EkfPredictor {
             spacing: ula.spacing_wavelengths,
             codebook,
             grid: Arc::new(GridTable {
-                ranked: (0..grid.len()).map(|_| std::sync::OnceLock::new()).collect(),
+                ranked: (0..grid.len())
+                    .map(|_| std::sync::OnceLock::new())
+                    .collect(),
                 u: grid,
                 response: table,
                 best: best_on_grid,
