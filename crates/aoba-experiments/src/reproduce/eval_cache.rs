@@ -8,11 +8,11 @@
 //! says so and evaluates again). A run that finishes removes them: they serve
 //! resuming, never a later run.
 
-use super::results::Measured;
 use crate::cache_key::cache_key;
 use crate::setting::Setting;
 use anyhow::{Context, Result};
 use aoba_dataset::Dataset;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -114,7 +114,7 @@ impl EvalCache {
 impl Slot {
     /// The stored evaluation, if there is one whose key and checksum match; a
     /// file that does not is reported through `log` and left to be replaced.
-    pub fn load(&self, log: &(dyn Fn(&str) + Sync)) -> Option<Measured> {
+    pub fn load<T: DeserializeOwned>(&self, log: &(dyn Fn(&str) + Sync)) -> Option<T> {
         if !self.path.exists() {
             return None;
         }
@@ -130,7 +130,7 @@ impl Slot {
         }
     }
 
-    fn read(&self) -> Result<Measured> {
+    fn read<T: DeserializeOwned>(&self) -> Result<T> {
         let bytes = aoba_channel::limits::read_capped(&self.path, MAX_EVAL_BYTES, "an evaluation")?;
         let stored: Stored = serde_json::from_slice(&bytes).context("not an evaluation file")?;
         anyhow::ensure!(
@@ -150,7 +150,7 @@ impl Slot {
     }
 
     /// Keeps `measured` (written atomically).
-    pub fn store(&self, measured: &Measured) -> Result<()> {
+    pub fn store<T: Serialize>(&self, measured: &T) -> Result<()> {
         let dir = self.path.parent().expect("a file in cache/eval");
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let value = serde_json::to_value(measured)?;

@@ -4,7 +4,7 @@
 //! through the same steps as [`super::ProtocolPredictor`]'s (its `Harness` and
 //! `UserState`), so that a user's beams are the ones it gets alone.
 
-use super::online::{Harness, UserState};
+use super::harness::{Harness, UserState};
 use crate::prediction::{UserPredictor, WindowRequest};
 use aoba_protocol::{AlignerConfig, LockstepPredictor, Ranking, UserContext};
 

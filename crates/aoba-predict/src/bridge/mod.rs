@@ -6,6 +6,7 @@
 //! kind ([`ModelRecipe`]) and the model folder as a whole ([`ModelDir`]).
 
 mod error;
+mod harness;
 mod lockstep;
 mod model_dir;
 mod online;

@@ -8,8 +8,7 @@
 //! threads. The weights of a training step are rounded and packed once per step
 //! ([`Bf16Weights`]); other operands are packed at each product.
 
-use super::gemm::{mm, Op, Out};
-use super::net::NetState;
+use super::gemm::{Op, Out};
 use std::sync::{Arc, Mutex};
 
 /// Columns of `op(b)` per packed block: four 16-lane vectors.
@@ -38,24 +37,6 @@ pub(crate) struct StepWeights(pub(crate) Option<Arc<Bf16Weights>>);
 impl PartialEq for StepWeights {
     fn eq(&self, _: &Self) -> bool {
         true
-    }
-}
-
-impl NetState {
-    /// The product of the step in progress: [`mm_bf16`] in a BF16 training step (the
-    /// weights packed once for the step), else the FP32 [`mm`].
-    pub(crate) fn mm(&self, out: Out<'_>, dims: [usize; 3], a: Op<'_>, b: Op<'_>) {
-        match &self.net.bf16.0 {
-            Some(w) => mm_bf16(Some(w), out, dims, a, b),
-            None => mm(out, dims, a, b),
-        }
-    }
-
-    /// A copy of this state whose training steps take the BF16 product, for one step.
-    pub(crate) fn for_bf16_step(&self) -> NetState {
-        let mut s = self.clone();
-        s.net.bf16 = StepWeights(Some(Arc::new(Bf16Weights::new(&s.params.data))));
-        s
     }
 }
 

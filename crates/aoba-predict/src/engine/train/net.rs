@@ -186,3 +186,30 @@ impl Net {
         }
     }
 }
+
+// The product of a training step, FP32 or BF16 (`gemm_bf16.rs`).
+impl NetState {
+    /// The product of the step in progress: `mm_bf16` in a BF16 training step (the
+    /// weights packed once for the step), else the FP32 `mm`.
+    pub(crate) fn mm(
+        &self,
+        out: super::gemm::Out<'_>,
+        dims: [usize; 3],
+        a: super::gemm::Op<'_>,
+        b: super::gemm::Op<'_>,
+    ) {
+        match &self.net.bf16.0 {
+            Some(w) => super::gemm_bf16::mm_bf16(Some(w), out, dims, a, b),
+            None => super::gemm::mm(out, dims, a, b),
+        }
+    }
+
+    /// A copy of this state whose training steps take the BF16 product, for one step.
+    pub(crate) fn for_bf16_step(&self) -> NetState {
+        let mut s = self.clone();
+        s.net.bf16 = super::gemm_bf16::StepWeights(Some(std::sync::Arc::new(
+            super::gemm_bf16::Bf16Weights::new(&s.params.data),
+        )));
+        s
+    }
+}
