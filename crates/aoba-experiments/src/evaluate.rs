@@ -62,6 +62,19 @@ fn each_run<T: Send>(
     // engine's products; a trajectory's record does not depend on its batch.
     let threads = rayon::current_num_threads().max(1);
     let batch = set.samples.len().div_ceil(4 * threads).clamp(1, MAX_BATCH);
+    in_batches(method, set, seed, batch, reduce)
+}
+
+/// The lockstep runs of [`each_run`] in batches of `batch` trajectories (the
+/// last one smaller), spread over the threads; `method` already checked.
+fn in_batches<T: Send>(
+    method: &Method,
+    set: &Dataset,
+    seed: u64,
+    batch: usize,
+    reduce: impl Fn(&RunRecord, &SampleGenie) -> T + Sync,
+) -> Result<Vec<T>> {
+    let genie_needed = method.uses_genie();
     let parts: Vec<Vec<T>> = set
         .samples
         .par_chunks(batch)
@@ -115,6 +128,20 @@ fn metrics_of(run: &RunRecord, genie: &SampleGenie) -> Metrics {
     let mut m = Metrics::default();
     m.add(run, genie);
     m
+}
+
+/// [`evaluate_per_trajectory`] in lockstep batches of exactly `batch`
+/// trajectories (the last one smaller), whatever the thread count: the tests'
+/// way to put many users in one batch on a small set.
+#[cfg(test)]
+pub(crate) fn evaluate_in_batches(
+    method: &Method,
+    set: &Dataset,
+    seed: u64,
+    batch: usize,
+) -> Result<Vec<Metrics>> {
+    method.check(set.spec.beams)?;
+    in_batches(method, set, seed, batch.max(1), metrics_of)
 }
 
 /// `parts` merged in order into one accumulator.

@@ -1,11 +1,16 @@
 //! Lockstep evaluation equals one-by-one evaluation on every method of the
 //! run: every row of the 1 s table, Fig. 4 and the 4 s table, with untrained
 //! native models of every kind in the learned rows (the batching of the engine
-//! is what is tested, not the training), on small O1 sets.
+//! is what is tested, not the training), on small O1 sets, in the default
+//! batches and with every trajectory in one batch. What is compared is what
+//! `results.json` takes from the runs (the beams' gains, hits, overheads); a
+//! change of the last bit of a probability that moves no beam passes here, and
+//! `aoba-predict/tests/native_batch.rs` checks the engine's bits.
 
 use super::lineup::{Lineup, Row};
 use super::models::LearnedModels;
 use super::ReproduceConfig;
+use crate::evaluate::evaluate_in_batches;
 use crate::methods::Factory;
 use crate::{evaluate_in_order, evaluate_per_trajectory, KpiSummary, RunOrder};
 use aoba_channel::{Scene, TraceConfig, Tracer};
@@ -96,14 +101,19 @@ fn key(parts: &[Metrics]) -> Vec<Vec<u64>> {
 fn same(rows: &[Row], set: &Dataset) -> usize {
     for row in rows {
         let m = row.method();
-        let lockstep = evaluate_per_trajectory(m, set, 5).unwrap();
         let alone = evaluate_in_order(m, set, 5, RunOrder::OneByOne).unwrap();
-        assert_eq!(lockstep.len(), set.samples.len(), "{}", m.name);
-        assert!(
-            key(&lockstep) == key(&alone),
-            "{}: lockstep and one-by-one runs differ",
-            m.name
-        );
+        // The default batches, and every trajectory in one batch (so that the
+        // engine's groups of users are full: 8 on AVX-512, 4 on AVX2).
+        let default = evaluate_per_trajectory(m, set, 5).unwrap();
+        let one_batch = evaluate_in_batches(m, set, 5, set.samples.len()).unwrap();
+        for (how, lockstep) in [("default batches", default), ("one batch", one_batch)] {
+            assert_eq!(lockstep.len(), set.samples.len(), "{}", m.name);
+            assert!(
+                key(&lockstep) == key(&alone),
+                "{} ({how}): lockstep and one-by-one runs differ",
+                m.name
+            );
+        }
     }
     rows.len()
 }
@@ -113,8 +123,8 @@ fn lockstep_batches_give_every_method_its_one_by_one_numbers_bit_for_bit() {
     let cfg = ReproduceConfig::quick();
     let models = Untrained;
     let lineup = Lineup::new(&cfg, &models).unwrap();
-    // Seven trajectories: lockstep batches of two (two threads) and one of one.
-    let one_second = set(DatasetKind::Test, 7);
+    // Eleven trajectories: in one batch, a full group of 8 users and one of 3.
+    let one_second = set(DatasetKind::Test, 11);
     let mut rows = lineup.one_second();
     for st in [
         CandidateStrategy::Even,
@@ -127,7 +137,7 @@ fn lockstep_batches_give_every_method_its_one_by_one_numbers_bit_for_bit() {
     assert!(learned >= 8, "{learned} learned rows");
     let compared = same(&rows, &one_second);
     // The 4 s rows (switching rules over 40 periods).
-    let long = set(DatasetKind::Long, 3);
+    let long = set(DatasetKind::Long, 9);
     let compared = compared + same(&lineup.long(), &long);
     assert!(compared >= 30, "{compared} rows");
 }
