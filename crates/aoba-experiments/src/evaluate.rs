@@ -15,7 +15,10 @@ use aoba_protocol::{
 use rayon::prelude::*;
 
 /// How the trajectories of a set go through the protocol; both give the same
-/// numbers, to the bit.
+/// numbers, to the bit, when a method's factory makes independent predictors.
+/// One whose instances share a state (a predictor written in Python: one
+/// object for every trajectory) needs `OneByOne`, where each trajectory runs
+/// whole before the next.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum RunOrder {
     /// In lockstep batches spread over the threads (the default).

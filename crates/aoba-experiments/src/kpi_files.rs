@@ -2,7 +2,7 @@
 //! KPIs as `kpis.json` ([`KpiFile`]) and `kpis_per_tau.csv`, and the
 //! beam-power-difference CDF as `bpd_cdf.csv` and a figure.
 
-use crate::evaluate::evaluate;
+use crate::evaluate::{evaluate_in_order, merge_all, RunOrder};
 use crate::kpis::{bpd_cdf, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
 use crate::methods::Method;
 use crate::output::write_csv;
@@ -62,7 +62,21 @@ pub fn evaluate_method(
     dataset: &Path,
     seed: u64,
 ) -> Result<Evaluation> {
-    let metrics = evaluate(method, set, seed)
+    evaluate_method_in_order(method, set, dataset, seed, RunOrder::Lockstep)
+}
+
+/// [`evaluate_method`] with the trajectories run in `order`: one by one for a
+/// predictor whose instances share one state (a predictor written in Python,
+/// one object for every trajectory), which lockstep batches would interleave.
+pub fn evaluate_method_in_order(
+    method: &Method,
+    set: &Dataset,
+    dataset: &Path,
+    seed: u64,
+    order: RunOrder,
+) -> Result<Evaluation> {
+    let metrics = evaluate_in_order(method, set, seed, order)
+        .map(|parts| merge_all(&parts))
         .with_context(|| format!("evaluating {} on {}", method.name, dataset.display()))?;
     let file = KpiFile {
         method: method.name.clone(),

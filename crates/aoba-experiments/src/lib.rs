@@ -85,7 +85,9 @@ pub use evaluate::{
     evaluate, evaluate_in_order, evaluate_per_trajectory, evaluate_with_periods_in_order,
     gain_per_period, gain_per_period_in_order, merge_all, RunOrder,
 };
-pub use kpi_files::{evaluate_method, write_kpi_files, Evaluation, KpiFile};
+pub use kpi_files::{
+    evaluate_method, evaluate_method_in_order, write_kpi_files, Evaluation, KpiFile,
+};
 pub use kpis::{bpd_cdf, legend, per_instant_rows, KpiSummary, PER_INSTANT_HEADER};
 pub use learned::{models_dir, train_models, training_seed, Recipe, TrainPlan, TrainedModels};
 pub use methods::{

@@ -20,7 +20,7 @@ use crate::predictor::{PythonEngine, Raised};
 use anyhow::Context;
 use aoba_dataset::Dataset;
 use aoba_experiments::ProtocolOptions;
-use aoba_experiments::{check_fit, evaluate_method, native_method, predict};
+use aoba_experiments::{check_fit, evaluate_method_in_order, native_method, predict, RunOrder};
 use aoba_experiments::{Method, Runner};
 use aoba_predict::bridge::{protocol_predictor, PilotView};
 use aoba_predict::{PredictError, Prediction, UserPredictor};
@@ -390,8 +390,15 @@ pub fn evaluate<'py>(
     let (raised, stop) = (Raised::default(), Stop::default());
     let method = p.method(&raised, &stop);
     method.check(set.spec.beams).or_py()?;
+    // A Python predictor is one object for every trajectory: its trajectories
+    // run one after the other, never interleaved in lockstep batches.
+    let order = if p.is_python() {
+        RunOrder::OneByOne
+    } else {
+        RunOrder::Lockstep
+    };
     let file = detached(py, p.is_python(), &raised, &stop, || {
-        Ok(evaluate_method(&method, &set, &path, seed)?.file)
+        Ok(evaluate_method_in_order(&method, &set, &path, seed, order)?.file)
     })?;
     let json = serde_json::to_string(&file).map_err(|e| value_error(e.to_string()))?;
     py.import("json")?.call_method1("loads", (json,))
