@@ -13,7 +13,7 @@ use aoba_dataset::{Dataset, DatasetGenerator, DatasetKind, DatasetSpec};
 use aoba_predict::bridge::{
     protocol_predictor, train_recipe, ModelKind, ModelRecipe, Preset, Refinements, TrainJob,
 };
-use aoba_predict::{Device, EpochStats, TrainConfig, TrainEngine};
+use aoba_predict::{Device, EarlyStopConfig, EpochStats, TrainConfig, TrainEngine};
 use aoba_protocol::{CandidateStrategy, PAPER_STRATEGY, PAPER_TRACKING_BEAMS};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -29,9 +29,10 @@ pub struct TrainPlan {
     pub val_trajectories: usize,
     /// Speeds mixed into the training set (m/s).
     pub speeds_mps: Vec<f64>,
-    /// Epochs of the tracking models.
+    /// Epochs of the tracking models (with [`TrainPlan::early_stop`], the budget).
     pub epochs: usize,
-    /// Epochs of the all-beam models (about 10x costlier per epoch).
+    /// Epochs of the all-beam models (about 10x costlier per epoch; with
+    /// [`TrainPlan::early_stop`], their budget).
     pub scan_epochs: usize,
     /// Initial learning rate.
     pub lr: f64,
@@ -68,7 +69,19 @@ pub struct TrainPlan {
     /// burn, which trained them).
     #[serde(default = "engine_of_older_files")]
     pub engine: TrainEngine,
+    /// Early stopping: every model trains until its validation loss has not improved
+    /// (by [`PLATEAU_THRESHOLD`] of itself) for this many epochs, within its budget of
+    /// epochs, and keeps its best epoch's weights. `None` (older files, the paper's
+    /// recipe): every model trains its epochs to the end. Models of a plan with early
+    /// stopping live in their own folder (`stop{patience}/` under the data's), since a
+    /// checkpoint resumes only under the rule it was trained with.
+    #[serde(default)]
+    pub early_stop: Option<usize>,
 }
+
+/// The relative improvement of the validation loss an early-stopped model needs in
+/// `patience` epochs to train on: 0.1%.
+pub const PLATEAU_THRESHOLD: f64 = 1e-3;
 
 impl TrainPlan {
     /// The plan that trains what `reproduce` evaluates under `run`: the sizes and
@@ -87,14 +100,15 @@ impl TrainPlan {
         }
     }
 
-    /// Small sets and few epochs (minutes on 2 cores).
+    /// Small sets; every model trains until its validation loss stops improving for 2
+    /// epochs, within 24 epochs (all-beam models 12): minutes on 2 cores.
     pub fn quick(seed: u64) -> Self {
         Self {
             train_trajectories: 1536,
             val_trajectories: 192,
             speeds_mps: vec![5.0, 10.0, 15.0, 20.0, 25.0, 30.0],
-            epochs: 14,
-            scan_epochs: 5,
+            epochs: 24,
+            scan_epochs: 12,
             lr: 2e-3,
             batch_size: 32,
             strategies: vec![
@@ -111,23 +125,39 @@ impl TrainPlan {
             tracking_beams: PAPER_TRACKING_BEAMS,
             seed,
             seeds: 3,
+            early_stop: Some(2),
         }
     }
     /// The paper's data (10,240 training trajectories per speed, here one model over all
-    /// speeds) with the fast recipe: lr 2e-3 as in [`TrainPlan::quick`], 3 epochs of the
-    /// tracking models and 2 of the all-beam ones (each epoch 40x the quick run's steps,
-    /// on fresh trajectories). [`TrainPlan::with_recipe`] `(Recipe::Paper)` gives the
-    /// paper's 60 epochs at lr 3e-5.
+    /// speeds) with the fast recipe: lr 2e-3 as in [`TrainPlan::quick`], 3 training seeds,
+    /// and early stopping (patience 2) within 8 epochs of the tracking models and 6 of the
+    /// all-beam ones (each epoch 40x the quick run's steps, on fresh trajectories).
+    /// [`TrainPlan::with_recipe`] `(Recipe::Paper)` gives the paper's 60 epochs at lr 3e-5.
     pub fn full(seed: u64) -> Self {
         Self {
             train_trajectories: 10_240 * 6,
             val_trajectories: 2_560,
-            epochs: 3,
-            scan_epochs: 2,
-            seeds: 1,
+            epochs: 8,
+            scan_epochs: 6,
             ..Self::quick(seed)
         }
     }
+    /// The plan's epochs in words, for the report.
+    fn epochs_said(&self) -> String {
+        match self.early_stop {
+            Some(p) => format!(
+                "until the validation loss improves by less than {}% in {p} epochs, at most {} epochs (all-beam models {}), keeping the best epoch",
+                PLATEAU_THRESHOLD * 100.0,
+                self.epochs,
+                self.scan_epochs
+            ),
+            None => format!(
+                "{} epochs (all-beam models {})",
+                self.epochs, self.scan_epochs
+            ),
+        }
+    }
+
     /// This plan trained with `recipe` (the data and models unchanged).
     pub fn with_recipe(self, recipe: Recipe) -> Self {
         match recipe {
@@ -136,6 +166,7 @@ impl TrainPlan {
                 epochs: 60,
                 scan_epochs: 60,
                 lr: 3e-5,
+                early_stop: None,
                 ..self
             },
         }
@@ -145,7 +176,8 @@ impl TrainPlan {
 /// How the models are trained: the epochs and the learning rate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Recipe {
-    /// The plan's own epochs at lr 2e-3 ([`TrainPlan::quick`], [`TrainPlan::full`]):
+    /// The plan's own epochs and early stopping at lr 2e-3 ([`TrainPlan::quick`],
+    /// [`TrainPlan::full`]):
     /// at the quick scale it reaches a higher validation accuracy than the paper's
     /// recipe in a quarter of the time (`bench/README.md`, "Time to quality").
     #[default]
@@ -304,17 +336,43 @@ fn set(
     )
 }
 
-fn note(name: &str, history: &[EpochStats], reused: bool, seconds: f64) -> String {
-    match (reused, history.last()) {
-        (true, _) => format!("{name}: reused from an earlier run"),
-        (false, Some(h)) => format!(
-            "{name}: {} epochs in {seconds:.0} s, final train loss {:.3}, validation accuracy {:.3}",
-            history.len(),
-            h.train.loss,
-            h.valid.map(|v| v.accuracy).unwrap_or(f64::NAN)
-        ),
-        (false, None) => format!("{name}: no epochs"),
-    }
+/// How a model was trained, for the report: the epochs run out of `budget`, whether
+/// early stopping ended the run, the epoch kept and its validation accuracy.
+fn note(
+    name: &str,
+    history: &[EpochStats],
+    kept: Option<usize>,
+    reused: bool,
+    seconds: f64,
+    budget: usize,
+) -> String {
+    let from = if reused {
+        " (reused from an earlier run)".to_string()
+    } else {
+        format!(" in {seconds:.0} s")
+    };
+    let Some(last) = history.last() else {
+        return match reused {
+            true => format!("{name}: reused from an earlier run"),
+            false => format!("{name}: no epochs"),
+        };
+    };
+    let n = history.len();
+    let kept = kept.and_then(|e| history.get(e)).unwrap_or(last);
+    let ended = if n < budget {
+        "stopped early (validation loss on a plateau)"
+    } else {
+        "the budget reached"
+    };
+    let accuracy = kept
+        .valid
+        .map(|v| format!("{:.3}", v.accuracy))
+        .unwrap_or_else(|| "not measured".into());
+    format!(
+        "{name}: {n} of {budget} epochs{from}, {ended}; kept epoch {}: validation accuracy {accuracy}, train loss {:.3}",
+        kept.epoch + 1,
+        kept.train.loss
+    )
 }
 
 /// The folder under `dir` of the models trained on `train` and `val` in `setting`: named
@@ -351,8 +409,8 @@ pub fn train_models(
     let val = set(setting, DatasetKind::Val, plan.val_trajectories, plan, 2)?;
     let dir = &models_dir(setting, &train, &val, dir);
     let mut notes = vec![format!(
-        "trained on {} trajectories (speeds {:?} mixed, one model for all speeds), {} epochs (all-beam models {}), lr {}, batch {}; ODE-LSTM design `{}`; {} training seed{}",
-        plan.train_trajectories, plan.speeds_mps, plan.epochs, plan.scan_epochs, plan.lr, plan.batch_size, plan.refinements,
+        "trained on {} trajectories (speeds {:?} mixed, one model for all speeds), {}, lr {}, batch {}; ODE-LSTM design `{}`; {} training seed{}",
+        plan.train_trajectories, plan.speeds_mps, plan.epochs_said(), plan.lr, plan.batch_size, plan.refinements,
         plan.seeds, if plan.seeds == 1 { "" } else { "s" }
     )];
     let mut per_seed = Vec::with_capacity(plan.seeds);
@@ -393,7 +451,20 @@ fn train_seed(
         lr: plan.lr,
         seed: training_seed(plan.seed, k),
         engine: plan.engine,
+        early_stop: plan.early_stop.map(|patience| EarlyStopConfig {
+            patience,
+            threshold: PLATEAU_THRESHOLD,
+            restore_best: true,
+        }),
         ..TrainConfig::default()
+    };
+    let stopped;
+    let dir = match plan.early_stop {
+        Some(p) => {
+            stopped = dir.join(format!("stop{p}"));
+            &stopped
+        }
+        None => dir,
     };
     let mut out = SeedModels::default();
     let sets = (train, val);
@@ -502,6 +573,7 @@ fn train_one(
     log(&format!("training {name}"));
     let t0 = std::time::Instant::now();
     let mut on_epoch = EpochLog::new(&name, log, std::time::Duration::from_secs(30));
+    let budget = train_config.epochs;
     let job = TrainJob {
         train,
         val,
@@ -514,8 +586,10 @@ fn train_one(
     notes.push(note(
         &name,
         &m.history,
+        m.epoch,
         m.reused,
         t0.elapsed().as_secs_f64(),
+        budget,
     ));
     // The native engine computes the same function as the burn model, several
     // times faster (aoba-predict tests/native.rs); evaluation hands it the users of
@@ -550,8 +624,10 @@ mod tests {
         let mut old = serde_json::to_value(TrainPlan::quick(1)).unwrap();
         old.as_object_mut().unwrap().remove("seeds");
         old.as_object_mut().unwrap().remove("engine");
+        old.as_object_mut().unwrap().remove("early_stop");
         let back: TrainPlan = serde_json::from_value(old).unwrap();
         assert_eq!(back.seeds, 1);
+        assert_eq!(back.early_stop, None, "older plans ran their epochs");
         // Plans written before the engine was recorded were trained on burn; a plan
         // made now trains on the native engine, the default build's.
         assert_eq!(back.engine, TrainEngine::Burn);
@@ -587,12 +663,53 @@ mod tests {
         assert_eq!(paper.train_trajectories, 61_440);
         assert_eq!(paper.val_trajectories, full.val_trajectories);
         assert_eq!(full.clone().with_recipe(Recipe::Fast), full);
-        assert_eq!((full.epochs, full.scan_epochs, full.lr), (3, 2, 2e-3));
+        assert_eq!((full.epochs, full.scan_epochs, full.lr), (8, 6, 2e-3));
         assert_eq!(Recipe::Paper.to_string(), "paper");
-        assert_eq!((TrainPlan::quick(7).seeds, full.seeds), (3, 1));
+        assert_eq!((TrainPlan::quick(7).seeds, full.seeds), (3, 3));
+        // The fast recipe stops early at both scales; the paper's runs its epochs.
+        assert_eq!(
+            (TrainPlan::quick(7).early_stop, full.early_stop),
+            (Some(2), Some(2))
+        );
+        assert_eq!(paper.early_stop, None);
         assert!("slow"
             .parse::<Recipe>()
             .unwrap_err()
             .contains("fast or paper"));
+    }
+
+    #[test]
+    fn a_note_says_how_the_run_ended_and_which_epoch_it_kept() {
+        let stats = |loss, accuracy| aoba_predict::EvalStats {
+            loss,
+            accuracy,
+            samples: 8,
+        };
+        let epoch = |e: usize, acc: f64| EpochStats {
+            epoch: e,
+            lr: 1e-3,
+            train: stats(10.0 - e as f64, 0.5),
+            valid: Some(stats(9.0, acc)),
+            seconds: 1.0,
+        };
+        let h = vec![
+            epoch(0, 0.70),
+            epoch(1, 0.80),
+            epoch(2, 0.75),
+            epoch(3, 0.74),
+        ];
+        let n = note("m", &h, Some(1), false, 12.0, 10);
+        assert!(n.contains("4 of 10 epochs in 12 s, stopped early"), "{n}");
+        assert!(n.contains("kept epoch 2: validation accuracy 0.800"), "{n}");
+        let n = note("m", &h, None, true, 0.0, 4);
+        assert!(
+            n.contains("4 of 4 epochs (reused from an earlier run), the budget reached"),
+            "{n}"
+        );
+        assert!(n.contains("kept epoch 4: validation accuracy 0.740"), "{n}");
+        assert_eq!(
+            note("m", &[], None, true, 0.0, 4),
+            "m: reused from an earlier run"
+        );
     }
 }

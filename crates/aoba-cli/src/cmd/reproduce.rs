@@ -32,13 +32,20 @@ pub struct ReproduceArgs {
     /// Skip the learned predictors (classical baselines only).
     #[arg(long)]
     no_models: bool,
-    /// Training recipe: `fast` (lr 2e-3; quick: 14 epochs, all-beam models 5; full: 3
-    /// and 2) or `paper` (60 epochs of every model at lr 3e-5).
+    /// Training recipe: `fast` (lr 2e-3, early stopping within a budget of epochs:
+    /// quick 24, all-beam models 12; full 8 and 6) or `paper` (60 epochs of every model
+    /// at lr 3e-5).
     #[arg(long, default_value = "fast")]
     recipe: Recipe,
-    /// Override the number of training epochs (of every model).
+    /// Override the number of training epochs (of every model; with early stopping,
+    /// the budget).
     #[arg(long)]
     epochs: Option<usize>,
+    /// Early stopping: end a model's training once its validation loss has not
+    /// improved by 0.1% for this many epochs, keeping the best epoch; 0 trains every
+    /// epoch (the `fast` recipe's default is 2, the `paper` recipe's 0).
+    #[arg(long)]
+    early_stop: Option<usize>,
     /// Training device: `cpu` or `wgpu` (builds with `--features wgpu`).
     #[arg(long, default_value = "cpu")]
     device: String,
@@ -102,6 +109,9 @@ fn configs(a: &ReproduceArgs, engine: TrainEngine) -> (ReproduceConfig, TrainPla
     if let Some(e) = a.epochs {
         plan.epochs = e;
         plan.scan_epochs = e;
+    }
+    if let Some(p) = a.early_stop {
+        plan.early_stop = (p > 0).then_some(p);
     }
     (cfg, plan)
 }

@@ -44,7 +44,10 @@ impl BenchmarkConfig {
         plan.strategies = vec![aoba_protocol::PAPER_STRATEGY];
         plan.paper_track = false;
         plan.lstm = false;
+        // The benchmark's own budget, as its committed results ran: fixed epochs.
+        plan.epochs = 14;
         plan.scan_epochs = 3;
+        plan.early_stop = None;
         Self {
             reproduce,
             plan,
