@@ -156,7 +156,7 @@ pub(super) fn table(c: &[Comparison]) -> String {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::kpis::KpiSummary;
     use crate::stats::{RatioSamples, TrajectoryValues};

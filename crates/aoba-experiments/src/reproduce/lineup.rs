@@ -71,6 +71,9 @@ pub(super) struct Lineup<'a> {
     ula: Ula,
 }
 
+/// The best probed beam of AOBA's own (measured) windows at every instant.
+pub(super) const TRACKING_CEILING: &str = "tracking ceiling (genie)";
+
 fn named(mut m: Method, name: impl Into<String>) -> Method {
     m.name = name.into();
     m
@@ -248,12 +251,21 @@ impl<'a> Lineup<'a> {
                 "constant-velocity drift (track, uneven, RSRP reports)",
             )));
         }
-        // The ceiling of the tracking design: windows centred on the true best beam,
-        // the best beam inside the window at every instant.
-        one_s.push(c(methods::window_oracle(AlignerConfig {
-            genie_candidates: true,
-            ..track
-        })));
+        // The ceiling of every predictor that uses a beam AOBA's windows probed: the
+        // truly best of them at every instant, in the windows chosen from measurements.
+        one_s.push(c(named(
+            methods::window_oracle(track.clone()),
+            TRACKING_CEILING,
+        )));
+        // The same in windows centred on the true best beam (the authors' candidates):
+        // not a bound of the realisable rows, whose windows it does not probe.
+        one_s.push(c(named(
+            methods::window_oracle(AlignerConfig {
+                genie_candidates: true,
+                ..track
+            }),
+            "genie-window oracle (genie)",
+        )));
         one_s
     }
 
@@ -306,7 +318,7 @@ impl<'a> Lineup<'a> {
             with("periodic, genie candidates", periodic)
                 .with_aligner(|a| a.genie_candidates = true),
         );
-        rules.extend(self.learned("ODE-LSTM scan every T", |m| m.scanning(), &self.scan()));
+        rules.extend(self.learned("ODE-LSTM (scan every T)", |m| m.scanning(), &self.scan()));
         rules.push(Row::classical(methods::scan_every_period()));
         rules
     }

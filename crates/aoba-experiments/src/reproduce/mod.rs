@@ -6,6 +6,8 @@
 //! Finished steps (sets, models, each row's evaluation on each set) are cached
 //! in `OUT/cache` so an interrupted run resumes.
 
+mod ceiling;
+mod claims;
 mod config;
 mod eval_cache;
 mod figures;
@@ -15,6 +17,7 @@ mod lineup;
 mod lockstep_tests;
 mod long;
 mod models;
+mod names;
 mod one_second;
 mod report;
 mod results;
@@ -38,6 +41,22 @@ pub struct ReproduceOutput {
     pub results: Vec<ResultRow>,
     /// The report's path.
     pub report: PathBuf,
+}
+
+/// How the run's 4 s trajectories count training overhead: their periods and beams.
+fn overhead_count(setting: &Setting, cfg: &ReproduceConfig) -> claims::OverheadCount {
+    let mut spec = aoba_dataset::DatasetSpec::new(
+        aoba_dataset::DatasetKind::Long,
+        cfg.focus_speed_mps,
+        cfg.seed,
+    );
+    setting.motion.apply(&mut spec);
+    claims::OverheadCount {
+        beams: spec.beams,
+        tracking_beams: cfg.tracking_beams,
+        periods: spec.periods,
+        periodic_every: cfg.periodic_every,
+    }
 }
 
 /// Run the experiments: the 1 s comparison, the 4 s runs with mode
@@ -72,7 +91,7 @@ pub fn reproduce(
     }
 
     let figures = figures::draw_all(&out.join("figures"), cfg, &one, &long, &rec)?;
-    let sov = figures::table2_overhead(&out.join("table2_overhead.csv"), &long)?;
+    figures::table2_overhead(&out.join("table2_overhead.csv"), &long)?;
     report::write_results_json(
         &out.join("results.json"),
         cfg,
@@ -80,11 +99,28 @@ pub fn reproduce(
         models,
         &rec.results,
     )?;
+    let count = overhead_count(setting, cfg);
+    let claims = claims::claims(&claims::Evidence {
+        rows: &rec.results,
+        per_tau: &one.per_tau,
+        focus_mps: cfg.focus_speed_mps,
+        count,
+        boot: cfg.bootstrap(),
+    })?;
     let report = out.join("report.md");
-    aoba_channel::outdir::write_atomic(
-        &report,
-        report::report_md(cfg, setting, models, &figures, &sov, &rec.results)?.as_bytes(),
+    let text = report::report_md(
+        &report::Inputs {
+            cfg,
+            setting,
+            models,
+            figures: &figures,
+            claims: &claims,
+            count,
+            oracles: &ceiling::section(&rec.results, &one.per_tau),
+        },
+        &rec.results,
     )?;
+    aoba_channel::outdir::write_atomic(&report, text.as_bytes())?;
     // The finished evaluations served a resumed run; a run started afresh after
     // this one (a newer aoba, other models) evaluates again.
     let done = cache.join("eval");

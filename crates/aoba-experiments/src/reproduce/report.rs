@@ -2,18 +2,80 @@
 //! result row) and `report.md` (figures, Table II, the KPI table, all results
 //! and the settings) of a `reproduce` run.
 
+use super::claims::{self, Claim, OverheadCount};
 use super::config::{ReproduceConfig, Scale};
 use super::headline;
 use super::models::LearnedModels;
+use super::names;
 use super::results::ResultRow;
 use crate::kpis::legend;
-use crate::plot::Series;
 use crate::setting::Setting;
 use crate::stats::Interval;
 use anyhow::Result;
 use aoba_channel::outdir::write_atomic;
 use aoba_protocol::AlignerConfig;
 use std::path::Path;
+
+/// Table II both ways: the formulas, then each rule's overhead per speed as we
+/// count it (with its 95% interval) and as the paper counts it.
+fn table2(results: &[ResultRow], count: OverheadCount) -> String {
+    let rows: Vec<&ResultRow> = results.iter().filter(|r| r.experiment == "4s").collect();
+    let mut speeds: Vec<f64> = Vec::new();
+    let mut names: Vec<&str> = Vec::new();
+    for r in &rows {
+        if !speeds.contains(&r.speed_mps) {
+            speeds.push(r.speed_mps);
+        }
+        if !names.contains(&r.method.as_str()) {
+            names.push(&r.method);
+        }
+    }
+    let (q, s_beams, n) = (count.beams, count.tracking_beams, count.periods);
+    let mut s = format!(
+        "## Table II: training overhead, 4 s, counted two ways\n\n\
+         - **As we count it**: beams probed over all {n} periods of a trajectory, the first period's full scan included, \
+         over Q x {n} (Q = {q} beams probed every period). Tracking only: ({q} + {} x {s_beams}) / ({q} x {n}) = {:.1}%.\n\
+         - **As the paper counts it**: the first scan, which every scheme makes, left out of both sides: \
+         (beams probed in periods 2..{n}) / (Q x {}), that is (O x {n} − 1) / {} from ours. Tracking only: {s_beams} / {q} = {:.1}% \
+         (the paper's 17%). The periodic rule scans every {} periods (T_s = {} T).\n\n\
+         Each cell: ours [95% interval] · the paper's count.\n\n| method |",
+        n - 1,
+        100.0 * (q + (n - 1) * s_beams) as f64 / (q * n) as f64,
+        n - 1,
+        n - 1,
+        100.0 * s_beams as f64 / q as f64,
+        count.periodic_every,
+        count.periodic_every,
+    );
+    for v in &speeds {
+        s += &format!(" {v} m/s |");
+    }
+    s += "\n|---|";
+    for _ in &speeds {
+        s += "---|";
+    }
+    s += "\n";
+    for name in names {
+        s += &format!("| {name} |");
+        for &v in &speeds {
+            match rows.iter().find(|r| r.method == name && r.speed_mps == v) {
+                Some(r) => {
+                    s += &format!(
+                        " {:.1}% [{:.1}, {:.1}] · {:.1}% |",
+                        100.0 * r.overhead,
+                        100.0 * r.overhead_ci.lo,
+                        100.0 * r.overhead_ci.hi,
+                        100.0 * count.paper(r.overhead)
+                    )
+                }
+                None => s += " — |",
+            }
+        }
+        s += "\n";
+    }
+    s += "\n";
+    s
+}
 
 /// Write `results.json` to `path`.
 pub(super) fn write_results_json(
@@ -53,16 +115,35 @@ fn seed_cell(r: &ResultRow) -> String {
     }
 }
 
-/// The text of `report.md`: `figures` are the names under `figures/`,
-/// `overhead` the series of Table II.
-pub(super) fn report_md(
-    cfg: &ReproduceConfig,
-    setting: &Setting,
-    models: &dyn LearnedModels,
-    figures: &[&str],
-    overhead: &[Series],
-    results: &[ResultRow],
-) -> Result<String> {
+/// What `report.md` is written from besides the rows.
+pub(super) struct Inputs<'a> {
+    /// The run's sizes and settings.
+    pub(super) cfg: &'a ReproduceConfig,
+    /// Its channel source and motion.
+    pub(super) setting: &'a Setting,
+    /// Its learned models.
+    pub(super) models: &'a dyn LearnedModels,
+    /// The names of the figures under `figures/`.
+    pub(super) figures: &'a [&'a str],
+    /// The paper's claims and what the run made of them.
+    pub(super) claims: &'a [Claim],
+    /// How overhead is counted (Table II both ways).
+    pub(super) count: OverheadCount,
+    /// The window oracles' section.
+    pub(super) oracles: &'a str,
+}
+
+/// The text of `report.md`.
+pub(super) fn report_md(inputs: &Inputs, results: &[ResultRow]) -> Result<String> {
+    let Inputs {
+        cfg,
+        setting,
+        models,
+        figures,
+        claims,
+        count,
+        oracles,
+    } = *inputs;
     let boot = cfg.bootstrap();
     let mut s = String::new();
     s += "# aoba reproduce report\n\n";
@@ -72,7 +153,14 @@ pub(super) fn report_md(
              Numbers are indicative; `aoba reproduce --full` runs the paper's scale.\n\n",
             cfg.test_trajectories, cfg.long_trajectories
         );
+    } else {
+        s += &format!(
+            "**The paper's scale**: {} test trajectories of 1 s and {} of 4 s per speed.\n\n",
+            cfg.test_trajectories, cfg.long_trajectories
+        );
     }
+    s += &claims::section(claims);
+    s += &names::legend();
     s += &format!("Channels: {}.\n\n", setting.description);
     s += "Everything below uses only what a real system observes (measured pilots, received power), except rows marked *genie*: \
           the oracle and the authors' ablation that switches on the true gain.\n\n";
@@ -99,26 +187,7 @@ pub(super) fn report_md(
     for f in figures {
         s += &format!("![{f}](figures/{f}.png)\n\n");
     }
-    s += "## Table II: training overhead (beams probed / (Q x periods)), 4 s\n\n| method |";
-    let speeds: Vec<f64> = overhead
-        .first()
-        .map(|x| x.points.iter().map(|p| p.0).collect())
-        .unwrap_or_default();
-    for v in &speeds {
-        s += &format!(" {v} m/s |");
-    }
-    s += "\n|---|";
-    for _ in &speeds {
-        s += "---|";
-    }
-    s += "\n";
-    for o in overhead {
-        s += &format!("| {} |", o.label);
-        for p in &o.points {
-            s += &format!(" {:.1}% |", 100.0 * p.1);
-        }
-        s += "\n";
-    }
+    s += &table2(results, count);
     s += "\n## Headline comparisons (paired 95% intervals)\n\n";
     s += "AOBA's tracker against the better physics tracker (EKF or constant-velocity drift) at the same overhead, 1 s:\n\n";
     let track = headline::tracking(results, &boot)?;
@@ -160,7 +229,9 @@ pub(super) fn report_md(
             100.0 * k.overhead_reduction
         );
     }
-    s += "\n## All results\n\n| experiment | method | speed (m/s) | gain [95% CI] | seeds | accuracy [95% CI] | overhead [95% CI] | SE (bit/s/Hz) |\n|---|---|---|---|---|---|---|---|\n";
+    s += "\n";
+    s += oracles;
+    s += "## All results\n\n| experiment | method | speed (m/s) | gain [95% CI] | seeds | accuracy [95% CI] | overhead [95% CI] | SE (bit/s/Hz) |\n|---|---|---|---|---|---|---|---|\n";
     for r in results {
         s += &format!(
             "| {} | {}{} | {} | {} | {} | {} | {} | {:.2} |\n",

@@ -121,6 +121,44 @@ impl Bootstrap {
         self.percentiles(reps.into_iter().map(|r| r[0]).collect())
     }
 
+    /// The interval of `(a − b) − (c − d)`: `a` and `b` on the trajectories of one set
+    /// (paired), `c` and `d` on those of another (paired), the two sets resampled
+    /// independently (set 1 on the streams of [`Bootstrap::paired_difference`], set 2
+    /// on the streams after them). Used where a claim compares the change of a metric between two speeds (two test
+    /// sets) of two methods; [`Bootstrap::unpaired_difference`] is the one-method case.
+    pub fn difference_in_differences(
+        &self,
+        (a, b): (&RatioSamples, &RatioSamples),
+        (c, d): (&RatioSamples, &RatioSamples),
+    ) -> Result<Interval> {
+        let n1 = units(&[a, b])?;
+        let n2 = units(&[c, d])?;
+        let reps: Vec<f64> = (0..self.resamples)
+            .into_par_iter()
+            .map(|k| {
+                let draw = |stream: u64, n: usize| -> Vec<usize> {
+                    let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+                    rng.set_stream(stream);
+                    (0..n).map(|_| rng.random_range(0..n)).collect()
+                };
+                let i1 = draw(k as u64, n1);
+                let i2 = draw((self.resamples + k) as u64, n2);
+                (ratio(a, &i1) - ratio(b, &i1)) - (ratio(c, &i2) - ratio(d, &i2))
+            })
+            .collect();
+        self.percentiles(reps)
+    }
+
+    /// The interval of `a − c`, `a` and `c` on the trajectories of two sets resampled
+    /// independently (the same draws as [`Bootstrap::difference_in_differences`]).
+    pub fn unpaired_difference(&self, a: &RatioSamples, c: &RatioSamples) -> Result<Interval> {
+        let zero = |s: &RatioSamples| RatioSamples {
+            num: vec![0.0; s.len()],
+            den: vec![1.0; s.len()],
+        };
+        self.difference_in_differences((a, &zero(a)), (c, &zero(c)))
+    }
+
     /// `stat` of every resample of `n` units (in resample order), `width` values each.
     fn replicates(
         &self,
@@ -325,5 +363,42 @@ mod tests {
         let i = Interval { lo: 0.5, hi: 0.75 };
         assert_eq!(serde_json::to_string(&i).unwrap(), "[0.5,0.75]");
         assert_eq!(serde_json::from_str::<Interval>("[0.5,0.75]").unwrap(), i);
+    }
+
+    #[test]
+    fn differences_across_two_sets_resample_them_independently() {
+        let n = 2000;
+        let (a, c) = (bernoulli(n, 0.6, 11), bernoulli(n, 0.4, 12));
+        let boot = Bootstrap::new(5);
+        // Two independent sets: the interval of the difference of the means has the
+        // normal width 2 x 1.96 x sqrt(p q / n + p q / n).
+        let i = boot.unpaired_difference(&a, &c).unwrap();
+        let d = a.value().unwrap() - c.value().unwrap();
+        assert!(i.lo < d && d < i.hi, "{i:?} {d}");
+        let normal = 2.0 * 1.96 * (2.0 * 0.24 / n as f64).sqrt();
+        let width = i.hi - i.lo;
+        assert!((width / normal - 1.0).abs() < 0.15, "{width} vs {normal}");
+        // Paired within a set, a row against itself adds nothing: (a - a) - (c - 0) is
+        // minus the interval of c alone.
+        let zero = RatioSamples {
+            num: vec![0.0; n],
+            den: vec![1.0; n],
+        };
+        let j = boot
+            .difference_in_differences((&a, &a), (&c, &zero))
+            .unwrap();
+        let alone = boot.interval(&c).unwrap();
+        assert!(
+            (j.lo + alone.hi).abs() < 0.01 && (j.hi + alone.lo).abs() < 0.01,
+            "{j:?} {alone:?}"
+        );
+        // The same seed, the same bits; sets of unequal length are taken as they are.
+        assert_eq!(boot.unpaired_difference(&a, &c).unwrap(), i);
+        let short = bernoulli(100, 0.4, 13);
+        assert!(boot.unpaired_difference(&a, &short).is_ok());
+        // A pair of unequal length within one set is refused.
+        assert!(boot
+            .difference_in_differences((&a, &short), (&c, &c))
+            .is_err());
     }
 }
