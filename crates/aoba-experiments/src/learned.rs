@@ -83,6 +83,11 @@ pub struct TrainPlan {
 /// `patience` epochs to train on: 0.1%.
 pub const PLATEAU_THRESHOLD: f64 = 1e-3;
 
+/// The fast recipe's early-stopping patience: 4 epochs, twice the learning-rate
+/// schedule's (which halves the rate after 2 epochs without improvement), so that a
+/// run stops only after a halved rate, too, brought nothing.
+pub const EARLY_STOP_PATIENCE: usize = 4;
+
 impl TrainPlan {
     /// The plan that trains what `reproduce` evaluates under `run`: the sizes and
     /// epochs of the run's scale ([`TrainPlan::quick`] or [`TrainPlan::full`]), with
@@ -100,15 +105,16 @@ impl TrainPlan {
         }
     }
 
-    /// Small sets; every model trains until its validation loss stops improving for 2
-    /// epochs, within 24 epochs (all-beam models 12): minutes on 2 cores.
+    /// Small sets; every model trains until its validation loss stops improving for 4
+    /// epochs (two halvings of the learning rate), within 20 epochs (all-beam models
+    /// 10): minutes on 2 cores.
     pub fn quick(seed: u64) -> Self {
         Self {
             train_trajectories: 1536,
             val_trajectories: 192,
             speeds_mps: vec![5.0, 10.0, 15.0, 20.0, 25.0, 30.0],
-            epochs: 24,
-            scan_epochs: 12,
+            epochs: 20,
+            scan_epochs: 10,
             lr: 2e-3,
             batch_size: 32,
             strategies: vec![
@@ -125,12 +131,12 @@ impl TrainPlan {
             tracking_beams: PAPER_TRACKING_BEAMS,
             seed,
             seeds: 3,
-            early_stop: Some(2),
+            early_stop: Some(EARLY_STOP_PATIENCE),
         }
     }
     /// The paper's data (10,240 training trajectories per speed, here one model over all
     /// speeds) with the fast recipe: lr 2e-3 as in [`TrainPlan::quick`], 3 training seeds,
-    /// and early stopping (patience 2) within 8 epochs of the tracking models and 6 of the
+    /// and early stopping (patience 4) within 8 epochs of the tracking models and 6 of the
     /// all-beam ones (each epoch 40x the quick run's steps, on fresh trajectories).
     /// [`TrainPlan::with_recipe`] `(Recipe::Paper)` gives the paper's 60 epochs at lr 3e-5.
     pub fn full(seed: u64) -> Self {
@@ -669,7 +675,7 @@ mod tests {
         // The fast recipe stops early at both scales; the paper's runs its epochs.
         assert_eq!(
             (TrainPlan::quick(7).early_stop, full.early_stop),
-            (Some(2), Some(2))
+            (Some(EARLY_STOP_PATIENCE), Some(EARLY_STOP_PATIENCE))
         );
         assert_eq!(paper.early_stop, None);
         assert!("slow"

@@ -33,7 +33,7 @@ pub struct ReproduceArgs {
     #[arg(long)]
     no_models: bool,
     /// Training recipe: `fast` (lr 2e-3, early stopping within a budget of epochs:
-    /// quick 24, all-beam models 12; full 8 and 6) or `paper` (60 epochs of every model
+    /// quick 20, all-beam models 10; full 8 and 6) or `paper` (60 epochs of every model
     /// at lr 3e-5).
     #[arg(long, default_value = "fast")]
     recipe: Recipe,
@@ -43,7 +43,7 @@ pub struct ReproduceArgs {
     epochs: Option<usize>,
     /// Early stopping: end a model's training once its validation loss has not
     /// improved by 0.1% for this many epochs, keeping the best epoch; 0 trains every
-    /// epoch (the `fast` recipe's default is 2, the `paper` recipe's 0).
+    /// epoch (the `fast` recipe's default is 4, the `paper` recipe's 0).
     #[arg(long)]
     early_stop: Option<usize>,
     /// Training device: `cpu` or `wgpu` (builds with `--features wgpu`).
