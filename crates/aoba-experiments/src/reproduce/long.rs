@@ -1,8 +1,10 @@
 //! The 4 s experiment with mode switching: every switching rule on the long
-//! set of each speed, collected into the series of Fig. 6 (gain per period and
-//! per speed, gain against overhead) and Table II (overhead).
+//! set of each speed, collected into the series of Fig. 6 (gain over tau within
+//! a period and per speed), the figures beyond the paper (gain per period, gain
+//! against overhead) and Table II (overhead).
 
 use super::lineup::Lineup;
+use super::one_second::gain_vs_tau;
 use super::results::Recorder;
 use super::sets::test_set;
 use crate::setting::Setting;
@@ -14,7 +16,10 @@ use std::path::Path;
 /// The series the 4 s experiment collects; each map is keyed by method name.
 #[derive(Default)]
 pub(super) struct Long {
-    /// Fig. 6a: (start of the period in s, mean gain) at the focus speed.
+    /// Fig. 6a: (tau, mean gain) per query instant at the focus speed, the mean
+    /// over every period of every trajectory.
+    pub(super) per_tau: BTreeMap<String, Vec<(f64, f64)>>,
+    /// (start of the period in s, mean gain) at the focus speed.
     pub(super) per_period: BTreeMap<String, Vec<(f64, f64)>>,
     /// Fig. 6b: (speed, mean gain).
     pub(super) by_speed: BTreeMap<String, Vec<(f64, f64)>>,
@@ -49,6 +54,12 @@ pub(super) fn run(
                 .entry(m.name.clone())
                 .or_default()
                 .push((v, metrics.overhead()));
+            if focus {
+                out.per_tau.insert(
+                    m.name.clone(),
+                    gain_vs_tau(&set.spec, &metrics.gain_per_instant()),
+                );
+            }
             if let Some(gains) = measured.period_gains {
                 out.per_period
                     .insert(m.name.clone(), gain_vs_time(&set.spec, &gains));

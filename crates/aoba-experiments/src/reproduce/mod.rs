@@ -8,6 +8,7 @@
 
 mod config;
 mod eval_cache;
+mod figure_panels;
 mod figures;
 mod headline;
 mod lineup;

@@ -113,8 +113,9 @@ fn same_run(a: &Method, b: &Method) -> bool {
     std::sync::Arc::ptr_eq(&a.factory, &b.factory) && a.aligner == b.aligner
 }
 
-/// The mean gain of each query instant against its tau.
-fn gain_vs_tau(spec: &DatasetSpec, gains: &[f64]) -> Vec<(f64, f64)> {
+/// The mean gain of each query instant against its tau (over every period
+/// of every trajectory: `gains` is [`aoba_protocol::Metrics::gain_per_instant`]).
+pub(super) fn gain_vs_tau(spec: &DatasetSpec, gains: &[f64]) -> Vec<(f64, f64)> {
     gains
         .iter()
         .enumerate()

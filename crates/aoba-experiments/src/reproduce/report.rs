@@ -53,13 +53,13 @@ fn seed_cell(r: &ResultRow) -> String {
     }
 }
 
-/// The text of `report.md`: `figures` are the names under `figures/`,
-/// `overhead` the series of Table II.
+/// The text of `report.md`: `figures` are the names under `figures/` with
+/// their captions, `overhead` the series of Table II.
 pub(super) fn report_md(
     cfg: &ReproduceConfig,
     setting: &Setting,
     models: &dyn LearnedModels,
-    figures: &[&str],
+    figures: &[(String, String)],
     overhead: &[Series],
     results: &[ResultRow],
 ) -> Result<String> {
@@ -96,8 +96,8 @@ pub(super) fn report_md(
         s += &format!("- {d}\n");
     }
     s += "\n## Figures\n\n";
-    for f in figures {
-        s += &format!("![{f}](figures/{f}.png)\n\n");
+    for (f, caption) in figures {
+        s += &format!("![{f}](figures/{f}.png)\n\n*{caption}* ([CSV](figures/{f}.csv))\n\n");
     }
     s += "## Table II: training overhead (beams probed / (Q x periods)), 4 s\n\n| method |";
     let speeds: Vec<f64> = overhead
