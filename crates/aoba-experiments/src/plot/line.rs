@@ -7,6 +7,7 @@ use aoba_channel::outdir::write_atomic_at;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// One line of a chart.
@@ -119,7 +120,7 @@ impl Look {
     /// The marker's half size in pixels: larger for the first series, so that
     /// equal points of several series stack into visible rings.
     fn size(&self) -> i32 {
-        self.width as i32 + 2
+        self.width.max(3) as i32 + 1
     }
 
     /// Draws the marker at the pixel `p` of `area`.
@@ -212,10 +213,24 @@ where
 {
     let e = |e: DrawingAreaErrorKind<DB::ErrorType>| drawing_error(file, e);
     root.fill(&WHITE).map_err(e)?;
-    let root = root
-        .titled(c.title, ("sans-serif", 18).into_font().color(&BLACK))
-        .map_err(e)?;
+    // The whole picture: markers and texts are drawn at the chart's backend pixels,
+    // which count from its top left corner.
+    let canvas = root.clone();
     let (width, _) = root.dim_in_pixel();
+    let title = title_lines(c.title, width);
+    let title_font = ("sans-serif", 18)
+        .into_font()
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Center, VPos::Top));
+    for (k, line) in title.iter().enumerate() {
+        root.draw(&Text::new(
+            line.clone(),
+            (width as i32 / 2, 8 + TITLE_ROW * k as i32),
+            title_font.clone(),
+        ))
+        .map_err(e)?;
+    }
+    let (_, root) = root.split_vertically(title_height(title.len()));
     let (plot, legend) = root.split_horizontally(width - legend_width(c.series));
     let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
     for s in c.series {
@@ -244,22 +259,21 @@ where
         .draw()
         .map_err(e)?;
     let n = c.series.len();
-    let label_font = ("sans-serif", 12).into_font().color(&BLACK);
+    let label_font = ("sans-serif", 12).into_font();
+    let mut placed: Vec<[i32; 4]> = Vec::new();
     for (i, s) in c.series.iter().enumerate() {
         let look = Look::of(i).expect("line_chart checked the number of series");
         let px: Vec<(i32, i32)> = s.points.iter().map(|p| chart.backend_coord(p)).collect();
         stroke(chart.plotting_area(), s.points.clone(), &look).map_err(e)?;
         for k in marked(i, n, px.len()) {
-            look.mark(&plot, px[k]).map_err(e)?;
+            look.mark(&canvas, px[k]).map_err(e)?;
         }
         if let Some(texts) = labels.get(i) {
             for (p, t) in px.iter().zip(texts) {
-                plot.draw(&Text::new(
-                    t.clone(),
-                    (p.0 + look.size() + 3, p.1 - 6),
-                    label_font.clone(),
-                ))
-                .map_err(e)?;
+                let at = place_label(&mut placed, *p, t, look.size() + 3);
+                canvas
+                    .draw(&Text::new(t.clone(), at, label_font.color(&look.color)))
+                    .map_err(e)?;
             }
         }
     }
@@ -278,12 +292,65 @@ where
     Ok(())
 }
 
+/// Where the text `t` beside the point `p` (pixels) goes: its top left corner,
+/// right of the point (`gap` pixels away), else left of it, else further out, the
+/// first place that overlaps no text in `placed` (to which its box is added).
+fn place_label(placed: &mut Vec<[i32; 4]>, p: (i32, i32), t: &str, gap: i32) -> (i32, i32) {
+    let (w, h) = (7 * t.chars().count() as i32, 12);
+    let overlaps = |b: &[i32; 4]| {
+        placed
+            .iter()
+            .any(|o| b[0] < o[2] && o[0] < b[2] && b[1] < o[3] && o[1] < b[3])
+    };
+    let spots = [
+        (p.0 + gap, p.1 - h / 2),
+        (p.0 - gap - w, p.1 - h / 2),
+        (p.0 + gap + 22, p.1 - h / 2),
+        (p.0 - gap - w - 22, p.1 - h / 2),
+        (p.0 + gap + 44, p.1 - h / 2),
+        (p.0 - gap - w - 44, p.1 - h / 2),
+    ];
+    let boxed = |(x, y): (i32, i32)| [x, y, x + w, y + h];
+    let at = spots
+        .into_iter()
+        .find(|&s| !overlaps(&boxed(s)))
+        .unwrap_or(spots[0]);
+    placed.push(boxed(at));
+    at
+}
+
+/// Height in pixels of one line of the title.
+const TITLE_ROW: i32 = 22;
+
+/// The height of a title of `lines` lines, with its margins.
+fn title_height(lines: usize) -> u32 {
+    12 + TITLE_ROW as u32 * lines as u32
+}
+
+/// `title` broken after commas into lines that fit a picture `width` pixels wide
+/// (about 9 pixels a character); a part longer than a line stays whole.
+fn title_lines(title: &str, width: u32) -> Vec<String> {
+    let fit = (width.saturating_sub(40) / 9).max(20) as usize;
+    let mut lines: Vec<String> = Vec::new();
+    for part in title.split_inclusive(", ") {
+        match lines.last_mut() {
+            Some(l) if l.chars().count() + part.trim_end().chars().count() <= fit => {
+                l.push_str(part)
+            }
+            _ => lines.push(part.to_string()),
+        }
+    }
+    lines.iter().map(|l| l.trim_end().to_string()).collect()
+}
+
 /// The size in pixels of a chart of `series`: the plot, 820 x 520, with its legend
 /// in a panel to the right (taller for long legends) and the title above.
-fn chart_size(series: &[Series]) -> (u32, u32) {
+fn chart_size(title: &str, series: &[Series]) -> (u32, u32) {
+    let width = 820 + legend_width(series);
+    let lines = title_lines(title, width).len();
     (
-        820 + legend_width(series),
-        550.max(90 + LEGEND_ROW as u32 * series.len() as u32),
+        width,
+        title_height(lines) + 520.max(60 + LEGEND_ROW as u32 * series.len() as u32),
     )
 }
 
@@ -309,7 +376,7 @@ pub(crate) fn line_chart_labelled(
         chart.series.len()
     );
     ensure_font();
-    let size = chart_size(chart.series);
+    let size = chart_size(chart.title, chart.series);
     let svg = prefix.with_extension("svg");
     write_atomic_at(&png, |tmp| {
         draw(
@@ -342,7 +409,7 @@ mod tests {
             series,
         };
         ensure_font();
-        let (w, h) = chart_size(series);
+        let (w, h) = chart_size("t", series);
         let mut buf = vec![0u8; (w * h * 3) as usize];
         draw(
             BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
@@ -391,6 +458,33 @@ mod tests {
             "{err}"
         );
         assert!(!dir.join("nine.png").exists());
+    }
+
+    #[test]
+    fn a_long_title_is_broken_after_commas_into_lines_that_fit() {
+        let title = "Fig. 7b (beyond the paper): CDF of the beam-power difference, design variants vs AOBA, 1 s trajectories at 10 m/s, full scale, 2560 trajectories";
+        let lines = title_lines(title, 1000);
+        assert!(lines.len() >= 2, "{lines:?}");
+        assert!(lines.iter().all(|l| l.chars().count() <= 106), "{lines:?}");
+        assert_eq!(lines.join(" "), title);
+        assert_eq!(title_lines("short, title", 1000), ["short, title"]);
+    }
+
+    #[test]
+    fn the_labels_of_close_points_do_not_overlap() {
+        let mut placed = Vec::new();
+        // Three points 5 pixels apart vertically: each label finds its own place.
+        for y in [100, 105, 110] {
+            place_label(&mut placed, (200, y), "30", 7);
+        }
+        for (i, a) in placed.iter().enumerate() {
+            for b in &placed[i + 1..] {
+                let apart = a[2] <= b[0] || b[2] <= a[0] || a[3] <= b[1] || b[3] <= a[1];
+                assert!(apart, "{a:?} {b:?}");
+            }
+        }
+        // A lone point's label is right of it.
+        assert_eq!(place_label(&mut Vec::new(), (200, 100), "5", 7), (207, 94));
     }
 
     #[test]

@@ -177,12 +177,12 @@ fn one_second_groups(names: &[String], with_paper: bool) -> Vec<Group> {
         });
     }
     groups.push(Group {
-        what: "design variants (windows, network, pilot reports, training set) against AOBA".into(),
+        what: "design variants vs AOBA".into(),
         reference: Some(aoba.clone()),
         rows: variants,
     });
     groups.push(Group {
-        what: "the other baselines and the bounds against AOBA".into(),
+        what: "other baselines and bounds vs AOBA".into(),
         reference: Some(aoba),
         rows: others,
     });
@@ -209,7 +209,7 @@ fn long_groups(long: &Long, names: &[String], with_paper: bool) -> Vec<Group> {
     }
     groups.push(Group {
         what: format!(
-            "the other switching rules against {}",
+            "other switching rules vs {}",
             reference.as_deref().unwrap_or("periodic")
         ),
         reference,
@@ -454,9 +454,13 @@ fn overhead_panels(
     let family = Family {
         number: 13,
         stem: "gain_vs_overhead",
-        what: "mean normalised gain vs training overhead (a point per speed, labelled in m/s; realisable rules)",
+        what:
+            "mean normalised gain vs training overhead, a point per speed (m/s), realisable rules",
         scope: scope(cfg, true, None),
-        x: ("training overhead (beams probed / (Q x periods))", "overhead"),
+        x: (
+            "training overhead (beams probed / (Q x periods))",
+            "overhead",
+        ),
         y_label: GAIN,
     };
     // (overhead, gain) of each rule at each speed, and the speeds.
