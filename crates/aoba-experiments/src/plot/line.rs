@@ -355,7 +355,7 @@ fn chart_size(title: &str, series: &[Series]) -> (u32, u32) {
 }
 
 /// Draw `chart` to `prefix.png` and `prefix.svg`: the title across the top, the plot
-/// with its legend in a panel to the right. At most [`MAX_SERIES`] series, each its
+/// with its legend in a panel to the right. At most eight series, each its
 /// own colour, marker and dash pattern.
 pub fn line_chart(prefix: &Path, chart: &Chart) -> Result<()> {
     line_chart_labelled(prefix, chart, &[])
