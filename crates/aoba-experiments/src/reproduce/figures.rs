@@ -33,10 +33,38 @@ pub(super) fn draw_all(
     rec: &Recorder,
 ) -> Result<Vec<(String, String)>> {
     std::fs::create_dir_all(figs)?;
-    figure_panels::panels(cfg, one, long, &|name| rec.is_genie(name))
+    let drawn = figure_panels::panels(cfg, one, long, &|name| rec.is_genie(name))
         .iter()
         .map(|p| draw(figs, p))
-        .collect()
+        .collect::<Result<Vec<_>>>()?;
+    let names: Vec<&str> = drawn.iter().map(|(n, _)| n.as_str()).collect();
+    remove_stale(figs, &names)?;
+    Ok(drawn)
+}
+
+/// Remove from `figs` the figures of an earlier run that this one did not draw
+/// (`fig*.png`, `.svg`, `.csv` whose stem is not in `names`: figures renamed or
+/// left out since), so that the folder holds the report's figures only.
+fn remove_stale(figs: &Path, names: &[&str]) -> Result<()> {
+    let read = |e: std::io::Error| anyhow::anyhow!("{}: {e}", figs.display());
+    for entry in std::fs::read_dir(figs).map_err(read)? {
+        let path = entry.map_err(read)?.path();
+        let (Some(stem), Some(ext)) = (
+            path.file_stem().and_then(|s| s.to_str()),
+            path.extension().and_then(|s| s.to_str()),
+        ) else {
+            continue;
+        };
+        if stem.starts_with("fig")
+            && ["png", "svg", "csv"].contains(&ext)
+            && !names.contains(&stem)
+            && path.is_file()
+        {
+            std::fs::remove_file(&path)
+                .map_err(|e| anyhow::anyhow!("removing {}: {e}", path.display()))?;
+        }
+    }
+    Ok(())
 }
 
 /// Draw panel `p` into `dir` (PNG + SVG) and write its table (CSV).
@@ -109,4 +137,36 @@ pub(super) fn table2_overhead(path: &Path, long: &Long) -> Result<Vec<Series>> {
     let sov = to_series(&long.overhead);
     write_series_csv(path, "speed_mps", &sov)?;
     Ok(sov)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_earlier_runs_figures_that_were_not_drawn_again_are_removed() {
+        let dir = std::env::temp_dir().join(format!("aoba-stale-figs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let files = [
+            "fig5a_gain_vs_tau.png",
+            "fig5a_gain_vs_tau.csv",
+            "fig6c_gain_vs_overhead.png",
+            "fig6c_gain_vs_overhead.svg",
+            "fig6c_gain_vs_overhead.csv",
+            "notes.txt",
+            "fig_user.txt",
+        ];
+        for f in files {
+            std::fs::write(dir.join(f), "x").unwrap();
+        }
+        remove_stale(&dir, &["fig5a_gain_vs_tau"]).unwrap();
+        let left = |f: &str| dir.join(f).exists();
+        assert!(left("fig5a_gain_vs_tau.png") && left("fig5a_gain_vs_tau.csv"));
+        assert!(!left("fig6c_gain_vs_overhead.png"));
+        assert!(!left("fig6c_gain_vs_overhead.svg"));
+        assert!(!left("fig6c_gain_vs_overhead.csv"));
+        // Files that are not figures stay.
+        assert!(left("notes.txt") && left("fig_user.txt"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
