@@ -256,6 +256,8 @@ where
         .x_desc(c.x_label)
         .y_desc(c.y_label)
         .label_style(("sans-serif", 13))
+        .x_label_formatter(&|x| tick(*x))
+        .y_label_formatter(&|y| tick(*y))
         .draw()
         .map_err(e)?;
     let n = c.series.len();
@@ -317,6 +319,17 @@ fn place_label(placed: &mut Vec<[i32; 4]>, p: (i32, i32), t: &str, gap: i32) -> 
         .unwrap_or(spots[0]);
     placed.push(boxed(at));
     at
+}
+
+/// An axis tick's text: the value to 6 decimals without trailing zeros ("5", "0.95").
+fn tick(v: f64) -> String {
+    let t = format!("{v:.6}");
+    let t = t.trim_end_matches('0').trim_end_matches('.');
+    if t == "-0" {
+        "0".into()
+    } else {
+        t.into()
+    }
 }
 
 /// Height in pixels of one line of the title.
@@ -485,6 +498,15 @@ mod tests {
         }
         // A lone point's label is right of it.
         assert_eq!(place_label(&mut Vec::new(), (200, 100), "5", 7), (207, 94));
+    }
+
+    #[test]
+    fn ticks_are_written_without_trailing_zeros() {
+        assert_eq!(tick(5.0), "5");
+        assert_eq!(tick(0.95), "0.95");
+        assert_eq!(tick(0.1 + 0.2), "0.3");
+        assert_eq!(tick(-0.0), "0");
+        assert_eq!(tick(20.0), "20");
     }
 
     #[test]
