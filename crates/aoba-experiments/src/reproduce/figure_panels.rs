@@ -520,12 +520,12 @@ pub(super) fn zoom(series: &[Series]) -> (f64, f64) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::plot::Look;
 
     /// The 1 s rows of a run with every model (as lineup.rs names them).
-    const ROWS_1S: [&str; 21] = [
+    pub(in crate::reproduce) const ROWS_1S: [&str; 21] = [
         "AOBA ODE-LSTM (track, uneven)",
         "AOBA ODE-LSTM (track, uneven, RSRP reports)",
         "AOBA ODE-LSTM (track, uneven, paper windows)",
@@ -548,7 +548,7 @@ mod tests {
         "scan every T (no prediction)",
         "window oracle (genie, track)",
     ];
-    const ROWS_4S: [&str; 12] = [
+    pub(in crate::reproduce) const ROWS_4S: [&str; 12] = [
         "AOBA adaptive (genie gain)",
         "AOBA adaptive (measured gain)",
         "AOBA periodic",
@@ -571,7 +571,8 @@ mod tests {
             .collect()
     }
 
-    fn synthetic(rows_1s: &[&str], rows_4s: &[&str]) -> (OneSecond, Long) {
+    /// A run's series of every row in `rows_1s` and `rows_4s`, at six speeds.
+    pub(in crate::reproduce) fn synthetic(rows_1s: &[&str], rows_4s: &[&str]) -> (OneSecond, Long) {
         let taus = || (1..=99).map(|i| i as f64 / 100.0);
         let mut one = OneSecond::default();
         for (r, name) in rows_1s.iter().enumerate() {

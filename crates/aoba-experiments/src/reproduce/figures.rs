@@ -142,6 +142,43 @@ pub(super) fn table2_overhead(path: &Path, long: &Long) -> Result<Vec<Series>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::reproduce::figure_panels::tests::{synthetic, ROWS_1S, ROWS_4S};
+
+    #[test]
+    fn every_panel_is_drawn_with_its_table_beside_it() {
+        let dir = std::env::temp_dir().join(format!("aoba-draw-figs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (one, long) = synthetic(&ROWS_1S, &ROWS_4S);
+        let cfg = ReproduceConfig::quick();
+        let panels = figure_panels::panels(&cfg, &one, &long, &|n| n.contains("genie"));
+        for p in &panels {
+            let (name, caption) = draw(&dir, p).unwrap();
+            assert_eq!((&name, &caption), (&p.name, &p.caption));
+            for ext in ["png", "svg"] {
+                assert!(dir.join(format!("{name}.{ext}")).is_file(), "{name}.{ext}");
+            }
+            let csv = std::fs::read_to_string(dir.join(format!("{name}.csv"))).unwrap();
+            let mut lines = csv.lines();
+            let header = lines.next().unwrap();
+            match &p.table {
+                // x, then one column per series, a row per point.
+                Table::Wide(x) => {
+                    assert!(header.starts_with(x), "{name}: {header}");
+                    assert_eq!(header.split("\",\"").count(), p.series.len(), "{name}");
+                    assert_eq!(lines.count(), p.series[0].points.len(), "{name}");
+                }
+                Table::Overhead { .. } => {
+                    assert_eq!(header, "method,speed_mps,overhead,gain");
+                    let points: usize = p.series.iter().map(|s| s.points.len()).sum();
+                    assert_eq!(lines.count(), points, "{name}");
+                }
+            }
+        }
+        // The SVG carries the caption as its title.
+        let svg = std::fs::read_to_string(dir.join("fig5a_gain_vs_tau.svg")).unwrap();
+        assert!(svg.contains("Fig. 5a: normalised gain over tau"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn an_earlier_runs_figures_that_were_not_drawn_again_are_removed() {
