@@ -10,6 +10,7 @@ mod ceiling;
 mod claims;
 mod config;
 mod eval_cache;
+mod figure_panels;
 mod figures;
 mod headline;
 mod lineup;

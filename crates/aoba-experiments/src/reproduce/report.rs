@@ -123,8 +123,8 @@ pub(super) struct Inputs<'a> {
     pub(super) setting: &'a Setting,
     /// Its learned models.
     pub(super) models: &'a dyn LearnedModels,
-    /// The names of the figures under `figures/`.
-    pub(super) figures: &'a [&'a str],
+    /// The figures under `figures/`: (name, caption).
+    pub(super) figures: &'a [(String, String)],
     /// The paper's claims and what the run made of them.
     pub(super) claims: &'a [Claim],
     /// How overhead is counted (Table II both ways).
@@ -184,8 +184,8 @@ pub(super) fn report_md(inputs: &Inputs, results: &[ResultRow]) -> Result<String
         s += &format!("- {d}\n");
     }
     s += "\n## Figures\n\n";
-    for f in figures {
-        s += &format!("![{f}](figures/{f}.png)\n\n");
+    for (f, caption) in figures {
+        s += &format!("![{f}](figures/{f}.png)\n\n*{caption}* ([CSV](figures/{f}.csv))\n\n");
     }
     s += &table2(results, count);
     s += "\n## Headline comparisons (paired 95% intervals)\n\n";
