@@ -278,6 +278,19 @@ impl<'a> Lineup<'a> {
         self.learned(format!("{st}"), |m| m.tracking(st), &aligner)
     }
 
+    /// The tracking ceiling of candidate strategy `st` (Fig. 4's windows): how often
+    /// its window holds the true best beam, which bounds the strategy's accuracy.
+    pub(super) fn ceiling(&self, st: CandidateStrategy) -> Row {
+        let aligner = AlignerConfig {
+            strategy: st,
+            ..self.track()
+        };
+        Row::classical(named(
+            methods::window_oracle(aligner),
+            format!("tracking ceiling ({st})"),
+        ))
+    }
+
     /// The switching rules of the 4 s runs (Fig. 6, Table II): AOBA's tracker
     /// under each rule (the EKF when there is no tracking model), then full scanning.
     pub(super) fn long(&self) -> Vec<Row> {

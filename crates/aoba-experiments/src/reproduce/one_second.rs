@@ -98,6 +98,11 @@ pub(super) fn run(
                 .or_default()
                 .push((v, done.metrics.accuracy()));
         }
+        // How often each strategy's window holds the true best beam (the report's
+        // reason where one strategy beats another).
+        for (st, _) in &fig4 {
+            rec.eval("fig4", &lineup.ceiling(*st), &set, v)?;
+        }
     }
     Ok(out)
 }
