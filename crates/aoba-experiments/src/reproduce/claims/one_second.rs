@@ -91,13 +91,22 @@ pub(super) fn fig4_uneven(e: &Evidence) -> Result<Claim> {
     let outcome = by_count(better, n);
     // The measured reason: how often each window holds the true best beam.
     let ceiling = |st: &str| e.at("fig4", &format!("tracking ceiling ({st})"), e.focus_mps);
-    let why = match (ceiling(&even), ceiling(&uneven)) {
-        (Some(ce), Some(cu)) => format!(
-            "the even window (5 beams either side) holds the true best beam at {} of the instants at {} m/s, the uneven one (2 behind, 8 ahead) at {}: the uneven window loses the beam when it moves back or the centre is misread",
-            pct(ce.accuracy),
-            e.focus_mps,
-            pct(cu.accuracy)
-        ),
+    let model = |st: &str| e.at("fig4", st, e.focus_mps);
+    let why = match (ceiling(&even), ceiling(&uneven), model(&even), model(&uneven)) {
+        (Some(ce), Some(cu), Some(me), Some(mu)) => {
+            let held = format!(
+                "at {} m/s the even window (5 beams either side) holds the true best beam at {} of the instants, the uneven one (2 behind, 8 ahead) at {}",
+                e.focus_mps,
+                pct(ce.accuracy),
+                pct(cu.accuracy)
+            );
+            let (window_gap, model_gap) = (ce.accuracy - cu.accuracy, me.accuracy - mu.accuracy);
+            if window_gap >= model_gap / 2.0 {
+                format!("{held}: the uneven window loses the beam more often (when it moves back or the centre is misread), which is most of its {:.1}-point deficit", 100.0 * model_gap)
+            } else {
+                format!("{held}: both nearly always hold it, so the {:.1}-point deficit is in picking the beam inside the window, where the even window gives the model pilots on both sides of it", 100.0 * model_gap)
+            }
+        }
         _ => "the uneven window keeps only 2 beams behind its centre, the even one 5: a beam that moves back, or a centre misread, falls out of the uneven window".into(),
     };
     Ok(Claim {
