@@ -70,7 +70,7 @@ pub struct TrainPlan {
     #[serde(default = "engine_of_older_files")]
     pub engine: TrainEngine,
     /// Early stopping: every model trains until its validation loss has not improved
-    /// (by [`PLATEAU_THRESHOLD`] of itself) for this many epochs, within its budget of
+    /// (by 0.1% of itself) for this many epochs, within its budget of
     /// epochs, and keeps its best epoch's weights. `None` (older files, the paper's
     /// recipe): every model trains its epochs to the end. Models of a plan with early
     /// stopping live in their own folder (`stop{patience}/` under the data's), since a
