@@ -1,6 +1,7 @@
 //! The claims of the 4 s runs and of the text: Fig. 6a and 6b (mode switching),
 //! Table II (overhead, both counts), the text's +4 points and the conclusion.
 
+use super::super::lineup::TRACKING_CEILING;
 use super::super::results::ResultRow;
 use super::{by_count, not_tested, pct, signed, Claim, Evidence, Metric, Outcome};
 use super::{ADAPTIVE, ADAPTIVE_GENIE, AOBA, COMPARABLE, PERIODIC, SCAN_ODE, TRACK_ONLY};
@@ -33,17 +34,33 @@ pub(super) fn fig6a_adaptive(e: &Evidence, against: &str, what: &str) -> Result<
     Ok(Claim {
         what: format!("{what} (4 s, {v} m/s)"),
         paper: "adaptive above".into(),
-        ours: format!("adaptive on measured gain − {against}: {}{genie_cell}", signed(dm, &im)),
+        ours: format!(
+            "adaptive on measured gain − {against}: {}{genie_cell}",
+            signed(dm, &im)
+        ),
         outcome,
         why: match outcome {
             Outcome::Reproduced => "paired difference of the mean gain".into(),
-            Outcome::Partly => "only the genie rule, which reads the true gain no UE knows, is better".into(),
-            _ => format!(
-                "tracking rarely loses the beam on this street, so the extra scans buy little: {against} is at {:.3}, the measured rule at {:.3} with {} of the overhead",
-                b.mean_gain,
-                m.mean_gain,
-                pct(m.overhead)
-            ),
+            Outcome::Partly => {
+                "only the genie rule, which reads the true gain no UE knows, is better".into()
+            }
+            _ => {
+                let held = e
+                    .at("1s", TRACKING_CEILING, v)
+                    .map(|c| {
+                        format!(
+                            "the measured windows hold the best beam nearly always (the tracking ceiling is {:.3} at 1 s), so ",
+                            c.mean_gain
+                        )
+                    })
+                    .unwrap_or_default();
+                format!(
+                    "{held}the extra scans buy little: {against} is at {:.3}, the measured rule at {:.3} with {} of the overhead",
+                    b.mean_gain,
+                    m.mean_gain,
+                    pct(m.overhead)
+                )
+            }
         },
     })
 }
@@ -92,8 +109,18 @@ pub(super) fn fig6a_upper_bound(e: &Evidence) -> Result<Claim> {
         why: if beaten.is_empty() {
             "no realisable AOBA rule is significantly above it".into()
         } else {
+            let one_s = match (
+                e.at("1s", SCAN_ODE, e.focus_mps),
+                e.at("1s", AOBA, e.focus_mps),
+            ) {
+                (Some(s), Some(a)) => match e.paired(Metric::Gain, s, a) {
+                    Ok((d, i)) => format!("; at 1 s it is {} against AOBA", signed(d, &i)),
+                    Err(_) => String::new(),
+                },
+                _ => String::new(),
+            };
             format!(
-                "{}: the all-beam model has 64 inputs per instant and trains about 10x slower per epoch (see Models: how far each trained)",
+                "{}{one_s}: on the same training trajectories the all-beam model, with the whole codebook as input, predicts less well than the tracker (see Models for each one's epochs and validation accuracy)",
                 beaten.join("; ")
             )
         },
