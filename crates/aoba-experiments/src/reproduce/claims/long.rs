@@ -113,10 +113,10 @@ pub(super) fn fig6a_upper_bound(e: &Evidence) -> Result<Claim> {
                 e.at("1s", SCAN_ODE, e.focus_mps),
                 e.at("1s", AOBA, e.focus_mps),
             ) {
-                (Some(s), Some(a)) => match e.paired(Metric::Gain, s, a) {
-                    Ok((d, i)) => format!("; at 1 s it is {} against AOBA", signed(d, &i)),
-                    Err(_) => String::new(),
-                },
+                (Some(s), Some(a)) => {
+                    let (d, i) = e.paired(Metric::Gain, s, a)?;
+                    format!("; at 1 s it is {} against AOBA", signed(d, &i))
+                }
                 _ => String::new(),
             };
             format!(
