@@ -136,13 +136,8 @@ impl Bootstrap {
         let reps: Vec<f64> = (0..self.resamples)
             .into_par_iter()
             .map(|k| {
-                let draw = |stream: u64, n: usize| -> Vec<usize> {
-                    let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-                    rng.set_stream(stream);
-                    (0..n).map(|_| rng.random_range(0..n)).collect()
-                };
-                let i1 = draw(k as u64, n1);
-                let i2 = draw((self.resamples + k) as u64, n2);
+                let i1 = self.draw(k as u64, n1);
+                let i2 = self.draw((self.resamples + k) as u64, n2);
                 (ratio(a, &i1) - ratio(b, &i1)) - (ratio(c, &i2) - ratio(d, &i2))
             })
             .collect();
@@ -159,6 +154,13 @@ impl Bootstrap {
         self.difference_in_differences((a, &zero(a)), (c, &zero(c)))
     }
 
+    /// The `n` indices (of `n` units, with replacement) of the resample on `stream`.
+    fn draw(&self, stream: u64, n: usize) -> Vec<usize> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
+        rng.set_stream(stream);
+        (0..n).map(|_| rng.random_range(0..n)).collect()
+    }
+
     /// `stat` of every resample of `n` units (in resample order), `width` values each.
     fn replicates(
         &self,
@@ -169,9 +171,7 @@ impl Bootstrap {
         (0..self.resamples)
             .into_par_iter()
             .map(|b| {
-                let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
-                rng.set_stream(b as u64);
-                let idx: Vec<usize> = (0..n).map(|_| rng.random_range(0..n)).collect();
+                let idx = self.draw(b as u64, n);
                 let mut out = vec![0.0; width];
                 stat(&idx, &mut out);
                 out
