@@ -46,12 +46,12 @@ pub struct ReproduceOutput {
 
 /// How the run's 4 s trajectories count training overhead: their periods and beams.
 fn overhead_count(setting: &Setting, cfg: &ReproduceConfig) -> claims::OverheadCount {
-    let mut spec = aoba_dataset::DatasetSpec::new(
+    let spec = sets::test_spec(
+        setting,
+        cfg,
         aoba_dataset::DatasetKind::Long,
         cfg.focus_speed_mps,
-        cfg.seed,
     );
-    setting.motion.apply(&mut spec);
     claims::OverheadCount {
         beams: spec.beams,
         tracking_beams: cfg.tracking_beams,

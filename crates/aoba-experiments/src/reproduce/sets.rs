@@ -27,6 +27,24 @@ pub fn test_set_path(setting: &Setting, spec: &DatasetSpec, cache: &Path) -> Pat
     ))
 }
 
+/// The spec of the test set of `kind` at `speed` (before the generator adds the
+/// user area): its seed, the run's trajectory count, the setting's motion.
+pub(super) fn test_spec(
+    setting: &Setting,
+    cfg: &ReproduceConfig,
+    kind: DatasetKind,
+    speed: f64,
+) -> DatasetSpec {
+    let mut spec = DatasetSpec::new(kind, speed, set_seed(cfg, kind, speed));
+    spec.trajectories = if kind == DatasetKind::Long {
+        cfg.long_trajectories
+    } else {
+        cfg.test_trajectories
+    };
+    setting.motion.apply(&mut spec);
+    spec
+}
+
 /// A test set: loaded from the cache or generated and cached.
 pub fn test_set(
     setting: &Setting,
@@ -35,13 +53,7 @@ pub fn test_set(
     speed: f64,
     cache: &Path,
 ) -> Result<Dataset> {
-    let mut spec = DatasetSpec::new(kind, speed, set_seed(cfg, kind, speed));
-    spec.trajectories = if kind == DatasetKind::Long {
-        cfg.long_trajectories
-    } else {
-        cfg.test_trajectories
-    };
-    setting.motion.apply(&mut spec);
+    let spec = test_spec(setting, cfg, kind, speed);
     let path = test_set_path(setting, &spec, cache);
     // The generator's spec records the user area, if any.
     let gen = DatasetGenerator::new(spec, setting.source.clone(), setting.users.clone())?;
