@@ -41,7 +41,13 @@ impl Comparison {
     }
 }
 
-fn find<'a>(rows: &'a [ResultRow], exp: &str, name: &str, v: f64) -> Option<&'a ResultRow> {
+/// The row of `name` in experiment `exp` at speed `v`.
+pub(super) fn find<'a>(
+    rows: &'a [ResultRow],
+    exp: &str,
+    name: &str,
+    v: f64,
+) -> Option<&'a ResultRow> {
     rows.iter()
         .find(|r| r.experiment == exp && r.method == name && r.speed_mps == v)
 }
@@ -74,7 +80,7 @@ fn compare(
 }
 
 /// The speeds of experiment `exp`, in the order of the rows.
-fn speeds(rows: &[ResultRow], exp: &str) -> Vec<f64> {
+pub(super) fn speeds(rows: &[ResultRow], exp: &str) -> Vec<f64> {
     let mut v: Vec<f64> = Vec::new();
     for r in rows.iter().filter(|r| r.experiment == exp) {
         if !v.contains(&r.speed_mps) {

@@ -9,6 +9,7 @@ mod one_second;
 #[cfg(test)]
 mod tests;
 
+use super::headline;
 use super::results::ResultRow;
 use crate::stats::{Bootstrap, Interval, RatioSamples};
 use anyhow::{Context, Result};
@@ -163,21 +164,13 @@ pub(super) struct Evidence<'a> {
 
 impl Evidence<'_> {
     fn at(&self, exp: &str, name: &str, v: f64) -> Option<&ResultRow> {
-        self.rows
-            .iter()
-            .find(|r| r.experiment == exp && r.method == name && r.speed_mps == v)
+        headline::find(self.rows, exp, name, v)
     }
 
     /// The speeds at which experiment `exp` has every row of `names`, ascending.
     fn speeds(&self, exp: &str, names: &[&str]) -> Vec<f64> {
-        let mut v: Vec<f64> = Vec::new();
-        for r in self.rows.iter().filter(|r| r.experiment == exp) {
-            if !v.contains(&r.speed_mps)
-                && names.iter().all(|n| self.at(exp, n, r.speed_mps).is_some())
-            {
-                v.push(r.speed_mps);
-            }
-        }
+        let mut v = headline::speeds(self.rows, exp);
+        v.retain(|&s| names.iter().all(|n| self.at(exp, n, s).is_some()));
         v.sort_by(f64::total_cmp);
         v
     }
