@@ -69,6 +69,9 @@ pub(super) struct Lineup<'a> {
     spec: DatasetSpec,
     codebook: Codebook,
     ula: Ula,
+    /// The window oracle's one factory, shared by the 1 s tracking ceiling and Fig. 4's,
+    /// so that the uneven one is recognised as the same run and not evaluated twice.
+    window_oracle: Factory,
 }
 
 /// The best probed beam of AOBA's own (measured) windows at every instant.
@@ -120,6 +123,7 @@ impl<'a> Lineup<'a> {
             spec,
             codebook,
             ula,
+            window_oracle: methods::window_oracle(AlignerConfig::default()).factory,
         })
     }
 
@@ -253,9 +257,10 @@ impl<'a> Lineup<'a> {
         }
         // The ceiling of every predictor that uses a beam AOBA's windows probed: the
         // truly best of them at every instant, in the windows chosen from measurements.
-        one_s.push(c(named(
-            methods::window_oracle(track.clone()),
+        one_s.push(c(Method::new(
             TRACKING_CEILING,
+            self.window_oracle.clone(),
+            track.clone(),
         )));
         // The same in windows centred on the true best beam (the authors' candidates):
         // not a bound of the realisable rows, whose windows it does not probe.
@@ -285,9 +290,10 @@ impl<'a> Lineup<'a> {
             strategy: st,
             ..self.track()
         };
-        Row::classical(named(
-            methods::window_oracle(aligner),
+        Row::classical(Method::new(
             format!("tracking ceiling ({st})"),
+            self.window_oracle.clone(),
+            aligner,
         ))
     }
 

@@ -57,10 +57,15 @@ pub(super) fn run(
     .into_iter()
     .filter_map(|st| lineup.candidates(st).map(|m| (st, m)))
     .collect();
+    // How often each strategy's window holds the true best beam (the report's reason
+    // where one strategy beats another); the uneven one is the 1 s tracking ceiling.
+    let ceilings: Vec<Row> = fig4.iter().map(|(st, _)| lineup.ceiling(*st)).collect();
+    // The rows of Fig. 4's experiment, each taken from the 1 s line-up where it is there.
+    let extra: Vec<&Row> = fig4.iter().map(|(_, r)| r).chain(&ceilings).collect();
     for &v in &cfg.speeds_mps {
         (rec.log)(&format!("1 s test set at {v} m/s"));
         let set = test_set(setting, cfg, DatasetKind::Test, v, cache)?;
-        let mut measured: Vec<Option<Measured>> = vec![None; fig4.len()];
+        let mut measured: Vec<Option<Measured>> = vec![None; extra.len()];
         for row in &one_s {
             let m = row.method();
             let done = rec.eval("1s", row, &set, v)?;
@@ -79,13 +84,13 @@ pub(super) fn run(
                     points: bpd_cdf(metrics, 0.1, 20.0),
                 });
             }
-            for (slot, (_, c)) in measured.iter_mut().zip(&fig4) {
+            for (slot, c) in measured.iter_mut().zip(&extra) {
                 if slot.is_none() && same_row(row, c) {
                     *slot = Some(done.clone());
                 }
             }
         }
-        for ((st, row), slot) in fig4.iter().zip(measured) {
+        for (k, (row, slot)) in extra.iter().zip(measured).enumerate() {
             let done = match slot {
                 Some(done) => {
                     rec.record("fig4", row, v, &done)?;
@@ -93,15 +98,12 @@ pub(super) fn run(
                 }
                 None => rec.eval("fig4", row, &set, v)?,
             };
-            out.candidates
-                .entry(format!("{st}"))
-                .or_default()
-                .push((v, done.metrics.accuracy()));
-        }
-        // How often each strategy's window holds the true best beam (the report's
-        // reason where one strategy beats another).
-        for (st, _) in &fig4 {
-            rec.eval("fig4", &lineup.ceiling(*st), &set, v)?;
+            if let Some((st, _)) = fig4.get(k) {
+                out.candidates
+                    .entry(format!("{st}"))
+                    .or_default()
+                    .push((v, done.metrics.accuracy()));
+            }
         }
     }
     Ok(out)
@@ -131,6 +133,19 @@ pub(super) fn gain_vs_tau(spec: &DatasetSpec, gains: &[f64]) -> Vec<(f64, f64)> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_uneven_ceiling_of_fig_4_is_the_1_s_tracking_ceiling_and_taken_from_it() {
+        let cfg = crate::reproduce::ReproduceConfig::quick();
+        let lineup = Lineup::new(&cfg, &crate::reproduce::NoModels).unwrap();
+        let one_s = lineup.one_second();
+        let ceiling = one_s
+            .iter()
+            .find(|r| r.method().name == super::super::lineup::TRACKING_CEILING)
+            .unwrap();
+        assert!(same_row(ceiling, &lineup.ceiling(UNEVEN)));
+        assert!(!same_row(ceiling, &lineup.ceiling(CandidateStrategy::Even)));
+    }
 
     #[test]
     fn a_run_is_the_same_only_with_one_factory_and_one_protocol() {
