@@ -464,13 +464,9 @@ fn train_seed(
         }),
         ..TrainConfig::default()
     };
-    let stopped;
-    let dir = match plan.early_stop {
-        Some(p) => {
-            stopped = dir.join(format!("stop{p}"));
-            &stopped
-        }
-        None => dir,
+    let dir = &match plan.early_stop {
+        Some(p) => dir.join(format!("stop{p}")),
+        None => dir.to_path_buf(),
     };
     let mut out = SeedModels::default();
     let sets = (train, val);
